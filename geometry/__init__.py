@@ -1,0 +1,89 @@
+"""Netgen OCC geometries for ngcyto experiments.
+
+The bead-pull domain (paper Section 4, Fig. 2) is a square of side ``L``
+centred on a circular bead hole of diameter 1 (lengths are on the bead
+diameter a).  The half domain ``y >= 0`` is bounded below by a symmetry
+line, which is valid because the bead moves along the x-axis and the
+network (filaments along X and Y) is symmetric about it.
+
+Boundary names are exported as constants so that no other module spells
+them as string literals.
+"""
+from __future__ import annotations
+
+import math
+
+import ngsolve as ngs
+from netgen.occ import Circle, OCCGeometry, Rectangle, X, Y, gp_Pnt2d  # noqa: F401
+
+#: bead surface (prescribed displacement, no-penetration)
+BEAD = "bead"
+#: outer boundary of the square (clamped or traction-free)
+OUTER = "outer"
+#: symmetry line y = 0 of the half domain (u_y = 0, no flux)
+SYMMETRY = "sym"
+
+BEAD_DIAMETER = 1.0
+
+
+def bead_domain(
+    domain_size: float = 100.0,
+    h_bead: float = 0.05,
+    h_far: float = 10.0,
+    symmetric: bool = True,
+    order: int = 1,
+    grading: float = 0.3,
+) -> ngs.Mesh:
+    """Mesh of the square of side ``domain_size`` with the bead hole at its centre.
+
+    Parameters
+    ----------
+    domain_size : side L of the square (paper: 100).
+    h_bead : element size on the bead surface.
+    h_far : element size on the outer boundary (and the upper bound everywhere).
+    symmetric : mesh only the half y >= 0 with a :data:`SYMMETRY` boundary.
+    order : geometry order; ``order > 1`` curves the bead boundary.
+    grading : Netgen grading factor (how fast elements grow away from the bead).
+    """
+    if not (h_bead > 0 and h_far >= h_bead):
+        raise ValueError(f"need 0 < h_bead <= h_far, got h_bead={h_bead}, h_far={h_far}")
+    if not domain_size > 4 * BEAD_DIAMETER:
+        raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
+    half = domain_size / 2
+    r = BEAD_DIAMETER / 2
+    if symmetric:
+        box = Rectangle(domain_size, half).Face().Move((-half, 0, 0))
+        disk = Circle((0, 0), r).Face()
+        for e in box.edges:
+            e.name = OUTER
+        # bottom edge of the box lies on y = 0
+        box.edges.Min(Y).name = SYMMETRY
+        for e in disk.edges:
+            e.name = BEAD
+            e.maxh = h_bead
+        face = box - disk
+        # the boolean cut splits the bottom edge into two pieces on y = 0
+        for e in face.edges:
+            c = e.center
+            if abs(c.y) < 1e-12 and e.name != BEAD:
+                e.name = SYMMETRY
+    else:
+        box = Rectangle(domain_size, domain_size).Face().Move((-half, -half, 0))
+        disk = Circle((0, 0), r).Face()
+        for e in box.edges:
+            e.name = OUTER
+        for e in disk.edges:
+            e.name = BEAD
+            e.maxh = h_bead
+        face = box - disk
+    face.faces.name = "cytoplasm"
+    geo = OCCGeometry(face, dim=2)
+    mesh = ngs.Mesh(geo.GenerateMesh(maxh=h_far, grading=grading))
+    if order > 1:
+        mesh.Curve(order)
+    return mesh
+
+
+def bead_perimeter(symmetric: bool) -> float:
+    """Length of the meshed part of the bead surface (pi a, or half of it)."""
+    return math.pi * BEAD_DIAMETER / (2 if symmetric else 1)

@@ -1,0 +1,53 @@
+"""Finite-strain kinematics (paper Eqs. 1, 3).
+
+Every function takes CoefficientFunctions and works in any dimension d; the
+dimension is read off the shape of the deformation gradient.
+"""
+from __future__ import annotations
+
+import ngsolve as ngs
+
+
+def dimension(F: ngs.CoefficientFunction) -> int:
+    return F.dims[0]
+
+
+def identity(d: int) -> ngs.CoefficientFunction:
+    return ngs.Id(d)
+
+
+def deformation_gradient(grad_u: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
+    """F = I + grad_X u (Eq. 1)."""
+    return identity(grad_u.dims[0]) + grad_u
+
+
+def right_cauchy_green(F: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
+    """C = F^T F."""
+    return F.trans * F
+
+
+def jacobian(F: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
+    """J = det F (volume ratio of the mixture, Eq. 3)."""
+    return ngs.Det(F)
+
+
+def isochoric_cauchy_green(C: ngs.CoefficientFunction, split: str = "j-2/d") -> ngs.CoefficientFunction:
+    """Modified right Cauchy–Green tensor C̄ used by the network energy (Eq. 15).
+
+    ``split="j-2/d"`` is the isochoric part C̄ = J^(-2/d) C, det C̄ = 1: with it the
+    pre-stretched reference state is stress-free (MODEL-NOTES 2).  ``split="j-2"``
+    is the paper's text read literally, C̄ = J^(-2) C, which is *not* isochoric in
+    2D and leaves an isotropic residual stress in the reference state.
+    """
+    d = C.dims[0]
+    detC = ngs.Det(C)  # = J^2
+    if split == "j-2/d":
+        return detC ** (-1.0 / d) * C
+    if split == "j-2":
+        return (1.0 / detC) * C
+    raise ValueError(f"isochoric_split={split!r}; allowed: 'j-2/d', 'j-2'")
+
+
+def porosity(J: ngs.CoefficientFunction, phi0: float) -> ngs.CoefficientFunction:
+    """Current porosity φ = 1 − (1 − φ0)/J from the skeleton mass balance (Eq. 4a)."""
+    return 1 - (1 - phi0) / J

@@ -1,0 +1,68 @@
+"""Bead forces and the apparent Young's modulus (paper Eqs. 42–45).
+
+Sign convention: forces are the x-components of the force the bead exerts on
+the medium per unit bead surface (divided by π a), i.e. the resistance the
+tweezers feel; they are positive while the bead is pushed in +x.  In NGSolve
+``specialcf.normal`` on the bead points into the medium, so the paper's n̂
+(pointing into the bead, the reading that makes F positive) is its negative.
+
+* ``force_skeleton``  Eq. 42:  (1/π) ∮ (1 − φ_b) σ n̂ da
+* ``force_pore``      Eq. 43:  −(1/π) ∮ φ_b p_pore n̂ da  (+ the Brinkman viscous part)
+* ``force`` = their sum, the paper's F.
+* ``force_traction``: (1/π) ∮ σ n̂ da, the mixture's total traction (no φ weights).
+* ``force_reaction``: the same total force from the discrete residual at the bead
+  DOFs (MODEL-NOTES 7); it converges faster than the boundary integral.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import ngsolve as ngs
+
+
+def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
+    """x-components of the Eqs. 42–43 forces and the total traction on ``bead``."""
+    mesh = problem.mesh
+    d = problem.d
+    # evaluate volume quantities from the adjacent element; the normal is taken outside
+    # BoundaryFromVolumeCF so that it is the boundary normal (pointing into the medium)
+    n = ngs.specialcf.normal(d)
+    vol = ngs.BoundaryFromVolumeCF
+    P = vol(problem.total_first_piola())
+    cof = vol(problem.J_cf * ngs.Inv(problem.F_cf).trans)  # Nanson: n da = J F^{-T} N dA
+    phi = vol(problem.phi_cf)
+    p_pore = vol(problem.p_pore_cf)
+    Pn = P * n
+    cof_n = cof * n
+    scale = (2.0 if symmetric else 1.0) / math.pi
+    region = mesh.Boundaries(bead)
+
+    def integral(cf):
+        return scale * float(ngs.Integrate(cf, mesh, ngs.BND, definedon=region, order=2 * problem.order_u + 2))
+
+    f_sk = -integral((1 - phi) * Pn[0])
+    f_pore = integral(phi * p_pore * cof_n[0])
+    f_tr = -integral(Pn[0])
+    f_react = scale * problem.reaction(0, bead)
+    return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_traction=f_tr,
+                force_reaction=f_react)
+
+
+def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: int, exclude: float = 0.1) -> float:
+    """E_A of Eq. 45: the mean of per-step slopes dF/dΔx over the loading phase,
+    excluding the steps within the first ``exclude`` fraction of the travel.
+
+    ``displacement`` and ``force`` start at t = 0; ``loading_end`` is the index of the
+    last loading sample.  With uniform steps this equals the secant slope
+    (MODEL-NOTES 6).
+    """
+    x = np.asarray(displacement[: loading_end + 1], float)
+    f = np.asarray(force[: loading_end + 1], float)
+    if x.size < 3:
+        raise ValueError("apparent_modulus needs at least two loading steps")
+    M = int(np.searchsorted(x, exclude * x[-1] - 1e-12 * x[-1]))
+    dx = np.diff(x[M:])
+    df = np.diff(f[M:])
+    keep = dx > 0
+    return float(np.mean(df[keep] / dx[keep]))

@@ -1,0 +1,381 @@
+"""Spaces, forms and the Newton solve of one poroviscoelastic problem.
+
+The unknowns a scene builds ("model only what a scene requires"):
+
+==========================  ==========================================================
+scene                       unknowns
+==========================  ==========================================================
+finite τ_pe (Darcy)         u, p_pore  (+ one mean-pressure multiplier if clamped)
+τ_pe = ∞ (impermeable)      u, p       (incompressible; no fluid equation)
+finite τ_ve and θ_ve > 0    + history S_ve^n, S_hyp^n at integration points (not unknowns)
+τ_ve = ∞ or θ_ve = 0        no history
+==========================  ==========================================================
+
+The paper's seven fields (u, p, ΔV_f, p_pore, w) reduce exactly to (u, p_pore):
+ΔV_f = J − 1 (Eq. 26), p = p_pore − p_fl(J) (Eq. 28) and Darcy's w (Eq. 29) is
+explicit.  The conservative part of the model is one step energy
+
+    Π = ∫ Ψ_skel,step(C) + Ψ_fl(J − 1) − p_pore (J − 1) + λ p_pore  dX
+
+differentiated by ``Variation``; the Darcy flux (:mod:`ngcyto.darcy`) and the
+P1 stabilization (:mod:`ngcyto.stabilization`) are residual terms.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import ngsolve as ngs
+from ngsolve.comp import IntegrationRuleSpace
+
+from .darcy import darcy_residual
+from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
+from .materials import network_energy, pore_fluid_energy, pore_fluid_pressure
+from .scene import Scene
+from .stabilization import stabilization_modulus, stabilization_residual
+from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff, step_energy
+
+
+def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:
+    """Energy density of one step: Ψ_skel,step(C) + Ψ_fl(J − 1) − p_pore (J − 1).
+
+    Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40), Ψ_fl is Eq. 19 with
+    ΔV_f = J − 1 (Eq. 26) and the last term is Eq. 18 with p = p_pore − p_fl (Eq. 28).
+    Its derivative with respect to F is the mixture stress of Eq. 25.
+    """
+    wtheta = scene.theta_ve if wtheta is None else wtheta
+    C = right_cauchy_green(F)
+    J = jacobian(F)
+    psi_hyp = network_energy(C, scene.alpha, scene.isochoric_split)
+    psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
+    return psi_skel + pore_fluid_energy(J, scene.h_over_r) - p * (J - 1)
+
+
+class ConvergenceError(RuntimeError):
+    """Newton failed even after the allowed step halvings.
+
+    Attributes: ``time`` (start of the failed step), ``dt`` (smallest step tried),
+    ``residuals`` (residual history of the last attempt), ``state_file`` (the last
+    converged state, saved as ``.npz``) .
+    """
+
+    def __init__(self, time: float, dt: float, residuals: list[float], state_file: str | None = None):
+        self.time, self.dt, self.residuals, self.state_file = time, dt, list(residuals), state_file
+        hist = ", ".join(f"{r:.3e}" for r in residuals)
+        msg = f"Newton did not converge at t={time:.6g} with dt={dt:.3e}; residual history [{hist}]"
+        if state_file:
+            msg += f"; last converged state saved to {state_file}"
+        msg += ". Try a smaller dt, a finer h_bead, or backward-euler."
+        super().__init__(msg)
+
+
+@dataclass
+class Prescribed:
+    """Dirichlet value ``amplitude(t) * shape`` on FE component ``component`` of ``region``.
+
+    Components 0..d−1 are the displacement components, d is the pore pressure.
+    ``shape`` is a CoefficientFunction (default 1) interpolated on the boundary once.
+    """
+
+    component: int
+    region: str
+    amplitude: Callable[[float], float]
+    shape: object = None
+
+
+@dataclass
+class BoundarySpec:
+    """Boundary conditions of a problem.
+
+    displacement_dirichlet : per displacement component, the '|'-joined boundaries where it is fixed.
+    prescribed : non-zero values on some of those boundaries.
+    pressure_dirichlet : '|'-joined drained boundaries (p_pore = 0); '' = no-flux everywhere.
+    mean_zero_pressure : fix the pressure level by ∫ p_pore dX = 0 (MODEL-NOTES 13).
+    """
+
+    displacement_dirichlet: tuple[str, ...]
+    prescribed: list[Prescribed] = field(default_factory=list)
+    pressure_dirichlet: str = ""
+    mean_zero_pressure: bool = False
+
+
+class Problem:
+    """One discretized poroviscoelastic problem on a given mesh (reference configuration)."""
+
+    def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, compile: str = "none",
+                 linear_solver: str = "umfpack", extra_residual: Callable | None = None):
+        """``extra_residual(trial, test)`` returns a CF added to the residual density
+        (body forces, fluid sources: manufactured solutions, user experiments)."""
+        self.scene, self.mesh, self.bc = scene, mesh, bc
+        self.linear_solver = linear_solver
+        d = self.d = mesh.dim
+        th = scene.discretization == "taylor-hood"
+        self.order_u = 2 if th else 1
+        s = scene
+
+        comps = [ngs.H1(mesh, order=self.order_u, dirichlet=bc.displacement_dirichlet[i]) for i in range(d)]
+        spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
+        if bc.mean_zero_pressure:
+            spaces.append(ngs.NumberSpace(mesh))
+        self.fes = fes = ngs.FESpace(spaces)
+        self.ip = d  # index of the pressure component
+        self.gf = ngs.GridFunction(fes)
+        self.gf_old = ngs.GridFunction(fes)
+
+        # quadrature shared by every volume form and by the history
+        self.irs = IntegrationRuleSpace(mesh, order=2 * self.order_u)
+        self.dxq = ngs.dx(intrules=self.irs.GetIntegrationRules())
+
+        # step parameters
+        self.p_decay = ngs.Parameter(1.0)
+        self.p_wtheta = ngs.Parameter(s.theta_ve)
+        self.p_dt_tau = ngs.Parameter(0.0)
+        self.theta = 0.5 if s.time_integrator == "midpoint" else 1.0
+
+        trial, test = fes.TrialFunction(), fes.TestFunction()
+        grad_u = ngs.CF(tuple(ngs.grad(trial[i]) for i in range(d)), dims=(d, d))
+        grad_v = ngs.CF(tuple(ngs.grad(test[i]) for i in range(d)), dims=(d, d))  # noqa: F841
+        p, q = trial[self.ip], test[self.ip]
+        F = deformation_gradient(grad_u)
+        C = right_cauchy_green(F)
+        J = jacobian(F)
+
+        # --- history -------------------------------------------------------
+        self.psi_hyp = lambda Cx: network_energy(Cx, s.alpha, s.isochoric_split)
+        self.has_history = s.has_history
+        if self.has_history:
+            hs = self.irs ** (d * d)
+            self.Sve_old, self.Shyp_old, self._tmp = (ngs.GridFunction(hs) for _ in range(3))
+            Sve = self._as_matrix(self.Sve_old)
+            Shyp = self._as_matrix(self.Shyp_old)
+            H = self.p_decay * Sve - self.p_wtheta * Shyp
+        elif s.isochoric_split == "j-2" and s.theta_ve > 0:
+            # no relaxation: S_ve = θ (S_hyp − S_hyp(I)); S_hyp(I) ≠ 0 for the literal split
+            H = -s.theta_ve * self._reference_stress()
+        else:
+            H = None
+        energy = mixture_step_energy(F, p, s, H, self.p_wtheta)
+        if bc.mean_zero_pressure:
+            energy = energy + trial[-1] * p
+        residual = ngs.CF(0)
+        if s.has_fluid_flow:
+            u_old_grad = ngs.CF(tuple(ngs.grad(self.gf_old.components[i]) for i in range(d)), dims=(d, d))
+            F_theta = deformation_gradient(self.theta * grad_u + (1 - self.theta) * u_old_grad)
+            grad_p_theta = self.theta * ngs.grad(p) + (1 - self.theta) * ngs.grad(self.gf_old.components[self.ip])
+            J_old = jacobian(deformation_gradient(u_old_grad))
+            residual = residual + darcy_residual(q, J_old, F_theta, grad_p_theta, ngs.grad(q), self.p_dt_tau)
+        if not th and s.alpha_s > 0:
+            mu = stabilization_modulus(s.stabilization_modulus, C, s.alpha, s.isochoric_split)
+            residual = residual + stabilization_residual(F, ngs.grad(p), ngs.grad(q), s.alpha_s, mu)
+
+        if extra_residual is not None:
+            residual = residual + extra_residual(trial, test)
+        has_residual = s.has_fluid_flow or (not th and s.alpha_s > 0) or extra_residual is not None
+        realc = compile == "real"
+        if compile != "none":
+            energy = energy.Compile(realcompile=realc, wait=True)
+            residual = residual.Compile(realcompile=realc, wait=True)
+        self.a = a = ngs.BilinearForm(fes, symmetric=False)
+        a += ngs.Variation(energy * self.dxq)
+        if has_residual:
+            a += residual * self.dxq
+
+        # --- Dirichlet bookkeeping ----------------------------------------
+        self.free = np.array(list(fes.FreeDofs()), dtype=bool)
+        self._prescribed = []
+        scratch = ngs.GridFunction(fes)
+        for pr in bc.prescribed:
+            scratch.vec[:] = 0
+            shape_cf = 1.0 if pr.shape is None else pr.shape
+            scratch.components[pr.component].Set(shape_cf, ngs.BND, definedon=mesh.Boundaries(pr.region))
+            local = fes.components[pr.component].GetDofs(mesh.Boundaries(pr.region))
+            mask = np.zeros(fes.ndof, dtype=bool)
+            start = fes.Range(pr.component).start
+            mask[start:start + len(local)] = np.array(list(local), dtype=bool)
+            self._prescribed.append((pr, mask, scratch.vec.FV().NumPy()[mask].copy()))
+        self.res = self.gf.vec.CreateVector()
+        self.stats = dict(newton_iterations=0, assembly_time=0.0, solve_time=0.0, step_halvings=0)
+
+        # --- quantities of the current state (for output) ------------------
+        self._build_state_cfs()
+
+    # ------------------------------------------------------------------ helpers
+    def _as_matrix(self, gf_hist: ngs.GridFunction) -> ngs.CoefficientFunction:
+        d = self.d
+        return ngs.CF(tuple(gf_hist.components), dims=(d, d))
+
+    def _reference_stress(self) -> ngs.CoefficientFunction:
+        return second_piola_kirchhoff(self.psi_hyp, ngs.Id(self.d) + 0 * ngs.x)
+
+    def _build_state_cfs(self) -> None:
+        s, d, gf = self.scene, self.d, self.gf
+        grad_u = ngs.CF(tuple(ngs.grad(gf.components[i]) for i in range(d)), dims=(d, d))
+        self.F_cf = F = deformation_gradient(grad_u)
+        self.C_cf = C = right_cauchy_green(F)
+        self.J_cf = J = jacobian(F)
+        self.u_cf = ngs.CF(tuple(gf.components[i] for i in range(d)))
+        self.p_pore_cf = gf.components[self.ip]
+        self.p_fl_cf = pore_fluid_pressure(J, s.h_over_r)
+        self.p_cf = self.p_pore_cf - self.p_fl_cf  # skeleton pressure (Eq. 28)
+        self.phi_cf = porosity(J, s.phi0)
+        self.S_hyp_cf = second_piola_kirchhoff(self.psi_hyp, C)
+
+    def maxwell_stress(self) -> ngs.CoefficientFunction:
+        """S_ve of the current (committed) state as a CF usable anywhere (volume or boundary).
+
+        With history the integration-point values are L2-projected elementwise
+        (order of the displacement) so that they can be evaluated on the bead.
+        """
+        s = self.scene
+        if self.has_history:
+            if not hasattr(self, "_l2"):
+                d = self.d
+                self._l2 = ngs.L2(self.mesh, order=self.order_u) ** (d * d)
+                self._l2gf = ngs.GridFunction(self._l2)
+                uu, vv = self._l2.TnT()
+                m = ngs.BilinearForm(self._l2)
+                m += ngs.InnerProduct(ngs.CF(tuple(uu)), ngs.CF(tuple(vv))) * self.dxq
+                m.Assemble()
+                self._l2inv = m.mat.Inverse(inverse="sparsecholesky")
+                vv = self._l2.TestFunction()
+                self._l2rhs = ngs.LinearForm(ngs.InnerProduct(ngs.CF(tuple(self.Sve_old.components)),
+                                                              ngs.CF(tuple(vv))) * self.dxq)
+            self._l2rhs.Assemble()
+            self._l2gf.vec.data = self._l2inv * self._l2rhs.vec
+            return self._as_matrix(self._l2gf)
+        if s.theta_ve == 0:
+            return ngs.CF((0,) * (self.d * self.d), dims=(self.d, self.d))
+        S0 = self._reference_stress() if s.isochoric_split == "j-2" else 0
+        return s.theta_ve * (self.S_hyp_cf - S0)
+
+    def effective_stress(self) -> ngs.CoefficientFunction:
+        """Skeleton 2nd Piola–Kirchhoff stress without the pressure: S_hyp + S_ve (sls) or S_ve (maxwell)."""
+        Sve = self.maxwell_stress()
+        return self.S_hyp_cf + Sve if self.scene.viscoelastic_arrangement == "sls" else Sve
+
+    def total_first_piola(self) -> ngs.CoefficientFunction:
+        """Mixture first Piola–Kirchhoff stress P = F S_eff − p J F^{-T} (Eq. 25)."""
+        F, J = self.F_cf, self.J_cf
+        return F * self.effective_stress() - self.p_cf * J * ngs.Inv(F).trans
+
+    # ------------------------------------------------------------------ state
+    def set_dirichlet(self, t: float) -> None:
+        v = self.gf.vec.FV().NumPy()
+        for pr, mask, values in self._prescribed:
+            v[mask] = pr.amplitude(t) * values
+
+    def snapshot(self) -> np.ndarray:
+        return self.gf.vec.FV().NumPy().copy()
+
+    def restore(self, state: np.ndarray) -> None:
+        self.gf.vec.FV().NumPy()[:] = state
+
+    def set_step(self, dt: float) -> None:
+        s = self.scene
+        w = increment_weight(dt, s.tau_ve, s.viscoelastic_weight)
+        self.p_decay.Set(decay_factor(dt, s.tau_ve))
+        self.p_wtheta.Set(w * s.theta_ve)
+        self.p_dt_tau.Set(dt / s.tau_pe if s.has_fluid_flow else 0.0)
+
+    def newton(self) -> tuple[bool, list[float]]:
+        """Newton on the full residual; returns (converged, residual history)."""
+        s = self.scene
+        fixed = ~self.free
+        hist: list[float] = []
+        du = self.gf.vec.CreateVector()
+        x = self.gf.vec.FV().NumPy()
+        r = self.res.FV().NumPy()
+        for it in range(s.newton_max_iterations + 1):
+            t0 = time.perf_counter()
+            self.a.Apply(self.gf.vec, self.res)
+            self.stats["assembly_time"] += time.perf_counter() - t0
+            self._reaction_vec = r.copy()
+            r[fixed] = 0.0
+            nrm = float(np.linalg.norm(r))
+            hist.append(nrm)
+            if not math.isfinite(nrm):
+                return False, hist
+            if nrm <= max(s.newton_atol, s.newton_rtol * hist[0]) or (it > 0 and nrm <= s.newton_atol):
+                return True, hist
+            if it == s.newton_max_iterations:
+                return False, hist
+            t0 = time.perf_counter()
+            self.a.AssembleLinearization(self.gf.vec)
+            t1 = time.perf_counter()
+            inv = self.a.mat.Inverse(self.fes.FreeDofs(), inverse=self.linear_solver)
+            du.data = inv * self.res
+            t2 = time.perf_counter()
+            self.stats["assembly_time"] += t1 - t0
+            self.stats["solve_time"] += t2 - t1
+            self.stats["newton_iterations"] += 1
+            x -= du.FV().NumPy()
+            if not np.all(np.isfinite(x)):
+                return False, hist
+        return False, hist
+
+    def commit(self) -> None:
+        """Accept the current iterate: update history (Eq. 40) and the previous state."""
+        if self.has_history:
+            Sve = self._as_matrix(self.Sve_old)
+            Shyp = self._as_matrix(self.Shyp_old)
+            Snew = self.S_hyp_cf
+            d2 = (self.d * self.d,)
+            self._tmp.Interpolate((self.p_decay * Sve + self.p_wtheta * (Snew - Shyp)).Reshape(d2))
+            self.Shyp_old.Interpolate(Snew.Reshape(d2))
+            self.Sve_old.vec.data = self._tmp.vec
+        self.gf_old.vec.data = self.gf.vec
+
+    def initialize(self) -> None:
+        self.gf.vec[:] = 0
+        self.gf_old.vec[:] = 0
+        if self.has_history:
+            self.Sve_old.vec[:] = 0
+            self.Shyp_old.Interpolate(self.S_hyp_cf.Reshape((self.d * self.d,)))
+
+    def advance(self, t0: float, t1: float, depth: int = 0, failure_dir: str | None = None) -> None:
+        """Step from t0 to t1, halving the step (recursively, bounded) when Newton fails."""
+        state = self.snapshot()
+        self.set_step(t1 - t0)
+        self.set_dirichlet(t1)
+        ok, hist = self.newton()
+        if ok:
+            self.commit()
+            return
+        self.restore(state)
+        if depth >= self.scene.max_step_halvings:
+            path = self.save_state(failure_dir, t0)
+            raise ConvergenceError(t0, t1 - t0, hist, path)
+        self.stats["step_halvings"] += 1
+        tm = 0.5 * (t0 + t1)
+        self.advance(t0, tm, depth + 1, failure_dir)
+        self.advance(tm, t1, depth + 1, failure_dir)
+
+    def save_state(self, directory: str | None, t: float) -> str:
+        import os
+        import tempfile
+
+        directory = directory or tempfile.gettempdir()
+        os.makedirs(directory, exist_ok=True)
+        path = os.path.join(directory, f"ngcyto-failed-state-t{t:.6g}.npz")
+        extra = {}
+        if self.has_history:
+            extra = dict(S_ve=self.Sve_old.vec.FV().NumPy().copy(), S_hyp=self.Shyp_old.vec.FV().NumPy().copy())
+        np.savez(path, state=self.snapshot(), time=t, scene_toml=self.scene.to_toml(), **extra)
+        return path
+
+    def reaction(self, component: int, region: str) -> float:
+        """Σ of the discrete residual over the Dirichlet DOFs of ``region`` (internal force on them)."""
+        key = (component, region)
+        cache = self.__dict__.setdefault("_reaction_weights", {})
+        if key not in cache:
+            scratch = ngs.GridFunction(self.fes)
+            scratch.components[component].Set(1.0, ngs.BND, definedon=self.mesh.Boundaries(region))
+            cache[key] = scratch.vec.FV().NumPy().copy()
+        return float(np.dot(self._reaction_vec, cache[key]))
+
+    @property
+    def ndof(self) -> int:
+        return self.fes.ndof

@@ -1,0 +1,239 @@
+"""Scenes: a frozen, validated description of one simulation.
+
+Every field defaults to the paper's value (Table 1, Sections 2.2–4); ``Scene()``
+is the regime-V bead pull (τ_ve = τ_pe = 1).  Invalid input raises
+``ValueError`` naming the field, the value and the allowed range.  Scenes
+round-trip through TOML (``Scene.from_toml`` / ``Scene.to_toml``); unknown
+keys are rejected.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+DISCRETIZATIONS = ("taylor-hood", "p1-stabilized")
+ARRANGEMENTS = ("maxwell", "sls")
+VE_WEIGHTS = ("paper", "exact-linear")
+SPLITS = ("j-2/d", "j-2")
+OUTER_BCS = ("clamped", "traction-free")
+INTEGRATORS = ("midpoint", "backward-euler")
+STAB_MODULI = ("filament", "eq38")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One bead-pull simulation (nondimensional: lengths on a, time on a/V, stresses on c).
+
+    Physics
+    -------
+    tau_ve : viscoelastic timescale τ_ve = V t_ve / a (Table 1); ``inf`` = no relaxation.
+    tau_pe : poroelastic timescale τ_pe = V a / (c k); ``inf`` = impermeable (incompressible mixture).
+    theta_ve : Maxwell-to-hyperelastic stress ratio θ_ve (Eq. 17); 0 = no Maxwell branch.
+    alpha : filament pre-stretch α ≥ 1 (Eq. 16).
+    phi0 : initial porosity φ0 (Eq. 4a); enters only the force split of Eqs. 42–43.
+    h_over_r : pore-shell thickness ratio H/R (Eq. 19; text 0.077, Table 1 0.125: MODEL-NOTES 1).
+    viscoelastic_arrangement : ``"maxwell"`` — the skeleton stress is the Maxwell branch alone
+        (relaxes to zero); ``"sls"`` — Eq. 22 read literally, S_hyp + S_ve (standard linear solid).
+    viscoelastic_weight : weight of the increment in the exponential update Eq. 40:
+        ``"paper"`` exp(−Δt/2τ_ve); ``"exact-linear"`` (τ/Δt)(1 − exp(−Δt/τ)) (MODEL-NOTES 8).
+    isochoric_split : ``"j-2/d"`` C̄ = J^(-2/d) C (stress-free reference) or ``"j-2"`` (paper text).
+
+    Experiment
+    ----------
+    domain_size : side L of the square (≥ 5 bead diameters).
+    displacement : bead travel Δx during loading at unit speed.
+    hold_time : duration of the hold after loading.
+    outer_boundary : ``"clamped"`` (default, MODEL-NOTES 11) or ``"traction-free"`` (gives F = 0).
+    output_times : times at which the fields p, p_fl, p_pore are written (VTK).
+
+    Numerics
+    --------
+    discretization : ``"taylor-hood"`` (P2 u / P1 p) or ``"p1-stabilized"`` (Eq. 37).
+    alpha_s : stabilization parameter α_s of Eq. 37.
+    stabilization_modulus : modulus in Eq. 37: ``"filament"`` (c = 1) or ``"eq38"`` (μ_e, floored).
+    h_bead, h_far : element size on the bead and at the outer boundary.
+    symmetric : mesh the half domain y ≥ 0 with a symmetry line.
+    time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
+    dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``) or a positive number.
+    alpha_cfl : CFL number of Eq. 41.
+    newton_rtol, newton_atol, newton_max_iterations, max_step_halvings : Newton controls.
+    """
+
+    tau_ve: float = 1.0
+    tau_pe: float = 1.0
+    theta_ve: float = 0.835
+    alpha: float = 1.012
+    phi0: float = 0.8
+    h_over_r: float = 0.077
+    viscoelastic_arrangement: str = "maxwell"
+    viscoelastic_weight: str = "paper"
+    isochoric_split: str = "j-2/d"
+    domain_size: float = 100.0
+    displacement: float = 0.1
+    hold_time: float = 1.0
+    outer_boundary: str = "clamped"
+    output_times: tuple[float, ...] = (0.1, 0.2)
+    discretization: str = "taylor-hood"
+    alpha_s: float = 0.2
+    stabilization_modulus: str = "filament"
+    h_bead: float = 0.05
+    h_far: float = 10.0
+    symmetric: bool = True
+    time_integrator: str = "midpoint"
+    dt: float | str = "paper"
+    alpha_cfl: float = 0.5
+    newton_rtol: float = 1e-9
+    newton_atol: float = 1e-12
+    newton_max_iterations: int = 25
+    max_step_halvings: int = 6
+
+    # ------------------------------------------------------------------ validation
+    def __post_init__(self) -> None:
+        def num(name: str, lo: float, hi: float, *, lo_open=False, hi_open=False, allow_inf=False, integer=False):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f"{name}={v!r}: expected a number")
+            if integer and not float(v).is_integer():
+                raise ValueError(f"{name}={v!r}: expected an integer")
+            if math.isnan(v) or (math.isinf(v) and not (allow_inf and v > 0)):
+                raise ValueError(f"{name}={v!r}: must be finite" + (" or +inf" if allow_inf else ""))
+            bad = (v < lo or (lo_open and v == lo)) or (v > hi or (hi_open and v == hi))
+            if bad:
+                lb = "(" if lo_open else "["
+                rb = ")" if hi_open else "]"
+                raise ValueError(f"{name}={v!r}: allowed range {lb}{lo}, {hi}{rb}")
+            object.__setattr__(self, name, int(v) if integer else float(v))
+
+        def choice(name: str, allowed: tuple[str, ...]):
+            v = getattr(self, name)
+            if v not in allowed:
+                raise ValueError(f"{name}={v!r}: allowed values {allowed}")
+
+        inf = math.inf
+        num("tau_ve", 0, inf, lo_open=True, allow_inf=True)
+        num("tau_pe", 0, inf, lo_open=True, allow_inf=True)
+        num("theta_ve", 0, 1e3)
+        num("alpha", 1.0, 2.0)
+        num("phi0", 0, 1, lo_open=True, hi_open=True)
+        num("h_over_r", 0, 10, lo_open=True)
+        num("domain_size", 5.0, 1e4)
+        num("displacement", 0, 0.45, lo_open=True)
+        num("hold_time", 0, 1e6)
+        num("alpha_s", 0, 100)
+        num("h_bead", 0, 1.0, lo_open=True)
+        num("h_far", 0, 1e3, lo_open=True)
+        num("alpha_cfl", 0, 10, lo_open=True)
+        num("newton_rtol", 0, 1e-2, lo_open=True)
+        num("newton_atol", 0, 1e-2, lo_open=True)
+        num("newton_max_iterations", 1, 1000, integer=True)
+        num("max_step_halvings", 0, 30, integer=True)
+        choice("viscoelastic_arrangement", ARRANGEMENTS)
+        choice("viscoelastic_weight", VE_WEIGHTS)
+        choice("isochoric_split", SPLITS)
+        choice("outer_boundary", OUTER_BCS)
+        choice("discretization", DISCRETIZATIONS)
+        choice("stabilization_modulus", STAB_MODULI)
+        choice("time_integrator", INTEGRATORS)
+        if not isinstance(self.symmetric, bool):
+            raise ValueError(f"symmetric={self.symmetric!r}: expected true or false")
+        if self.h_bead > self.h_far:
+            raise ValueError(f"h_bead={self.h_bead!r}: must not exceed h_far={self.h_far!r}")
+        if self.h_far > self.domain_size / 4:
+            raise ValueError(f"h_far={self.h_far!r}: allowed range (0, domain_size/4 = {self.domain_size / 4}]")
+        if isinstance(self.dt, str):
+            if self.dt != "paper":
+                raise ValueError(f"dt={self.dt!r}: allowed 'paper' or a positive number")
+        else:
+            num("dt", 0, 10, lo_open=True)
+        if self.viscoelastic_arrangement == "maxwell" and self.theta_ve == 0:
+            raise ValueError(
+                "theta_ve=0.0: allowed range (0, 1000] with viscoelastic_arrangement='maxwell' "
+                "(the Maxwell branch is the only skeletal stiffness); use 'sls' for a purely hyperelastic skeleton"
+            )
+        try:
+            times = tuple(float(t) for t in self.output_times)
+        except TypeError:
+            raise ValueError(f"output_times={self.output_times!r}: expected a list of numbers") from None
+        end = self.displacement + self.hold_time
+        for t in times:
+            if not (0 <= t <= end + 1e-12):
+                raise ValueError(f"output_times contains {t!r}: allowed range [0, {end}] (loading + hold)")
+        object.__setattr__(self, "output_times", times)
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def has_fluid_flow(self) -> bool:
+        """True when the pore fluid moves (finite τ_pe): a pore-pressure diffusion equation is built."""
+        return math.isfinite(self.tau_pe)
+
+    @property
+    def has_history(self) -> bool:
+        """True when the Maxwell branch relaxes (finite τ_ve and θ_ve > 0): history at integration points."""
+        return math.isfinite(self.tau_ve) and self.theta_ve > 0
+
+    @property
+    def loading_time(self) -> float:
+        return self.displacement  # unit speed
+
+    def time_step(self, h_min: float) -> float:
+        """Δt of Eq. 41 (``dt="paper"``) or the fixed ``dt``."""
+        if self.dt == "paper":
+            return min(0.01 * self.tau_ve, self.alpha_cfl * h_min)
+        return float(self.dt)
+
+    def replace(self, **changes: Any) -> "Scene":
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ TOML
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Scene":
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown scene field(s) {unknown}; known fields: {sorted(known)}")
+        data = dict(data)
+        for k in ("tau_ve", "tau_pe"):
+            if isinstance(data.get(k), str) and data[k].strip().lower() in ("inf", "+inf", "infinity"):
+                data[k] = math.inf
+        if "output_times" in data and isinstance(data["output_times"], list):
+            data["output_times"] = tuple(data["output_times"])
+        return cls(**data)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Scene":
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+        data = data.get("scene", data)
+        return cls.from_dict(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def to_toml(self, path: str | Path | None = None) -> str:
+        lines = ["[scene]"]
+        for k, v in self.to_dict().items():
+            lines.append(f"{k} = {_toml_value(v)}")
+        text = "\n".join(lines) + "\n"
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, (tuple, list)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")

@@ -1,0 +1,33 @@
+# %% [markdown]
+# # Which viscoelastic arrangement reproduces the paper's regimes? (MODEL-NOTES 3)
+# Runs the seven Fig. 5 baseline scenes on a coarse mesh with `viscoelastic_arrangement`
+# = "maxwell" and "sls" and prints E_A, the force at the end of loading and of the hold,
+# and the fraction relaxed.  Expected (MODEL-NOTES, "Expected signatures"): regime I has
+# E_A ≈ 0 and II relaxes to ≈ 0 — a Maxwell fluid does this, an SLS keeps ≈ 1/(1+θ).
+# Run: `python studies/measure_arrangements.py [--quick]`
+# %%
+import sys
+from importlib import resources
+
+import numpy as np
+
+from ngcyto import Scene, simulate
+
+QUICK = "--quick" in sys.argv
+REGIMES = ["I", "II", "III", "IV", "V", "VI", "VII"]
+mesh_fields = dict(h_bead=0.1, h_far=10.0) if QUICK else dict(h_bead=0.05, h_far=10.0)
+rows = []
+for arrangement in ("maxwell", "sls"):
+    for reg in REGIMES:
+        path = resources.files("ngcyto") / "scenes" / f"regime-{reg}.toml"
+        scene = Scene.from_toml(path).replace(viscoelastic_arrangement=arrangement, **mesh_fields)
+        if QUICK:
+            scene = scene.replace(hold_time=min(scene.hold_time, 0.3))
+        r = simulate(scene, compile="fast")
+        f_load = r.force[r.loading_end]
+        rows.append((arrangement, reg, r.apparent_modulus, f_load, r.force[-1], 1 - r.force[-1] / f_load,
+                     r.force_skeleton[r.loading_end], r.force_pore[r.loading_end], r.stats["wall_time"]))
+        print("%-8s %-4s E_A=%9.5f F_load=%9.5f F_end=%9.5f relaxed=%6.3f F_sk=%9.5f F_pore=%9.5f (%.0fs)" % rows[-1],
+              flush=True)
+np.savetxt("arrangements.csv", np.array([r[2:] for r in rows]), delimiter=",",
+           header="E_A,F_load,F_end,relaxed,F_sk_load,F_pore_load,wall", comments="")
