@@ -280,28 +280,33 @@ class Problem:
         self.p_wtheta.Set(w * s.theta_ve)
         self.p_dt_tau.Set(dt / s.tau_pe if s.has_fluid_flow else 0.0)
 
+    def _residual_norm(self) -> float:
+        """Assemble the residual at the current iterate; keep the unmasked copy for reactions."""
+        t0 = time.perf_counter()
+        self.a.Apply(self.gf.vec, self.res)
+        self.stats["assembly_time"] += time.perf_counter() - t0
+        r = self.res.FV().NumPy()
+        self._reaction_vec = r.copy()
+        r[~self.free] = 0.0
+        return float(np.linalg.norm(r))
+
     def newton(self) -> tuple[bool, list[float]]:
-        """Newton on the full residual; returns (converged, residual history)."""
+        """Newton with backtracking on the residual norm; returns (converged, residual history).
+
+        Converged when ‖r‖ ≤ max(atol, rtol ‖r_0‖).  A full step is accepted when the
+        residual stays finite and grows less than 2× (Newton on saddle-point problems is
+        not monotone); otherwise the step is halved up to 6 times.
+        """
         s = self.scene
-        fixed = ~self.free
-        hist: list[float] = []
+        hist: list[float] = [self._residual_norm()]
         du = self.gf.vec.CreateVector()
         x = self.gf.vec.FV().NumPy()
-        r = self.res.FV().NumPy()
-        for it in range(s.newton_max_iterations + 1):
-            t0 = time.perf_counter()
-            self.a.Apply(self.gf.vec, self.res)
-            self.stats["assembly_time"] += time.perf_counter() - t0
-            self._reaction_vec = r.copy()
-            r[fixed] = 0.0
-            nrm = float(np.linalg.norm(r))
-            hist.append(nrm)
+        for it in range(s.newton_max_iterations):
+            nrm = hist[-1]
             if not math.isfinite(nrm):
                 return False, hist
-            if nrm <= max(s.newton_atol, s.newton_rtol * hist[0]) or (it > 0 and nrm <= s.newton_atol):
+            if nrm <= max(s.newton_atol, s.newton_rtol * hist[0]):
                 return True, hist
-            if it == s.newton_max_iterations:
-                return False, hist
             t0 = time.perf_counter()
             self.a.AssembleLinearization(self.gf.vec)
             t1 = time.perf_counter()
@@ -311,10 +316,22 @@ class Problem:
             self.stats["assembly_time"] += t1 - t0
             self.stats["solve_time"] += t2 - t1
             self.stats["newton_iterations"] += 1
-            x -= du.FV().NumPy()
-            if not np.all(np.isfinite(x)):
-                return False, hist
-        return False, hist
+            x_old = x.copy()
+            step = du.FV().NumPy().copy()
+            lam = 1.0
+            while True:
+                x[:] = x_old - lam * step
+                new = self._residual_norm() if np.all(np.isfinite(x)) else math.inf
+                if math.isfinite(new) and (new < nrm or (lam == 1.0 and new < 2 * nrm)):
+                    break
+                if lam < 1 / 32:
+                    hist.append(new)
+                    x[:] = x_old
+                    return False, hist
+                lam *= 0.5
+                self.stats["line_search_cuts"] = self.stats.get("line_search_cuts", 0) + 1
+            hist.append(new)
+        return hist[-1] <= max(s.newton_atol, s.newton_rtol * hist[0]), hist
 
     def commit(self) -> None:
         """Accept the current iterate: update history (Eq. 40) and the previous state."""
