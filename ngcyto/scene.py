@@ -48,7 +48,7 @@ class Scene:
     displacement : bead travel Δx during loading at unit speed.
     hold_time : duration of the hold after loading.
     outer_boundary : ``"clamped"`` (default, MODEL-NOTES 11) or ``"traction-free"`` (gives F = 0).
-    output_times : times at which the fields p, p_fl, p_pore are written (VTK).
+    output_times : times at which the fields p, p_fl, p_pore are written (VTK); times after the run are skipped.
 
     Numerics
     --------
@@ -158,10 +158,9 @@ class Scene:
             times = tuple(float(t) for t in self.output_times)
         except TypeError:
             raise ValueError(f"output_times={self.output_times!r}: expected a list of numbers") from None
-        end = self.displacement + self.hold_time
         for t in times:
-            if not (0 <= t <= end + 1e-12):
-                raise ValueError(f"output_times contains {t!r}: allowed range [0, {end}] (loading + hold)")
+            if not (math.isfinite(t) and t >= 0):
+                raise ValueError(f"output_times contains {t!r}: allowed range [0, inf); times after the hold are skipped")
         object.__setattr__(self, "output_times", times)
 
     # ------------------------------------------------------------------ derived

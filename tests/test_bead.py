@@ -1,0 +1,69 @@
+"""Bead-pull consistency checks on coarse meshes."""
+import math
+
+import numpy as np
+import pytest
+
+from ngcyto import Scene, simulate
+
+COARSE = dict(domain_size=10.0, h_bead=0.2, h_far=2.0, hold_time=0.05, dt=0.02)
+SYM = dict(domain_size=10.0, h_bead=0.1, h_far=1.0, hold_time=0.05, dt=0.02)
+
+
+def test_half_and_full_domain_agree():
+    half = simulate(Scene(symmetric=True, **SYM))
+    full = simulate(Scene(symmetric=False, **SYM))
+    # different (unstructured) meshes of the same problem: agreement to discretization error,
+    # which is dominated by the far field (h_far = 2 gives ~5 %, h_far = 1 below 1 %)
+    for key in ("force", "force_reaction"):
+        a, b = getattr(half, key), getattr(full, key)
+        assert np.abs(a - b).max() < 0.02 * np.abs(b).max(), key
+    assert half.stats["ndof"] < 0.7 * full.stats["ndof"]
+
+
+@pytest.mark.parametrize("tau_pe", [1.0, math.inf])
+def test_traction_free_outer_boundary_gives_zero_force(tau_pe):
+    """MODEL-NOTES 11: with a traction-free outer boundary the rigid translation solves
+    everything exactly, so the force on the bead is zero to solver tolerance."""
+    r = simulate(Scene(outer_boundary="traction-free", tau_pe=tau_pe, **COARSE))
+    clamped = simulate(Scene(tau_pe=tau_pe, **COARSE))
+    scale = np.abs(clamped.force_reaction).max()
+    for key in ("force", "force_reaction", "force_traction"):
+        assert np.abs(getattr(r, key)).max() < 1e-8 * max(scale, 1e-3) + 1e-12, key
+
+
+def test_reaction_and_traction_agree_as_refined():
+    """The residual reaction and the boundary integral of the total traction are the same
+    mixture force; their gap shrinks with h.  The paper's φ-weighted F is a different quantity."""
+    gaps, ratios = [], []
+    for h in (0.1, 0.05, 0.025):
+        r = simulate(Scene(h_bead=h, domain_size=10.0, h_far=2.0, hold_time=0.0, dt=0.02))
+        i = r.loading_end
+        gaps.append(abs(r.force_traction[i] - r.force_reaction[i]) / abs(r.force_reaction[i]))
+        ratios.append(r.force[i] / r.force_reaction[i])
+    print("traction/reaction gaps", gaps, "F/reaction", ratios)
+    assert gaps[-1] < gaps[0] / 4
+    assert gaps[-1] < 0.01
+    assert all(0.3 < q < 0.8 for q in ratios)  # F (Eqs. 42-43) is about half the mixture force
+
+
+def test_p1_stabilized_approaches_taylor_hood():
+    """The E_A difference between P1-stabilized and Taylor–Hood shrinks under refinement."""
+    diffs = []
+    for h in (0.2, 0.1, 0.05):
+        common = dict(h_bead=h, domain_size=10.0, h_far=2.0, hold_time=0.0, dt=0.02)
+        th = simulate(Scene(discretization="taylor-hood", **common)).apparent_modulus
+        p1 = simulate(Scene(discretization="p1-stabilized", **common)).apparent_modulus
+        diffs.append(abs(p1 - th) / th)
+    print("P1 vs TH relative E_A differences", diffs)
+    rate = math.log(diffs[0] / diffs[-1]) / math.log(4)
+    assert diffs[-1] < diffs[0] and rate > 0.5, (diffs, rate)
+
+
+def test_force_is_positive_resistance_and_relaxes():
+    r = simulate(Scene(**COARSE))
+    i = r.loading_end
+    assert r.force[i] > 0 and r.force_skeleton[i] > 0 and r.force_pore[i] > 0
+    assert r.force[-1] < r.force[i]  # regime V relaxes during the hold
+    assert r.apparent_modulus > 0
+    assert np.allclose(r.force, r.force_skeleton + r.force_pore)

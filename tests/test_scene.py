@@ -1,0 +1,84 @@
+"""Scene validation, TOML round trip and the shipped scene files."""
+import math
+from importlib import resources
+
+import pytest
+
+from ngcyto import Scene
+
+BAD = [
+    ("tau_ve", 0.0), ("tau_ve", -1.0), ("tau_ve", math.nan), ("tau_pe", 0.0), ("tau_pe", -math.inf),
+    ("theta_ve", -0.1), ("theta_ve", math.inf), ("alpha", 0.99), ("alpha", math.nan), ("h_over_r", 0.0),
+    ("h_over_r", -1.0), ("phi0", 0.0), ("phi0", 1.0), ("phi0", 1.5), ("domain_size", 3.0), ("displacement", 0.0),
+    ("hold_time", -1.0), ("alpha_s", -0.1), ("h_bead", 0.0), ("h_far", -1.0), ("alpha_cfl", 0.0),
+    ("dt", -0.01), ("dt", 0.0), ("dt", "adaptive-ish"), ("newton_max_iterations", 2.5),
+    ("discretization", "p2"), ("viscoelastic_arrangement", "kelvin"), ("outer_boundary", "free"),
+    ("time_integrator", "rk4"), ("isochoric_split", "none"), ("viscoelastic_weight", "x"),
+    ("stabilization_modulus", "mu"), ("symmetric", "yes"), ("tau_ve", "1.0"), ("alpha", True),
+]
+
+
+@pytest.mark.parametrize("name,value", BAD)
+def test_invalid_field_raises_named_error(name, value):
+    with pytest.raises(ValueError) as info:
+        Scene(**{name: value})
+    assert name in str(info.value)
+
+
+def test_h_bead_above_h_far_is_rejected():
+    with pytest.raises(ValueError, match="h_bead"):
+        Scene(h_bead=0.5, h_far=0.2)
+
+
+def test_maxwell_needs_a_maxwell_branch():
+    with pytest.raises(ValueError, match="theta_ve"):
+        Scene(theta_ve=0.0)
+    Scene(theta_ve=0.0, viscoelastic_arrangement="sls")  # a purely hyperelastic skeleton is fine
+
+
+def test_infinite_timescales_are_valid():
+    s = Scene(tau_ve=math.inf, tau_pe=math.inf)
+    assert not s.has_history and not s.has_fluid_flow
+    assert Scene(theta_ve=0.0, viscoelastic_arrangement="sls").has_history is False
+
+
+def test_defaults_are_the_papers():
+    s = Scene()
+    assert (s.tau_ve, s.tau_pe, s.theta_ve, s.alpha, s.phi0, s.domain_size, s.displacement) == \
+        (1.0, 1.0, 0.835, 1.012, 0.8, 100.0, 0.1)
+    assert s.h_over_r == 0.077 and s.hold_time == 1.0 and s.symmetric and s.outer_boundary == "clamped"
+
+
+def test_paper_time_step_rule():
+    s = Scene(tau_ve=1e-2)
+    assert s.time_step(0.05) == pytest.approx(1e-4)
+    assert Scene(tau_ve=200.0, alpha_cfl=0.5).time_step(0.05) == pytest.approx(0.025)
+    assert Scene(dt=0.003).time_step(0.05) == 0.003
+
+
+def test_toml_round_trip(tmp_path):
+    s = Scene(tau_ve=math.inf, tau_pe=2.5, discretization="p1-stabilized", output_times=(0.05,), dt=0.01)
+    s.to_toml(tmp_path / "s.toml")
+    assert Scene.from_toml(tmp_path / "s.toml") == s
+
+
+def test_unknown_toml_key_rejected(tmp_path):
+    (tmp_path / "bad.toml").write_text("[scene]\ntau_ve = 1.0\ntau_vee = 2.0\n")
+    with pytest.raises(ValueError, match="tau_vee"):
+        Scene.from_toml(tmp_path / "bad.toml")
+
+
+def test_wrong_type_in_toml_rejected(tmp_path):
+    (tmp_path / "bad.toml").write_text('[scene]\nalpha = "1.01"\n')
+    with pytest.raises(ValueError, match="alpha"):
+        Scene.from_toml(tmp_path / "bad.toml")
+
+
+REGIMES = {"I": (1e-3, 5e3), "II": (1.0, 5e3), "III": (200.0, 5e3), "IV": (200.0, 1.0), "V": (1.0, 1.0),
+           "VI": (200.0, 1e-4), "VII": (1.0, 1e-4)}
+
+
+@pytest.mark.parametrize("regime", list(REGIMES))
+def test_shipped_baseline_scenes_parse_with_fig5_parameters(regime):
+    s = Scene.from_toml(resources.files("ngcyto") / "scenes" / f"regime-{regime}.toml")
+    assert (s.tau_ve, s.tau_pe) == REGIMES[regime]
