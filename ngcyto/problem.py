@@ -393,6 +393,13 @@ class Problem:
             cache[key] = scratch.vec.FV().NumPy().copy()
         return float(np.dot(self._reaction_vec, cache[key]))
 
+    def min_jacobian(self) -> float:
+        """Smallest J over the quadrature points (artificial compressibility shows up here)."""
+        if not hasattr(self, "_jgf"):
+            self._jgf = ngs.GridFunction(self.irs)
+        self._jgf.Interpolate(self.J_cf)
+        return float(np.min(self._jgf.vec.FV().NumPy()))
+
     @property
     def ndof(self) -> int:
         return self.fes.ndof

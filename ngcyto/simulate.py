@@ -73,6 +73,7 @@ def simulate(scene: Scene | None = None, *, progress: bool = False, compile: str
         problem._reaction_vec = np.zeros(problem.ndof)
         vtk_files: list[str] = []
         pending = sorted(scene.output_times)
+        jmin = 1.0
         bar = None
         if progress:
             from tqdm import tqdm
@@ -86,6 +87,7 @@ def simulate(scene: Scene | None = None, *, progress: bool = False, compile: str
                 rec[k].append(f[k])
             disp.append(min(float(t1), scene.displacement))
             newton_its.append(problem.stats["newton_iterations"] - before)
+            jmin = min(jmin, problem.min_jacobian())
             while pending and pending[0] <= t1 + 0.5 * (t1 - t0):
                 if vtk_dir is not None:
                     vtk_files.append(write_fields(problem, vtk_dir, float(t1)))
@@ -99,7 +101,7 @@ def simulate(scene: Scene | None = None, *, progress: bool = False, compile: str
     disp = np.array(disp)
     E_A = apparent_modulus(disp, arrays["force"], n_load)
     stats = dict(problem.stats, ndof=problem.ndof, nsteps=len(times) - 1, wall_time=_time.perf_counter() - wall0,
-                 dt=float(times[1] - times[0]), nelements=mesh.ne)
+                 dt=float(times[1] - times[0]), nelements=mesh.ne, min_jacobian=jmin)
     return Result(scene=scene, time=times, bead_displacement=disp, newton_iterations=np.array(newton_its),
                   apparent_modulus=E_A, loading_end=n_load, stats=stats, field_files=vtk_files, **arrays)
 

@@ -48,16 +48,22 @@ def test_reaction_and_traction_agree_as_refined():
 
 
 def test_p1_stabilized_approaches_taylor_hood():
-    """The E_A difference between P1-stabilized and Taylor–Hood shrinks under refinement."""
+    """The E_A difference between P1-stabilized and Taylor–Hood shrinks under uniform refinement
+    (h_bead and h_far together: with a fixed far field the coarse P1 far field dominates).
+
+    Run where the continuum problem is elliptic (α = 1.1, Δx = 0.02): at α = 1.012, Δx = 0.1
+    filaments near the bead are compressed below their natural length 1/α and the network
+    loses ellipticity (MODEL-NOTES 14), so E_A converges slowly for *both* discretizations."""
     diffs = []
     for h in (0.2, 0.1, 0.05):
-        common = dict(h_bead=h, domain_size=10.0, h_far=2.0, hold_time=0.0, dt=0.02)
+        common = dict(h_bead=h, domain_size=10.0, h_far=10 * h, hold_time=0.0, dt=0.005, alpha=1.1, displacement=0.02)
         th = simulate(Scene(discretization="taylor-hood", **common)).apparent_modulus
         p1 = simulate(Scene(discretization="p1-stabilized", **common)).apparent_modulus
         diffs.append(abs(p1 - th) / th)
     print("P1 vs TH relative E_A differences", diffs)
     rate = math.log(diffs[0] / diffs[-1]) / math.log(4)
-    assert diffs[-1] < diffs[0] and rate > 0.5, (diffs, rate)
+    # the O(h^2) consistency error of Eq. 37 predicts 2; measured 1.7 on these meshes
+    assert diffs[-1] < diffs[0] and rate > 1.3, (diffs, rate)
 
 
 def test_force_is_positive_resistance_and_relaxes():

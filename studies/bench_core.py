@@ -1,0 +1,27 @@
+"""Benchmark of the core solver (issue 2): regime V (τ_ve = τ_pe = 1) at the default mesh.
+
+Prints, for both discretizations run side by side: DOFs, steps, Newton iterations, wall
+time, and per Newton iteration the assembly time (residual + Jacobian) and the
+factorization + solve time.
+
+    python studies/bench_core.py [--quick] [--compile fast|real|none]
+"""
+import argparse
+
+from ngcyto import Scene, simulate
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--quick", action="store_true", help="loading only (10 steps)")
+parser.add_argument("--compile", default="fast", choices=("none", "fast", "real"))
+args = parser.parse_args()
+
+print(f"{'discretization':15s} {'DOFs':>6s} {'steps':>5s} {'Newton':>6s} {'wall s':>7s} {'asm/it ms':>9s} "
+      f"{'fact+solve/it ms':>16s} {'E_A':>9s}")
+for disc in ("taylor-hood", "p1-stabilized"):
+    scene = Scene(discretization=disc, hold_time=0.0 if args.quick else 1.0)
+    r = simulate(scene, compile=args.compile)
+    st = r.stats
+    it = max(st["newton_iterations"], 1)
+    print(f"{disc:15s} {st['ndof']:6d} {st['nsteps']:5d} {st['newton_iterations']:6d} {st['wall_time']:7.1f} "
+          f"{1e3 * st['assembly_time'] / it:9.1f} {1e3 * st['solve_time'] / it:16.1f} {r.apparent_modulus:9.5f}",
+          flush=True)
