@@ -87,3 +87,28 @@ def bead_domain(
 def bead_perimeter(symmetric: bool) -> float:
     """Length of the meshed part of the bead surface (pi a, or half of it)."""
     return math.pi * BEAD_DIAMETER / (2 if symmetric else 1)
+
+
+#: confined-compression column: base (fixed, impermeable), sides (rollers, impermeable), top (loaded, drained)
+BASE = "base"
+SIDE = "side"
+TOP = "top"
+
+
+def column(height: float = 1.0, width: float | None = None, h: float = 0.05, order: int = 1) -> ngs.Mesh:
+    """Rectangle [0, width] × [0, height] for the 1D consolidation test (Terzaghi).
+
+    Boundaries :data:`BASE` (y = 0), :data:`TOP` (y = height) and :data:`SIDE` (x = 0, width).
+    """
+    width = height / 10 if width is None else width
+    if not (height > 0 and width > 0 and 0 < h <= height):
+        raise ValueError(f"column: need height > 0, width > 0 and 0 < h <= height, got {height}, {width}, {h}")
+    rect = Rectangle(width, height).Face()
+    rect.edges.name = SIDE
+    rect.edges.Min(Y).name = BASE
+    rect.edges.Max(Y).name = TOP
+    rect.faces.name = "column"
+    mesh = ngs.Mesh(OCCGeometry(rect, dim=2).GenerateMesh(maxh=h))
+    if order > 1:
+        mesh.Curve(order)
+    return mesh

@@ -1,8 +1,10 @@
 """ngcyto: finite-strain poroviscoelastic cytoplasm probed by a bead (optical tweezers)."""
-from .problem import BoundarySpec, ConvergenceError, Prescribed, Problem
+from .experiments import EXPERIMENTS, BeadPull, ConfinedCompression, Experiment
+from .problem import BoundarySpec, ConvergenceError, Prescribed, Problem, Traction
 from .result import Result
 from .scene import Scene
 from .simulate import simulate
 
 __version__ = "0.1.0"
-__all__ = ["Scene", "simulate", "Result", "ConvergenceError", "Problem", "BoundarySpec", "Prescribed"]
+__all__ = ["Scene", "simulate", "Result", "ConvergenceError", "Problem", "BoundarySpec", "Prescribed", "Traction",
+           "Experiment", "BeadPull", "ConfinedCompression", "EXPERIMENTS"]

@@ -26,15 +26,20 @@ def _run(args: argparse.Namespace) -> int:
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
     result.save(out)
-    plot_forces(result, out / "forces.png")
     st = result.stats
-    print(f"scene          : {args.scene or 'default (regime V)'}  tau_ve={scene.tau_ve:g} tau_pe={scene.tau_pe:g}")
+    print(f"scene          : {args.scene or 'default (regime V)'}  experiment={scene.experiment} "
+          f"tau_ve={scene.tau_ve:g} tau_pe={scene.tau_pe:g}")
     print(f"discretization : {scene.discretization}, {st['nelements']} elements, {st['ndof']} DOFs")
     print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']}, "
           f"step halvings {st['step_halvings']}")
-    print(f"E_A (Eq. 45)   : {result.apparent_modulus:.6g}")
-    print(f"F end loading  : {result.force[result.loading_end]:.6g} (reaction {result.force_reaction[result.loading_end]:.6g})")
-    print(f"F end hold     : {result.force[-1]:.6g}")
+    if "force" in result.series:
+        plot_forces(result, out / "forces.png")
+        print(f"E_A (Eq. 45)   : {result.apparent_modulus:.6g}")
+        print(f"F end loading  : {result.force[result.loading_end]:.6g} "
+              f"(reaction {result.force_reaction[result.loading_end]:.6g})")
+        print(f"F end hold     : {result.force[-1]:.6g}")
+    if "settlement" in result.series:
+        print(f"settlement end : {result.settlement[-1]:.6g}")
     print(f"wall time      : {st['wall_time']:.1f} s (assembly {st['assembly_time']:.1f} s, solve {st['solve_time']:.1f} s)")
     print(f"written to     : {out}/ (scene.toml, timeseries.csv, timeseries.nc, summary.json, forces.png, fields/*.vtu)")
     return 0

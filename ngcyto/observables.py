@@ -66,3 +66,17 @@ def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: i
     df = np.diff(f[M:])
     keep = dx > 0
     return float(np.mean(df[keep] / dx[keep]))
+
+
+def bead_pressures(problem, bead: str) -> dict[str, float]:
+    """Mean |p|, |p_fl| and |p_pore| over the bead surface (for the regime signatures)."""
+    mesh = problem.mesh
+    region = mesh.Boundaries(bead)
+    vol = ngs.BoundaryFromVolumeCF
+    length = ngs.Integrate(1.0, mesh, ngs.BND, definedon=region)
+    out = {}
+    for name, cf in (("skeleton_pressure_bead", problem.p_cf), ("pore_fluid_pressure_bead", problem.p_fl_cf),
+                     ("pore_pressure_bead", problem.p_pore_cf)):
+        out[name] = float(ngs.Integrate(ngs.sqrt(vol(cf) ** 2), mesh, ngs.BND, definedon=region,
+                                        order=2 * problem.order_u + 2)) / length
+    return out

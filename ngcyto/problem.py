@@ -87,6 +87,15 @@ class Prescribed:
 
 
 @dataclass
+class Traction:
+    """Dead-load traction ``amplitude(t) * vector`` (per unit reference length/area) on ``region``."""
+
+    region: str
+    amplitude: Callable[[float], float]
+    vector: tuple[float, ...]
+
+
+@dataclass
 class BoundarySpec:
     """Boundary conditions of a problem.
 
@@ -94,10 +103,12 @@ class BoundarySpec:
     prescribed : non-zero values on some of those boundaries.
     pressure_dirichlet : '|'-joined drained boundaries (p_pore = 0); '' = no-flux everywhere.
     mean_zero_pressure : fix the pressure level by ∫ p_pore dX = 0 (MODEL-NOTES 13).
+    tractions : dead loads on parts of the boundary.
     """
 
     displacement_dirichlet: tuple[str, ...]
     prescribed: list[Prescribed] = field(default_factory=list)
+    tractions: list[Traction] = field(default_factory=list)
     pressure_dirichlet: str = ""
     mean_zero_pressure: bool = False
 
@@ -173,6 +184,9 @@ class Problem:
 
         if extra_residual is not None:
             residual = residual + extra_residual(trial, test)
+        # dead loads: −∫ t(t)·v dS on each loaded region (the amplitude is a Parameter set in set_time)
+        self._tractions = [(tr, ngs.Parameter(0.0)) for tr in bc.tractions]
+        v_test = ngs.CF(tuple(test[i] for i in range(d)))
         has_residual = s.has_fluid_flow or (not th and s.alpha_s > 0) or extra_residual is not None
         realc = compile == "real"
         if compile != "none":
@@ -182,6 +196,8 @@ class Problem:
         a += ngs.Variation(energy * self.dxq)
         if has_residual:
             a += residual * self.dxq
+        for tr, par in self._tractions:
+            a += -par * ngs.InnerProduct(ngs.CF(tuple(tr.vector)), v_test) * ngs.ds(definedon=mesh.Boundaries(tr.region))
 
         # --- Dirichlet bookkeeping ----------------------------------------
         self.free = np.array(list(fes.FreeDofs()), dtype=bool)
@@ -262,10 +278,13 @@ class Problem:
         return F * self.effective_stress() - self.p_cf * J * ngs.Inv(F).trans
 
     # ------------------------------------------------------------------ state
-    def set_dirichlet(self, t: float) -> None:
+    def set_time(self, t: float) -> None:
+        """Boundary data at time t: Dirichlet values and traction amplitudes."""
         v = self.gf.vec.FV().NumPy()
         for pr, mask, values in self._prescribed:
             v[mask] = pr.amplitude(t) * values
+        for tr, par in self._tractions:
+            par.Set(tr.amplitude(t))
 
     def snapshot(self) -> np.ndarray:
         return self.gf.vec.FV().NumPy().copy()
@@ -356,7 +375,7 @@ class Problem:
         """Step from t0 to t1, halving the step (recursively, bounded) when Newton fails."""
         state = self.snapshot()
         self.set_step(t1 - t0)
-        self.set_dirichlet(t1)
+        self.set_time(t1)
         ok, hist = self.newton()
         if ok:
             self.commit()

@@ -22,6 +22,7 @@ SPLITS = ("j-2/d", "j-2")
 OUTER_BCS = ("clamped", "traction-free")
 INTEGRATORS = ("midpoint", "backward-euler")
 STAB_MODULI = ("filament", "eq38")
+EXPERIMENTS = ("bead-pull", "confined-compression")
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,11 @@ class Scene:
 
     Experiment
     ----------
+    experiment : ``"bead-pull"`` (Section 4) or ``"confined-compression"`` (1D consolidation,
+        Terzaghi; uses ``load``, ``column_height``, ``hold_time`` as its duration and ``h_bead``
+        as its element size).
+    load : step traction on the drained top of the column (compressive for load > 0).
+    column_height : height of the column (its width is a tenth of it).
     domain_size : side L of the square (≥ 5 bead diameters).
     displacement : bead travel Δx during loading at unit speed.
     hold_time : duration of the hold after loading.
@@ -72,6 +78,9 @@ class Scene:
     viscoelastic_arrangement: str = "maxwell"
     viscoelastic_weight: str = "paper"
     isochoric_split: str = "j-2/d"
+    experiment: str = "bead-pull"
+    load: float = 1e-4
+    column_height: float = 1.0
     domain_size: float = 100.0
     displacement: float = 0.1
     hold_time: float = 1.0
@@ -121,6 +130,8 @@ class Scene:
         num("phi0", 0, 1, lo_open=True, hi_open=True)
         num("h_over_r", 0, 10, lo_open=True)
         num("domain_size", 5.0, 1e4)
+        num("load", -1.0, 1.0)
+        num("column_height", 0, 1e3, lo_open=True)
         num("displacement", 0, 0.45, lo_open=True)
         num("hold_time", 0, 1e6)
         num("alpha_s", 0, 100)
@@ -131,6 +142,7 @@ class Scene:
         num("newton_atol", 0, 1e-2, lo_open=True)
         num("newton_max_iterations", 1, 1000, integer=True)
         num("max_step_halvings", 0, 30, integer=True)
+        choice("experiment", EXPERIMENTS)
         choice("viscoelastic_arrangement", ARRANGEMENTS)
         choice("viscoelastic_weight", VE_WEIGHTS)
         choice("isochoric_split", SPLITS)
@@ -176,7 +188,8 @@ class Scene:
 
     @property
     def loading_time(self) -> float:
-        return self.displacement  # unit speed
+        """Duration of the loading phase: the ramp at unit speed (bead) or 0 (step load)."""
+        return self.displacement if self.experiment == "bead-pull" else 0.0
 
     def time_step(self, h_min: float) -> float:
         """Δt of Eq. 41 (``dt="paper"``) or the fixed ``dt``."""

@@ -8,6 +8,7 @@
 # %%
 import sys
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -29,5 +30,8 @@ for arrangement in ("maxwell", "sls"):
                      r.force_skeleton[r.loading_end], r.force_pore[r.loading_end], r.stats["wall_time"]))
         print("%-8s %-4s E_A=%9.5f F_load=%9.5f F_end=%9.5f relaxed=%6.3f F_sk=%9.5f F_pore=%9.5f (%.0fs)" % rows[-1],
               flush=True)
-np.savetxt("arrangements.csv", np.array([r[2:] for r in rows]), delimiter=",",
+out = Path(__file__).parent / "out"
+out.mkdir(exist_ok=True)
+np.savetxt(out / ("arrangements_quick.csv" if QUICK else "arrangements.csv"), np.array([r[2:] for r in rows]), delimiter=",",
            header="E_A,F_load,F_end,relaxed,F_sk_load,F_pore_load,wall", comments="")
+# rows are in the order maxwell I..VII, sls I..VII

@@ -62,7 +62,7 @@ def solve(scene, maxh):
     pb = Problem(scene, mesh, bc, extra_residual=source)
     pb.initialize()
     pb.set_step(1.0)
-    pb.set_dirichlet(1.0)
+    pb.set_time(1.0)
     ok, hist = pb.newton()
     assert ok, hist
     e = pb.u_cf - u_ex

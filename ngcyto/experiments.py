@@ -1,0 +1,116 @@
+"""Experiments: geometry, boundary conditions, time grid and observables of a test.
+
+An experiment is any object with the four methods of :class:`Experiment`; ``simulate``
+runs it.  Two ship with ngcyto:
+
+* :class:`BeadPull` — the paper's stress-relaxation test (Section 4): bead moved at unit
+  speed by Δx, then held; observables: forces of Eqs. 42–43, reaction, E_A (Eq. 45).
+* :class:`ConfinedCompression` — a 1D consolidation column (Terzaghi): base fixed and
+  impermeable, sides on rollers and impermeable, a step load on the drained top;
+  observable: the settlement.
+
+A user-defined experiment subclasses :class:`Experiment` (see
+``studies/custom_experiment.py``) and is passed as ``simulate(scene, experiment=...)``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import ngsolve as ngs
+
+from geometry import BASE, BEAD, OUTER, SIDE, SYMMETRY, TOP, bead_domain, column
+
+from .observables import apparent_modulus, bead_forces, bead_pressures
+from .problem import BoundarySpec, Prescribed, Problem, Traction
+from .scene import Scene
+
+
+def uniform_grid(t_load: float, t_hold: float, dt: float) -> tuple[np.ndarray, int]:
+    """Uniform steps through loading (ending exactly at t_load) and through the hold."""
+    if t_load > 0:
+        n_load = max(2, math.ceil(t_load / dt - 1e-9))
+        t = np.linspace(0.0, t_load, n_load + 1)
+    else:
+        n_load, t = 0, np.zeros(1)
+    if t_hold > 0:
+        n_hold = max(1, math.ceil(t_hold / dt - 1e-9))
+        t = np.concatenate([t, t_load + np.linspace(0.0, t_hold, n_hold + 1)[1:]])
+    return t, n_load
+
+
+class Experiment:
+    """Base class: override ``mesh``, ``boundary_spec`` and ``observe``; the rest has defaults."""
+
+    name = "experiment"
+
+    def mesh(self, scene: Scene) -> ngs.Mesh:
+        raise NotImplementedError
+
+    def boundary_spec(self, scene: Scene) -> BoundarySpec:
+        raise NotImplementedError
+
+    def time_grid(self, scene: Scene) -> tuple[np.ndarray, int]:
+        """Times (starting at 0) and the index of the end of loading."""
+        return uniform_grid(scene.loading_time, scene.hold_time, scene.time_step(scene.h_bead))
+
+    def observe(self, problem: Problem, scene: Scene, t: float) -> dict[str, float]:
+        """Scalar observables of the current state (each becomes a time series)."""
+        return {}
+
+    def summarize(self, series: dict[str, np.ndarray], loading_end: int, scene: Scene) -> dict:
+        """Derived scalars (e.g. the apparent modulus)."""
+        return {}
+
+
+class BeadPull(Experiment):
+    name = "bead-pull"
+
+    def mesh(self, scene):
+        order = 2 if scene.discretization == "taylor-hood" else 1
+        return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=order)
+
+    def boundary_spec(self, scene):
+        """Bead: u = (Δx(t), 0); outer: clamped or traction-free; symmetry line: u_y = 0, no flux."""
+        outer = f"|{OUTER}" if scene.outer_boundary == "clamped" else ""
+        sym = f"|{SYMMETRY}" if scene.symmetric else ""
+        ramp = scene.displacement
+        return BoundarySpec(
+            displacement_dirichlet=(BEAD + outer, BEAD + outer + sym),
+            prescribed=[Prescribed(0, BEAD, lambda t: min(t, ramp))],
+            # with the whole boundary clamped and no flux, the pressure level is free (MODEL-NOTES 13)
+            mean_zero_pressure=scene.outer_boundary == "clamped",
+        )
+
+    def observe(self, problem, scene, t):
+        out = {"bead_displacement": min(t, scene.displacement)}
+        out.update(bead_forces(problem, BEAD, scene.symmetric))
+        out.update(bead_pressures(problem, BEAD))
+        return out
+
+    def summarize(self, series, loading_end, scene):
+        return {"apparent_modulus": apparent_modulus(series["bead_displacement"], series["force"], loading_end)}
+
+
+class ConfinedCompression(Experiment):
+    """1D consolidation: the drained top (p_pore = 0) carries the step traction −load·e_y."""
+
+    name = "confined-compression"
+
+    def mesh(self, scene):
+        order = 2 if scene.discretization == "taylor-hood" else 1
+        return column(scene.column_height, h=scene.h_bead, order=order)
+
+    def boundary_spec(self, scene):
+        load = scene.load
+        return BoundarySpec(displacement_dirichlet=(f"{BASE}|{SIDE}", BASE), pressure_dirichlet=TOP,
+                            tractions=[Traction(TOP, lambda t: load if t > 0 else 0.0, (0.0, -1.0))])
+
+    def observe(self, problem, scene, t):
+        mesh = problem.mesh
+        width = ngs.Integrate(1.0, mesh, ngs.BND, definedon=mesh.Boundaries(TOP))
+        uy_top = ngs.Integrate(problem.u_cf[1], mesh, ngs.BND, definedon=mesh.Boundaries(TOP)) / width
+        return {"settlement": -uy_top}
+
+
+EXPERIMENTS = {e.name: e for e in (BeadPull(), ConfinedCompression())}
