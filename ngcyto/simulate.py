@@ -23,13 +23,14 @@ def bead_boundary_spec(scene: Scene):
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
              compile: str = "none", mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
-             linear_solver: str = "umfpack") -> Result:
+             linear_solver: str = "umfpack", callback=None) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.
     compile : ``"none"``, ``"fast"`` (NGSolve Compile) or ``"real"`` (C++ compilation; needs ngscxx on PATH).
     mesh : reuse a mesh (must match the experiment's geometry).
     vtk_dir : write p, p_fl, p_pore, u, J, φ at ``scene.output_times`` there (and a failed state).
+    callback : ``callback(problem, t)`` after every converged step (sampling fields, custom output).
     """
     scene = scene or Scene()
     experiment = experiment or EXPERIMENTS[scene.experiment]
@@ -63,6 +64,8 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
             problem.advance(float(t0), float(t1), failure_dir=vtk_dir)
             obs = record(float(t1), problem.stats["newton_iterations"] - before)
             jmin = min(jmin, problem.min_jacobian())
+            if callback is not None:
+                callback(problem, float(t1))
             while pending and pending[0] <= t1 + 0.5 * (t1 - t0):
                 if vtk_dir is not None:
                     vtk_files.append(write_fields(problem, vtk_dir, float(t1)))

@@ -1,0 +1,60 @@
+"""Sampling and plotting the pressure fields p, p_fl, p_pore near the bead (Fig. 5 a–f)."""
+from __future__ import annotations
+
+import numpy as np
+
+FIELDS = ("p", "p_fl", "p_pore")
+
+
+class FieldSnapshots:
+    """``simulate(..., callback=FieldSnapshots(times))`` samples p, p_fl, p_pore on a grid
+    around the bead at the steps nearest to ``times``."""
+
+    def __init__(self, times=(0.1, 0.2), extent: float = 1.5, n: int = 81, symmetric: bool = True):
+        self.times = sorted(times)
+        self.x = np.linspace(-extent, extent, n)
+        self.y = np.linspace(0.0 if symmetric else -extent, extent, n // 2 + 1 if symmetric else n)
+        self.data: dict[float, dict[str, np.ndarray]] = {}
+        self._last = None
+
+    def __call__(self, problem, t: float) -> None:
+        dt = t - self._last if self._last is not None else t
+        self._last = t
+        for T in self.times:
+            if T not in self.data and abs(t - T) <= 0.5 * dt + 1e-12:
+                self.data[T] = self._sample(problem)
+
+    def _sample(self, problem) -> dict[str, np.ndarray]:
+        X, Y = np.meshgrid(self.x, self.y)
+        inside = X**2 + Y**2 > 0.5**2 * 1.0001
+        out = {k: np.full(X.shape, np.nan) for k in FIELDS}
+        cfs = dict(p=problem.p_cf, p_fl=problem.p_fl_cf, p_pore=problem.p_pore_cf)
+        mesh = problem.mesh
+        pts = mesh(X[inside], Y[inside])
+        for k, cf in cfs.items():
+            out[k][inside] = cf(pts).ravel()
+        return out
+
+    def plot(self, path=None, title: str = ""):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        times = sorted(self.data)
+        fig, axes = plt.subplots(len(times), 3, figsize=(12, 2.4 * len(times) + 0.6), squeeze=False)
+        for i, T in enumerate(times):
+            for j, k in enumerate(FIELDS):
+                ax = axes[i, j]
+                v = self.data[T][k]
+                lim = np.nanmax(np.abs(v)) or 1.0
+                im = ax.pcolormesh(self.x, self.y, v, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+                ax.set_aspect("equal")
+                ax.set_title(f"{k} at t = {T:g}")
+                fig.colorbar(im, ax=ax, shrink=0.8)
+        fig.suptitle(title)
+        fig.tight_layout()
+        if path is not None:
+            fig.savefig(path, dpi=110)
+            plt.close(fig)
+        return fig
