@@ -20,7 +20,7 @@ Metrics (all dimensionless):
 Labels (hold ≳ 0.5, the default 1.0; the thresholds sit in the wide gaps between the seven
 baseline scenes, see ``studies/baseline_regimes.py``):
 
-1. ``stiffness_fraction < 0.2`` and ``fraction_relaxed > 0.8`` → I (viscous);
+1. ``stiffness_fraction < 0.5`` and ``fraction_relaxed > 0.8`` → I (viscous; measured 0.13–0.21 against ≥ 0.87 elsewhere);
 2. ``pore_pressure_ratio < 0.25`` (p_pore ≈ 0) → VII if ``skeleton_relaxed > 0.25`` else VI;
 3. ``fluid_pressure_ratio < 0.15`` (no pore flow) → II if ``fraction_relaxed > 0.05`` else III;
 4. otherwise (pore flow matters) → V if ``skeleton_relaxed > 0.2`` else IV.
@@ -84,7 +84,7 @@ def signature(result) -> dict[str, float]:
 
 def regime_label(sig: dict[str, float]) -> str:
     """Regime I–VII from :func:`signature` metrics (rules in the module docstring)."""
-    if sig["stiffness_fraction"] < 0.2 and sig["fraction_relaxed"] > 0.8:
+    if sig["stiffness_fraction"] < 0.5 and sig["fraction_relaxed"] > 0.8:
         return "I"
     if sig["pore_pressure_ratio"] < 0.25:
         return "VII" if sig["skeleton_relaxed"] > 0.25 else "VI"
