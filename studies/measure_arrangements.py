@@ -16,14 +16,16 @@ from ngcyto import Scene, simulate
 
 QUICK = "--quick" in sys.argv
 REGIMES = ["I", "II", "III", "IV", "V", "VI", "VII"]
-mesh_fields = dict(h_bead=0.1, h_far=10.0) if QUICK else dict(h_bead=0.05, h_far=10.0)
+mesh_fields = dict(h_bead=0.2, h_far=10.0) if QUICK else dict(h_bead=0.05, h_far=10.0)
+if QUICK:
+    REGIMES = ["II", "III"]
 rows = []
 for arrangement in ("maxwell", "sls"):
     for reg in REGIMES:
         path = resources.files("ngcyto") / "scenes" / f"regime-{reg}.toml"
         scene = Scene.from_toml(path).replace(viscoelastic_arrangement=arrangement, **mesh_fields)
         if QUICK:
-            scene = scene.replace(hold_time=min(scene.hold_time, 0.3))
+            scene = scene.replace(hold_time=min(scene.hold_time, 0.2), dt=0.02)
         r = simulate(scene, compile="fast")
         f_load = r.force[r.loading_end]
         rows.append((arrangement, reg, r.apparent_modulus, f_load, r.force[-1], 1 - r.force[-1] / f_load,

@@ -17,11 +17,12 @@ from ngcyto import Scene, simulate
 QUICK = "--quick" in sys.argv
 out = Path(__file__).parent / "out"
 out.mkdir(exist_ok=True)
-meshes = [0.1] if QUICK else [0.1, 0.05, 0.025]
+meshes = [0.2] if QUICK else [0.1, 0.05, 0.025]
 variants = [("taylor-hood", {}), ("p1-stabilized", dict(stabilization_modulus="filament")),
             ("p1-stabilized", dict(stabilization_modulus="eq38")), ("p1-stabilized", dict(alpha_s=0.0))]
 rows = []
-for tau_pe in (5e3, 1.0):
+TAU_PES = (5e3,) if QUICK else (5e3, 1.0)
+for tau_pe in TAU_PES:
     for h in meshes:
         for disc, extra in variants:
             scene = Scene(tau_ve=200.0, tau_pe=tau_pe, discretization=disc, h_bead=h, hold_time=0.0, dt=0.01, **extra)
@@ -38,7 +39,7 @@ with open(out / "p1_vs_th.csv", "w") as fh:
 # %% [markdown]
 # Relative E_A difference against Taylor–Hood on the same mesh:
 # %%
-for tau_pe in (5e3, 1.0):
+for tau_pe in TAU_PES:
     for h in meshes:
         sel = [r for r in rows if r[0] == tau_pe and r[1] == h]
         ref = sel[0][3]
