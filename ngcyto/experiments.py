@@ -78,6 +78,8 @@ class BeadPull(Experiment):
         return BoundarySpec(
             displacement_dirichlet=(BEAD + outer, BEAD + outer + sym),
             prescribed=[Prescribed(0, BEAD, lambda t: min(t, ramp))],
+            # Brinkman: no-slip on the bead and the outer wall; w_y = 0 on the symmetry line
+            velocity_dirichlet=(f"{BEAD}|{OUTER}", f"{BEAD}|{OUTER}" + sym),
             # with the whole boundary clamped and no flux, the pressure level is free (MODEL-NOTES 13)
             mean_zero_pressure=scene.outer_boundary == "clamped",
         )
@@ -104,6 +106,7 @@ class ConfinedCompression(Experiment):
     def boundary_spec(self, scene):
         load = scene.load
         return BoundarySpec(displacement_dirichlet=(f"{BASE}|{SIDE}", BASE), pressure_dirichlet=TOP,
+                            velocity_dirichlet=(f"{BASE}|{SIDE}", f"{BASE}|{SIDE}"),
                             tractions=[Traction(TOP, lambda t: load if t > 0 else 0.0, (0.0, -1.0))])
 
     def observe(self, problem, scene, t):

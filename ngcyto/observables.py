@@ -43,10 +43,17 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
 
     f_sk = -integral((1 - phi) * Pn[0])
     f_pore = integral(phi * p_pore * cof_n[0])
+    f_vis = 0.0
+    if getattr(problem, "brinkman", False):
+        from .brinkman import viscous_traction
+
+        tv = viscous_traction(vol(problem.F_cf), vol(problem.grad_w_cf), problem.scene.tau_vis, n)
+        f_vis = -integral(phi * tv[0])  # Eq. 43 F_vis with n̂ = −n
+        f_pore += f_vis
     f_tr = -integral(Pn[0])
     f_react = scale * problem.reaction(0, bead)
     return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_traction=f_tr,
-                force_reaction=f_react)
+                force_reaction=f_react, force_viscous=f_vis)
 
 
 def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: int, exclude: float = 0.1) -> float:

@@ -31,6 +31,7 @@ import numpy as np
 import ngsolve as ngs
 from ngsolve.comp import IntegrationRuleSpace
 
+from .brinkman import brinkman_flux_residual, brinkman_residual
 from .darcy import darcy_residual
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
 from .materials import network_energy, pore_fluid_energy, pore_fluid_pressure
@@ -104,11 +105,15 @@ class BoundarySpec:
     pressure_dirichlet : '|'-joined drained boundaries (p_pore = 0); '' = no-flux everywhere.
     mean_zero_pressure : fix the pressure level by ∫ p_pore dX = 0 (MODEL-NOTES 13).
     tractions : dead loads on parts of the boundary.
+    velocity_dirichlet : per component of the Brinkman velocity w, where it is 0 (no-slip / symmetry).
     """
 
     displacement_dirichlet: tuple[str, ...]
     prescribed: list[Prescribed] = field(default_factory=list)
     tractions: list[Traction] = field(default_factory=list)
+    velocity_dirichlet: tuple[str, ...] | None = None
+    #: hold every displacement DOF at its prescribed value (a rigid skeleton: flow-only verification)
+    fixed_skeleton: bool = False
     pressure_dirichlet: str = ""
     mean_zero_pressure: bool = False
 
@@ -129,6 +134,17 @@ class Problem:
 
         comps = [ngs.H1(mesh, order=self.order_u, dirichlet=bc.displacement_dirichlet[i]) for i in range(d)]
         spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
+        self.brinkman = s.has_brinkman
+        if self.brinkman:
+            # Taylor–Hood: P2 w / P1 p (Stokes-stable); P1-stabilized: MINI (P1 + cubic bubble) for w
+            wdir = bc.velocity_dirichlet or bc.displacement_dirichlet
+            for i in range(d):
+                Wi = ngs.H1(mesh, order=2 if th else 1, dirichlet=wdir[i])
+                if not th:
+                    Wi.SetOrder(ngs.TRIG, 3)
+                    Wi.Update()
+                spaces.append(Wi)
+        self.iw = d + 1
         if bc.mean_zero_pressure:
             spaces.append(ngs.NumberSpace(mesh))
         self.fes = fes = ngs.FESpace(spaces)
@@ -172,12 +188,25 @@ class Problem:
         if bc.mean_zero_pressure:
             energy = energy + trial[-1] * p
         residual = ngs.CF(0)
+        self.p_dt = ngs.Parameter(0.0)
         if s.has_fluid_flow:
             u_old_grad = ngs.CF(tuple(ngs.grad(self.gf_old.components[i]) for i in range(d)), dims=(d, d))
             F_theta = deformation_gradient(self.theta * grad_u + (1 - self.theta) * u_old_grad)
-            grad_p_theta = self.theta * ngs.grad(p) + (1 - self.theta) * ngs.grad(self.gf_old.components[self.ip])
             J_old = jacobian(deformation_gradient(u_old_grad))
-            residual = residual + darcy_residual(q, J_old, F_theta, grad_p_theta, ngs.grad(q), self.p_dt_tau)
+            if self.brinkman:
+                iw = self.iw
+                w = ngs.CF(tuple(trial[iw + i] for i in range(d)))
+                wt = ngs.CF(tuple(test[iw + i] for i in range(d)))
+                gw = ngs.CF(tuple(ngs.grad(trial[iw + i]) for i in range(d)), dims=(d, d))
+                gwt = ngs.CF(tuple(ngs.grad(test[iw + i]) for i in range(d)), dims=(d, d))
+                w_old = ngs.CF(tuple(self.gf_old.components[iw + i] for i in range(d)))
+                w_theta = self.theta * w + (1 - self.theta) * w_old
+                residual = residual + (J_old - 1) * q + brinkman_flux_residual(ngs.grad(q), J_old, F_theta, w_theta,
+                                                                               self.p_dt)
+                residual = residual + brinkman_residual(F, ngs.grad(p), w, gw, wt, gwt, s.tau_pe, s.tau_vis, self.p_dt)
+            else:
+                grad_p_theta = self.theta * ngs.grad(p) + (1 - self.theta) * ngs.grad(self.gf_old.components[self.ip])
+                residual = residual + darcy_residual(q, J_old, F_theta, grad_p_theta, ngs.grad(q), self.p_dt_tau)
         if not th and s.alpha_s > 0:
             mu = stabilization_modulus(s.stabilization_modulus, C, s.alpha, s.isochoric_split)
             residual = residual + stabilization_residual(F, ngs.grad(p), ngs.grad(q), s.alpha_s, mu)
@@ -200,7 +229,12 @@ class Problem:
             a += -par * ngs.InnerProduct(ngs.CF(tuple(tr.vector)), v_test) * ngs.ds(definedon=mesh.Boundaries(tr.region))
 
         # --- Dirichlet bookkeeping ----------------------------------------
-        self.free = np.array(list(fes.FreeDofs()), dtype=bool)
+        self.freedofs = ngs.BitArray(fes.FreeDofs())
+        if bc.fixed_skeleton:
+            for i in range(d):
+                for k in fes.Range(i):
+                    self.freedofs[k] = False
+        self.free = np.array(list(self.freedofs), dtype=bool)
         self._prescribed = []
         scratch = ngs.GridFunction(fes)
         for pr in bc.prescribed:
@@ -238,6 +272,10 @@ class Problem:
         self.p_cf = self.p_pore_cf - self.p_fl_cf  # skeleton pressure (Eq. 28)
         self.phi_cf = porosity(J, s.phi0)
         self.S_hyp_cf = second_piola_kirchhoff(self.psi_hyp, C)
+        if self.brinkman:
+            iw = self.iw
+            self.w_cf = ngs.CF(tuple(gf.components[iw + i] for i in range(d)))
+            self.grad_w_cf = ngs.CF(tuple(ngs.grad(gf.components[iw + i]) for i in range(d)), dims=(d, d))
 
     def maxwell_stress(self) -> ngs.CoefficientFunction:
         """S_ve of the current (committed) state as a CF usable anywhere (volume or boundary).
@@ -298,6 +336,7 @@ class Problem:
         self.p_decay.Set(decay_factor(dt, s.tau_ve))
         self.p_wtheta.Set(w * s.theta_ve)
         self.p_dt_tau.Set(dt / s.tau_pe if s.has_fluid_flow else 0.0)
+        self.p_dt.Set(dt)
 
     def _residual_norm(self) -> float:
         """Assemble the residual at the current iterate; keep the unmasked copy for reactions."""
@@ -329,7 +368,7 @@ class Problem:
             t0 = time.perf_counter()
             self.a.AssembleLinearization(self.gf.vec)
             t1 = time.perf_counter()
-            inv = self.a.mat.Inverse(self.fes.FreeDofs(), inverse=self.linear_solver)
+            inv = self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver)
             du.data = inv * self.res
             t2 = time.perf_counter()
             self.stats["assembly_time"] += t1 - t0

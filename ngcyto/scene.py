@@ -33,6 +33,9 @@ class Scene:
     -------
     tau_ve : viscoelastic timescale τ_ve = V t_ve / a (Table 1); ``inf`` = no relaxation.
     tau_pe : poroelastic timescale τ_pe = V a / (c k); ``inf`` = impermeable (incompressible mixture).
+    tau_vis : viscous timescale τ_vis = V μ / (c a) of the Brinkman term (Section 5.2); ``None``
+        (omitted in TOML) = Darcy flow.  With a finite τ_pe it adds the perfusion velocity w as an
+        unknown with no-slip on every surface.
     theta_ve : Maxwell-to-hyperelastic stress ratio θ_ve (Eq. 17); 0 = no Maxwell branch.
     alpha : filament pre-stretch α ≥ 1 (Eq. 16).
     phi0 : initial porosity φ0 (Eq. 4a); enters only the force split of Eqs. 42–43.
@@ -71,6 +74,7 @@ class Scene:
 
     tau_ve: float = 1.0
     tau_pe: float = 1.0
+    tau_vis: float | None = None
     theta_ve: float = 0.835
     alpha: float = 1.012
     phi0: float = 0.8
@@ -125,6 +129,12 @@ class Scene:
         inf = math.inf
         num("tau_ve", 0, inf, lo_open=True, allow_inf=True)
         num("tau_pe", 0, inf, lo_open=True, allow_inf=True)
+        if self.tau_vis is not None:
+            if isinstance(self.tau_vis, bool) or not isinstance(self.tau_vis, (int, float)) \
+                    or not math.isfinite(self.tau_vis) or self.tau_vis <= 0:
+                raise ValueError(f"tau_vis={self.tau_vis!r}: allowed range (0, inf) (finite), "
+                                 "or omit it (None) for Darcy flow")
+            object.__setattr__(self, "tau_vis", float(self.tau_vis))
         num("theta_ve", 0, 1e3)
         num("alpha", 1.0, 2.0)
         num("phi0", 0, 1, lo_open=True, hi_open=True)
@@ -182,6 +192,11 @@ class Scene:
         return math.isfinite(self.tau_pe)
 
     @property
+    def has_brinkman(self) -> bool:
+        """True when the perfusion velocity w is an unknown (Brinkman flow with a finite τ_pe)."""
+        return self.tau_vis is not None and self.has_fluid_flow
+
+    @property
     def has_history(self) -> bool:
         """True when the Maxwell branch relaxes (finite τ_ve and θ_ve > 0): history at integration points."""
         return math.isfinite(self.tau_ve) and self.theta_ve > 0
@@ -228,6 +243,8 @@ class Scene:
     def to_toml(self, path: str | Path | None = None) -> str:
         lines = ["[scene]"]
         for k, v in self.to_dict().items():
+            if v is None:  # TOML has no null: an omitted key means the default (None)
+                continue
             lines.append(f"{k} = {_toml_value(v)}")
         text = "\n".join(lines) + "\n"
         if path is not None:

@@ -1,0 +1,67 @@
+# %% [markdown]
+# # Brinkman flow shifts the phase boundaries (paper Fig. 7b, Section 5.2)
+#
+# **Question.** How does the cytosol viscosity (τ_vis) change E_A(τ_pe) at τ_ve = 200, and where do the
+# III→IV and IV→VI transitions move?  **Expected** (Section 5.2): Brinkman and Darcy agree at long τ_pe;
+# at moderate τ_pe Brinkman gives a larger E_A and the transitions move to shorter τ_pe.
+#
+# On a 1D cut the gradient threshold of Eq. 46 (gE_pe = 10^-3) is sensitive to the sampling, so per
+# curve we report the τ_pe where E_A has fallen 5 % of its range below the incompressible plateau
+# (III→IV) and where it is 5 % of the range above the compressible plateau (IV→VI).
+#
+# Run: `python studies/brinkman_fig7b.py [--quick]`; writes `studies/out/brinkman_fig7b.{png,csv}`.
+# %%
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ngcyto import Scene, simulate  # noqa: E402
+
+QUICK = "--quick" in sys.argv
+OUT = Path(__file__).parent / "out"
+OUT.mkdir(parents=True, exist_ok=True)
+TAU_PES = np.logspace(-4, 3, 4 if QUICK else 15)
+TAU_VIS = (None, 1e-4) if QUICK else (None, 1e-6, 1e-5, 1e-4)
+mesh = dict(h_bead=0.2, domain_size=20.0, h_far=2.0) if QUICK else {}
+# %%
+curves = {}
+for tv in TAU_VIS:
+    E = []
+    for tp in TAU_PES:
+        r = simulate(Scene(tau_ve=200.0, tau_pe=float(tp), tau_vis=tv, hold_time=0.0, dt=0.01, **mesh), compile="fast")
+        E.append(r.apparent_modulus)
+        print(f"tau_vis={tv} tau_pe={tp:9.3g} E_A={E[-1]:.5f} ndof={r.stats['ndof']}", flush=True)
+    curves[tv] = np.array(E)
+
+
+def transitions(E):
+    hi, lo = E[-1], E[0]
+    span = hi - lo
+    lt = np.log10(TAU_PES)
+    # E_A increases with τ_pe: III→IV where E drops 5 % of the span below the plateau, IV→VI 5 % above the floor
+    t34 = 10 ** np.interp(hi - 0.05 * span, E, lt)
+    t46 = 10 ** np.interp(lo + 0.05 * span, E, lt)
+    return t34, t46
+
+
+with open(OUT / "brinkman_fig7b.csv", "w") as fh:
+    fh.write("tau_pe," + ",".join("darcy" if tv is None else f"tau_vis={tv:g}" for tv in TAU_VIS) + "\n")
+    for i, tp in enumerate(TAU_PES):
+        fh.write(f"{tp}," + ",".join(str(curves[tv][i]) for tv in TAU_VIS) + "\n")
+fig, ax = plt.subplots(figsize=(5.5, 4))
+for tv in TAU_VIS:
+    t34, t46 = transitions(curves[tv])
+    label = "Darcy" if tv is None else f"Brinkman τ_vis = {tv:g}"
+    print(f"{label:24s}: III→IV at τ_pe ≈ {t34:.3g}, IV→VI at τ_pe ≈ {t46:.3g}")
+    ax.semilogx(TAU_PES, curves[tv], "o-", ms=3, label=label)
+ax.set_xlabel("τ_pe")
+ax.set_ylabel("E_A")
+ax.set_title("τ_ve = 200 (Fig. 7b)")
+ax.legend()
+fig.tight_layout()
+fig.savefig(OUT / "brinkman_fig7b.png", dpi=110)

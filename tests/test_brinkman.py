@@ -1,0 +1,168 @@
+"""Darcy–Brinkman flow: channel profile through a rigid porous medium, manufactured solution,
+and the Darcy limit of the bead pull."""
+import math
+
+import numpy as np
+import ngsolve as ngs
+import pytest
+from netgen.occ import OCCGeometry, Rectangle, X, Y
+
+from conftest import fitted_order
+from ngcyto import BoundarySpec, Prescribed, Problem, Scene, simulate
+from ngcyto.problem import mixture_step_energy
+
+G = 1e-3  # pressure gradient along the channel
+
+
+def channel_mesh(h, order):
+    r = Rectangle(2.0, 1.0).Face().Move((0, -0.5, 0))
+    r.edges.name = "wall"
+    r.edges.Min(X).name, r.edges.Max(X).name = "inlet", "outlet"
+    mesh = ngs.Mesh(OCCGeometry(r, dim=2).GenerateMesh(maxh=h))
+    mesh.Curve(order)
+    return mesh
+
+
+def channel(tau_vis, disc="taylor-hood", h=0.05, tau_pe=1.0):
+    """Rigid skeleton (u = 0 everywhere), p_pore = G (2 − x) imposed at inlet/outlet, no-slip walls."""
+    scene = Scene(tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, discretization=disc, dt=1.0,
+                  time_integrator="backward-euler", h_bead=0.1, h_far=1.0)
+    mesh = channel_mesh(h, 2 if disc == "taylor-hood" else 1)
+    every = "wall|inlet|outlet"
+    bc = BoundarySpec(displacement_dirichlet=(every, every), pressure_dirichlet="inlet|outlet",
+                      velocity_dirichlet=("wall", "wall"), fixed_skeleton=True,
+                      prescribed=[Prescribed(2, "inlet", lambda t: 1.0, ngs.CF(2 * G))])
+    pb = Problem(scene, mesh, bc)
+    pb.initialize()
+    pb.set_step(1.0)
+    pb.set_time(1.0)
+    ok, hist = pb.newton()
+    assert ok, hist
+    return pb, mesh
+
+
+def brinkman_profile(y, tau_vis, tau_pe=1.0):
+    d = math.sqrt(tau_vis / tau_pe)
+    return G / tau_pe * (1 - np.cosh(y / d) / np.cosh(0.5 / d))
+
+
+@pytest.mark.parametrize("disc", ["taylor-hood", "p1-stabilized"])
+def test_channel_profile_is_the_cosh_solution(disc):
+    tau_vis = 0.01  # boundary layer δ = 0.1
+    pb, mesh = channel(tau_vis, disc, h=0.05 if disc == "taylor-hood" else 0.025)
+    ys = np.linspace(-0.49, 0.49, 25)
+    wx = np.array([pb.w_cf[0](mesh(1.0, y)) for y in ys])
+    wy = np.array([pb.w_cf[1](mesh(1.0, y)) for y in ys])
+    exact = brinkman_profile(ys, tau_vis)
+    assert np.abs(wx - exact).max() < 0.01 * G
+    assert np.abs(wy).max() < 1e-3 * G
+
+
+def test_channel_darcy_limit_is_plug_flow():
+    pb, mesh = channel(1e-6, "taylor-hood", h=0.05)
+    ys = np.linspace(-0.3, 0.3, 7)
+    wx = np.array([pb.w_cf[0](mesh(1.0, y)) for y in ys])
+    assert np.abs(wx - G).max() < 1e-3 * G  # w = −(1/τ_pe) ∇p away from the walls
+
+
+def test_channel_error_falls_with_refinement():
+    errs, hs = [], (0.2, 0.1, 0.05)
+    for h in hs:
+        pb, mesh = channel(0.01, "taylor-hood", h=h)
+        e = pb.w_cf[0] - G * (1 - ngs.cosh(ngs.y / 0.1) / math.cosh(5.0))
+        errs.append(math.sqrt(ngs.Integrate(e * e, mesh, order=8)))
+    assert fitted_order(hs, errs) > 2.5, errs  # P2 velocity: L2 order 3
+
+
+WALLS = "bottom|right|top|left"
+
+
+def test_manufactured_solution_coupled_brinkman_orders():
+    """Coupled finite-strain Brinkman system, one backward-Euler step (Δt = 1), u, p, w prescribed on
+    the boundary; sources from the exact fields.  Taylor–Hood: w in P2."""
+    from netgen.geom2d import unit_square
+    A, tau_pe, tau_vis = 0.02, 1.0, 0.1
+    scene = Scene(tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, dt=1.0, alpha=1.1, time_integrator="backward-euler",
+                  viscoelastic_arrangement="sls", h_bead=0.1, h_far=1.0)
+    x, y = ngs.x, ngs.y
+    u_ex = ngs.CF((A * ngs.sin(math.pi * x) * ngs.cos(math.pi * y), 0.5 * A * ngs.cos(math.pi * x) * ngs.sin(math.pi * y)))
+    p_ex = 0.02 * ngs.sin(math.pi * x) * ngs.sin(math.pi * y) + 0.01 * x
+    w_ex = ngs.CF((0.01 * ngs.sin(math.pi * y) * x, 0.01 * ngs.cos(math.pi * x) * y * y))
+
+    def g2(v):
+        return ngs.CF(tuple(v[i].Diff(c) for i in range(2) for c in (x, y)), dims=(2, 2))
+
+    F = ngs.Id(2) + g2(u_ex)
+    Fv = F.MakeVariable()
+    P = mixture_step_energy(Fv, p_ex, scene).Diff(Fv)
+    f_u = -ngs.CF(tuple(P[i, 0].Diff(x) + P[i, 1].Diff(y) for i in range(2)))
+    J, Finv = ngs.Det(F), ngs.Inv(F)
+    flux = J * Finv * w_ex
+    g_p = -(J - 1) - (flux[0].Diff(x) + flux[1].Diff(y))  # −(J−1) q + Δt JF^{-1}w·∇q  → strong −(J−1) − div
+    visc = tau_vis * J * g2(w_ex) * Finv * Finv.trans
+    f_w = tau_pe * J * w_ex + J * Finv.trans * ngs.CF((p_ex.Diff(x), p_ex.Diff(y))) \
+        - ngs.CF(tuple(visc[i, 0].Diff(x) + visc[i, 1].Diff(y) for i in range(2)))
+    rows = []
+    for h in (0.25, 0.125, 0.0625):
+        mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=h))
+        V = ngs.H1(mesh, order=5) ** 5
+        src = ngs.GridFunction(V)
+        src.Set(ngs.CF((f_u[0], f_u[1], g_p, f_w[0], f_w[1])))
+        sc = src.components
+
+        def source(trial, test):
+            # Brinkman rows carry the factor −Δt (Δt = 1): add +f_w·w̃
+            return (-(sc[0] * test[0] + sc[1] * test[1]) - sc[2] * test[2] + sc[3] * test[3] + sc[4] * test[4])
+
+        bc = BoundarySpec(displacement_dirichlet=(WALLS, WALLS), pressure_dirichlet=WALLS,
+                          velocity_dirichlet=(WALLS, WALLS),
+                          prescribed=[Prescribed(0, WALLS, lambda t: 1.0, u_ex[0]), Prescribed(1, WALLS, lambda t: 1.0, u_ex[1]),
+                                      Prescribed(2, WALLS, lambda t: 1.0, p_ex), Prescribed(3, WALLS, lambda t: 1.0, w_ex[0]),
+                                      Prescribed(4, WALLS, lambda t: 1.0, w_ex[1])])
+        mesh.Curve(2)
+        pb = Problem(scene, mesh, bc, extra_residual=source)
+        pb.initialize()
+        pb.set_step(1.0)
+        pb.set_time(1.0)
+        ok, hist = pb.newton()
+        assert ok, hist
+        ew = pb.w_cf - w_ex
+        egw = pb.grad_w_cf - g2(w_ex)
+        eu = pb.u_cf - u_ex
+        rows.append((h, math.sqrt(ngs.Integrate(ngs.InnerProduct(eu, eu), mesh, order=8)),
+                     math.sqrt(ngs.Integrate(ngs.InnerProduct(ew, ew), mesh, order=8)),
+                     math.sqrt(ngs.Integrate(ngs.InnerProduct(egw, egw), mesh, order=8)),
+                     math.sqrt(ngs.Integrate((pb.p_pore_cf - p_ex) ** 2, mesh, order=8))))
+    hs = [r[0] for r in rows]
+    orders = [fitted_order(hs, [r[k] for r in rows]) for k in (1, 2, 3, 4)]
+    print("Brinkman MMS", rows, "orders (u L2, w L2, w H1, p L2):", orders)
+    # measured 3.55, 3.45, 2.70, 2.52: w (P2) reaches its L2 order 3; u and p are capped at 2 as in the
+    # Darcy manufactured solution (P1 pressure in a diffusion-type equation)
+    for name, obs, theory in zip(("u L2", "w L2", "w H1", "p L2"), orders, (2.0, 3.0, 2.0, 2.0)):
+        assert obs > theory - 0.25, (name, obs)
+
+
+def test_bead_approaches_darcy_as_tau_vis_vanishes():
+    """E_A approaches the Darcy value monotonically as τ_vis → 0.  No-slip is a singular perturbation:
+    the boundary layer δ = sqrt(τ_vis/τ_pe) is unresolved on a fixed mesh, so the τ_vis → 0 limit keeps a
+    gap of one element layer (3.7 % at h_bead = 0.2, 1.8 % at 0.1, 1.5 % at 0.05) that shrinks with h."""
+    common = dict(domain_size=10.0, h_bead=0.2, h_far=2.0, hold_time=0.0, dt=0.02)
+    darcy = simulate(Scene(**common)).apparent_modulus
+    gaps = [abs(simulate(Scene(tau_vis=tv, **common)).apparent_modulus - darcy) / darcy for tv in (1e-2, 1e-3, 1e-4, 1e-6)]
+    print("relative E_A gap to Darcy", gaps)
+    assert all(a > b for a, b in zip(gaps, gaps[1:])), gaps
+    fine = dict(common, h_bead=0.1)
+    darcy_fine = simulate(Scene(**fine)).apparent_modulus
+    gap_fine = abs(simulate(Scene(tau_vis=1e-6, **fine)).apparent_modulus - darcy_fine) / darcy_fine
+    assert gap_fine < 0.6 * gaps[-1] and gap_fine < 0.03, (gap_fine, gaps[-1])
+
+
+def test_brinkman_builds_w_and_darcy_does_not():
+    common = dict(domain_size=10.0, h_bead=0.2, h_far=2.0, hold_time=0.0, dt=0.05)
+    assert simulate(Scene(tau_vis=1e-4, **common)).stats["ndof"] > simulate(Scene(**common)).stats["ndof"]
+
+
+@pytest.mark.parametrize("bad", [-1e-4, 0.0, math.inf, math.nan, "1e-4"])
+def test_bad_tau_vis_rejected(bad):
+    with pytest.raises(ValueError, match="tau_vis"):
+        Scene(tau_vis=bad)
