@@ -164,7 +164,6 @@ class Problem:
 
         trial, test = fes.TrialFunction(), fes.TestFunction()
         grad_u = ngs.CF(tuple(ngs.grad(trial[i]) for i in range(d)), dims=(d, d))
-        grad_v = ngs.CF(tuple(ngs.grad(test[i]) for i in range(d)), dims=(d, d))  # noqa: F841
         p, q = trial[self.ip], test[self.ip]
         F = deformation_gradient(grad_u)
         C = right_cauchy_green(F)

@@ -7,18 +7,10 @@ import time as _time
 import numpy as np
 import ngsolve as ngs
 
-from .experiments import EXPERIMENTS, BeadPull, Experiment
+from .experiments import EXPERIMENTS, Experiment
 from .problem import Problem
 from .result import Result
 from .scene import Scene
-
-
-def bead_mesh(scene: Scene) -> ngs.Mesh:
-    return BeadPull().mesh(scene)
-
-
-def bead_boundary_spec(scene: Scene):
-    return BeadPull().boundary_spec(scene)
 
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,

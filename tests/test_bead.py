@@ -73,3 +73,24 @@ def test_force_is_positive_resistance_and_relaxes():
     assert r.force[-1] < r.force[i]  # regime V relaxes during the hold
     assert r.apparent_modulus > 0
     assert np.allclose(r.force, r.force_skeleton + r.force_pore)
+
+
+def test_newton_failure_halves_then_raises_with_state_saved(tmp_path):
+    from ngcyto import ConvergenceError
+    scene = Scene(newton_max_iterations=1, newton_rtol=1e-14, newton_atol=1e-20, max_step_halvings=2, **COARSE)
+    with pytest.raises(ConvergenceError) as info:
+        simulate(scene, vtk_dir=str(tmp_path))
+    err = info.value
+    assert err.time == 0.0 and err.dt == pytest.approx(0.02 / 4)  # two halvings of the first step
+    assert len(err.residuals) >= 2 and all(np.isfinite(err.residuals))
+    assert "t=0" in str(err) and "dt=" in str(err)
+    saved = np.load(err.state_file)
+    assert saved["state"].shape[0] > 0 and "tau_ve" in str(saved["scene_toml"])
+
+
+@pytest.mark.parametrize("modulus", ["eq38", "filament"])
+def test_p1_stabilization_at_alpha_one_is_finite(modulus):
+    """μ_e of Eq. 38 vanishes at α = 1 (MODEL-NOTES 5): the floored modulus keeps Eq. 37 finite."""
+    r = simulate(Scene(alpha=1.0, discretization="p1-stabilized", stabilization_modulus=modulus,
+                       **dict(COARSE, hold_time=0.0)))
+    assert np.all(np.isfinite(r.force)) and r.apparent_modulus > 0
