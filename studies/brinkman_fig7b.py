@@ -25,7 +25,7 @@ from ngcyto import Scene, simulate  # noqa: E402
 QUICK = "--quick" in sys.argv
 OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
-TAU_PES = np.logspace(-4, 3, 4 if QUICK else 15)
+TAU_PES = np.logspace(-4, 3, 4 if QUICK else 11)
 TAU_VIS = (None, 1e-4) if QUICK else (None, 1e-6, 1e-5, 1e-4)
 mesh = dict(h_bead=0.2, domain_size=20.0, h_far=2.0) if QUICK else {}
 # %%
