@@ -82,3 +82,10 @@ REGIMES = {"I": (1e-3, 5e3), "II": (1.0, 5e3), "III": (200.0, 5e3), "IV": (200.0
 def test_shipped_baseline_scenes_parse_with_fig5_parameters(regime):
     s = Scene.from_toml(resources.files("ngcyto") / "scenes" / f"regime-{regime}.toml")
     assert (s.tau_ve, s.tau_pe) == REGIMES[regime]
+
+
+def test_toml_round_trip_with_and_without_tau_vis(tmp_path):
+    for s in (Scene(tau_vis=1e-5), Scene()):
+        s.to_toml(tmp_path / "s.toml")
+        assert Scene.from_toml(tmp_path / "s.toml") == s
+    assert "tau_vis" not in Scene().to_toml()  # None (Darcy) is written by omission
