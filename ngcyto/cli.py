@@ -52,8 +52,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one scene (default: regime V, tau_ve = tau_pe = 1)",
-                         description="Run a bead pull. Writes the scene as run, time series (CSV, NetCDF), "
-                                     "summary.json, forces.png and VTK fields p, p_fl, p_pore into --out.")
+                         description="Run a scene (bead pull by default). Writes the scene as run, time series "
+                                     "(CSV, NetCDF), summary.json, forces.png and VTK fields p, p_fl, p_pore into --out.",
+                         formatter_class=argparse.RawDescriptionHelpFormatter,
+                         epilog="Scene TOML fields (a [scene] table; omitted fields take the paper's defaults):\n"
+                                + (Scene.__doc__ or ""))
     run.add_argument("scene", nargs="?", help="scene TOML file (fields of ngcyto.Scene; see README)")
     run.add_argument("--out", default="ngcyto-out", help="output directory (default: ngcyto-out)")
     run.add_argument("--compile", choices=("none", "fast", "real"), default="fast",
