@@ -301,8 +301,9 @@ class Problem:
             return self._as_matrix(self._l2gf)
         if s.theta_ve == 0:
             return ngs.CF((0,) * (self.d * self.d), dims=(self.d, self.d))
-        S0 = self._reference_stress() if s.isochoric_split == "j-2" else 0
-        return s.theta_ve * (self.S_hyp_cf - S0)
+        if s.isochoric_split == "j-2":  # S_hyp(I) ≠ 0 only for the literal split
+            return s.theta_ve * (self.S_hyp_cf - self._reference_stress())
+        return s.theta_ve * self.S_hyp_cf
 
     def effective_stress(self) -> ngs.CoefficientFunction:
         """Skeleton 2nd Piola–Kirchhoff stress without the pressure: S_hyp + S_ve (sls) or S_ve (maxwell)."""

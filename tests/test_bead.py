@@ -94,3 +94,19 @@ def test_p1_stabilization_at_alpha_one_is_finite(modulus):
     r = simulate(Scene(alpha=1.0, discretization="p1-stabilized", stabilization_modulus=modulus,
                        **dict(COARSE, hold_time=0.0)))
     assert np.all(np.isfinite(r.force)) and r.apparent_modulus > 0
+
+
+@pytest.mark.parametrize("split", ["j-2/d", "j-2"])
+@pytest.mark.parametrize("arrangement", ["maxwell", "sls"])
+def test_elastic_scenes_build_no_history_and_run(split, arrangement):
+    """τ_ve = ∞: no history variables; the force is that of the stiffness k Ψ_hyp."""
+    from ngcyto.experiments import BeadPull
+    from ngcyto import Problem
+    scene = Scene(tau_ve=math.inf, isochoric_split=split, viscoelastic_arrangement=arrangement,
+                  **dict(COARSE, hold_time=0.04))
+    exp = BeadPull()
+    assert not Problem(scene, exp.mesh(scene), exp.boundary_spec(scene)).has_history
+    r = simulate(scene)
+    assert np.all(np.isfinite(r.force)) and r.apparent_modulus > 0
+    # elastic with τ_pe = 1: the hold relaxes only through the pore fluid
+    assert r.force_skeleton[-1] > 0.8 * r.force_skeleton[r.loading_end]
