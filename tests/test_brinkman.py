@@ -34,10 +34,7 @@ def channel(tau_vis, disc="taylor-hood", h=0.05, tau_pe=1.0):
                       prescribed=[Prescribed(2, "inlet", lambda t: 1.0, ngs.CF(2 * G))])
     pb = Problem(scene, mesh, bc)
     pb.initialize()
-    pb.set_step(1.0)
-    pb.set_time(1.0)
-    ok, hist = pb.newton()
-    assert ok, hist
+    pb.advance(0.0, 1.0)  # one step Δt = 1; raises ConvergenceError on failure
     return pb, mesh
 
 
@@ -122,10 +119,7 @@ def test_manufactured_solution_coupled_brinkman_orders():
         mesh.Curve(2)
         pb = Problem(scene, mesh, bc, extra_residual=source)
         pb.initialize()
-        pb.set_step(1.0)
-        pb.set_time(1.0)
-        ok, hist = pb.newton()
-        assert ok, hist
+        pb.advance(0.0, 1.0)  # one step Δt = 1; raises ConvergenceError on failure
         ew = pb.w_cf - w_ex
         egw = pb.grad_w_cf - g2(w_ex)
         eu = pb.u_cf - u_ex

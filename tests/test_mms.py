@@ -61,10 +61,7 @@ def solve(scene, maxh):
                                   Prescribed(2, WALLS, lambda t: 1.0, p_ex)])
     pb = Problem(scene, mesh, bc, extra_residual=source)
     pb.initialize()
-    pb.set_step(1.0)
-    pb.set_time(1.0)
-    ok, hist = pb.newton()
-    assert ok, hist
+    pb.advance(0.0, 1.0)  # one step Δt = 1; raises ConvergenceError on failure
     e = pb.u_cf - u_ex
     eg = ngs.CF(tuple(ngs.grad(pb.gf.components[i]) for i in range(2)), dims=(2, 2)) - grad_u_ex
     order = 8
