@@ -405,6 +405,7 @@ class Problem:
 
     def initialize(self) -> None:
         self.gf.vec[:] = 0
+        self._reaction_vec = np.zeros(self.ndof)  # reactions of the unloaded reference state
         self.gf_old.vec[:] = 0
         if self.has_history:
             self.Sve_old.vec[:] = 0

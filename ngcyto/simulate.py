@@ -33,7 +33,6 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     with ngs.TaskManager():
         problem = Problem(scene, mesh, experiment.boundary_spec(scene), compile=compile, linear_solver=linear_solver)
         problem.initialize()
-        problem._reaction_vec = np.zeros(problem.ndof)
 
         def record(t: float, its: int) -> dict[str, float]:
             obs = experiment.observe(problem, scene, t)
