@@ -26,16 +26,29 @@ from .problem import BoundarySpec, Prescribed, Problem, Traction
 from .scene import Scene
 
 
-def uniform_grid(t_load: float, t_hold: float, dt: float) -> tuple[np.ndarray, int]:
-    """Uniform steps through loading (ending exactly at t_load) and through the hold."""
+def uniform_grid(t_load: float, t_hold: float, dt: float, growth: float = 1.0) -> tuple[np.ndarray, int]:
+    """Uniform steps through loading (ending exactly at t_load), then the hold.
+
+    The hold is uniform for ``growth = 1``; otherwise step k of the hold is dt·growth^k, and the
+    steps are rescaled slightly so the hold ends exactly at t_load + t_hold.
+    """
     if t_load > 0:
         n_load = max(2, math.ceil(t_load / dt - 1e-9))
         t = np.linspace(0.0, t_load, n_load + 1)
+        dt = t_load / n_load
     else:
         n_load, t = 0, np.zeros(1)
     if t_hold > 0:
-        n_hold = max(1, math.ceil(t_hold / dt - 1e-9))
-        t = np.concatenate([t, t_load + np.linspace(0.0, t_hold, n_hold + 1)[1:]])
+        if growth == 1.0:
+            n_hold = max(1, math.ceil(t_hold / dt - 1e-9))
+            hold = np.linspace(0.0, t_hold, n_hold + 1)[1:]
+        else:
+            # smallest n with dt (g^n − 1)/(g − 1) ≥ t_hold, then scale the geometric steps onto t_hold
+            n_hold = max(1, math.ceil(math.log1p(t_hold / dt * (growth - 1)) / math.log(growth) - 1e-9))
+            steps = dt * growth ** np.arange(n_hold)
+            hold = np.cumsum(steps * (t_hold / steps.sum()))
+            hold[-1] = t_hold
+        t = np.concatenate([t, t_load + hold])
     return t, n_load
 
 
@@ -52,7 +65,7 @@ class Experiment:
 
     def time_grid(self, scene: Scene) -> tuple[np.ndarray, int]:
         """Times (starting at 0) and the index of the end of loading."""
-        return uniform_grid(scene.loading_time, scene.hold_time, scene.time_step(scene.h_bead))
+        return uniform_grid(scene.loading_time, scene.hold_time, scene.time_step(scene.h_bead), scene.hold_dt_growth)
 
     def observe(self, problem: Problem, scene: Scene, t: float) -> dict[str, float]:
         """Scalar observables of the current state (each becomes a time series)."""

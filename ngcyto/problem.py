@@ -118,6 +118,29 @@ class BoundarySpec:
     mean_zero_pressure: bool = False
 
 
+# Scene fields that enter a built Problem only through Parameters or Python-side controls
+# (step weights, Newton settings, time grid), so one Problem — and its compiled forms — can run
+# many scenes that differ only in them (sweeps; see Problem.retarget).
+RUNTIME_FIELDS = ("tau_ve", "tau_pe", "theta_ve", "viscoelastic_weight", "dt", "alpha_cfl", "hold_time",
+                  "hold_dt_growth", "output_times", "newton_rtol", "newton_atol", "newton_max_iterations",
+                  "max_step_halvings")
+
+
+def structure_key(scene: Scene) -> tuple:
+    """What a built Problem depends on beyond its Parameters: two scenes with equal keys share forms.
+
+    τ_ve and θ_ve are Parameters only while the Maxwell branch has history; τ_pe only for Darcy
+    flow (Brinkman bakes τ_pe and τ_vis into the momentum balance of w).
+    """
+    fixed = tuple((k, v) for k, v in scene.to_dict().items() if k not in RUNTIME_FIELDS)
+    extra = (("has_history", scene.has_history), ("has_fluid_flow", scene.has_fluid_flow))
+    if not scene.has_history:
+        extra += (("theta_ve", scene.theta_ve),)
+    if scene.has_brinkman:
+        extra += (("tau_pe", scene.tau_pe),)
+    return fixed + extra
+
+
 class Problem:
     """One discretized poroviscoelastic problem on a given mesh (reference configuration)."""
 
@@ -250,6 +273,18 @@ class Problem:
 
         # --- quantities of the current state (for output) ------------------
         self._build_state_cfs()
+
+    def retarget(self, scene: Scene) -> None:
+        """Run ``scene`` with the forms already built (they must agree in :func:`structure_key`).
+
+        Reusing a Problem skips meshing, form construction and compilation — a sweep worker
+        compiles once per structure instead of once per point.  Call :meth:`initialize` after.
+        """
+        mine, theirs = dict(structure_key(self.scene)), dict(structure_key(scene))
+        differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        if differ:
+            raise ValueError(f"retarget: scene differs from the built problem in {differ}; build a new Problem")
+        self.scene = scene
 
     # ------------------------------------------------------------------ helpers
     def _as_matrix(self, gf_hist: ngs.GridFunction) -> ngs.CoefficientFunction:
@@ -404,6 +439,8 @@ class Problem:
         self.gf_old.vec.data = self.gf.vec
 
     def initialize(self) -> None:
+        """Reference state (u = 0, p_pore = 0, S_ve = 0) and fresh statistics."""
+        self.stats = dict(newton_iterations=0, assembly_time=0.0, solve_time=0.0, step_halvings=0)
         self.gf.vec[:] = 0
         self._reaction_vec = np.zeros(self.ndof)  # reactions of the unloaded reference state
         self.gf_old.vec[:] = 0

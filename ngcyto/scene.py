@@ -69,6 +69,11 @@ class Scene:
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``) or a positive number.
     alpha_cfl : CFL number of Eq. 41.
+    hold_dt_growth : factor by which each hold step exceeds the previous one (1 = uniform, the paper;
+        up to 2).  The first hold step equals the loading step and the hold still ends exactly at
+        ``hold_time``; relaxation is fastest right after loading, so a graded hold keeps the
+        accuracy of the early hold at a fraction of the steps (sweeps use 1.3).  Loading steps
+        stay uniform, so E_A (Eq. 45) is unaffected (MODEL-NOTES 6).
     newton_rtol, newton_atol, newton_max_iterations, max_step_halvings : Newton controls.
     """
 
@@ -99,6 +104,7 @@ class Scene:
     time_integrator: str = "midpoint"
     dt: float | str = "paper"
     alpha_cfl: float = 0.5
+    hold_dt_growth: float = 1.0
     newton_rtol: float = 1e-9
     newton_atol: float = 1e-12
     newton_max_iterations: int = 25
@@ -148,6 +154,7 @@ class Scene:
         num("h_bead", 0, 1.0, lo_open=True)
         num("h_far", 0, 1e3, lo_open=True)
         num("alpha_cfl", 0, 10, lo_open=True)
+        num("hold_dt_growth", 1.0, 2.0)
         num("newton_rtol", 0, 1e-2, lo_open=True)
         num("newton_atol", 0, 1e-2, lo_open=True)
         num("newton_max_iterations", 1, 1000, integer=True)
@@ -266,3 +273,25 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} to TOML")
+
+
+def builtin_scenes() -> list[str]:
+    """Names of the scenes shipped with ngcyto (``regime-I`` … ``regime-VII``)."""
+    from importlib import resources
+
+    return sorted(p.name[:-5] for p in (resources.files("ngcyto") / "scenes").iterdir() if p.name.endswith(".toml"))
+
+
+def load_scene(ref: str | Path, base_dir: str | Path | None = None) -> Scene:
+    """A shipped scene by name (``"regime-IV"``) or a scene TOML file (relative to ``base_dir``)."""
+    from importlib import resources
+
+    ref_s = str(ref)
+    if ref_s in builtin_scenes():
+        return Scene.from_toml(resources.files("ngcyto") / "scenes" / f"{ref_s}.toml")
+    path = Path(ref_s)
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    if not path.exists():
+        raise ValueError(f"scene {ref_s!r}: neither a shipped scene {builtin_scenes()} nor an existing TOML file")
+    return Scene.from_toml(path)

@@ -15,7 +15,7 @@ from .scene import Scene
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
              compile: str = "none", mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
-             linear_solver: str = "umfpack", callback=None) -> Result:
+             linear_solver: str = "umfpack", callback=None, problem: Problem | None = None) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.
@@ -23,15 +23,22 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     mesh : reuse a mesh (must match the experiment's geometry).
     vtk_dir : write p, p_fl, p_pore, u, J, φ at ``scene.output_times`` there (and a failed state).
     callback : ``callback(problem, t)`` after every converged step (sampling fields, custom output).
+    problem : reuse a built :class:`Problem` (same :func:`~ngcyto.problem.structure_key`); its mesh,
+        forms and compiled code are kept and only the runtime fields (τ's, steps, Newton) change.
     """
     scene = scene or Scene()
     experiment = experiment or EXPERIMENTS[scene.experiment]
     wall0 = _time.perf_counter()
+    if problem is not None:
+        problem.retarget(scene)
+        mesh = problem.mesh
     mesh = mesh or experiment.mesh(scene)
     times, n_load = experiment.time_grid(scene)
     rec: dict[str, list[float]] = {}
     with ngs.TaskManager():
-        problem = Problem(scene, mesh, experiment.boundary_spec(scene), compile=compile, linear_solver=linear_solver)
+        if problem is None:
+            problem = Problem(scene, mesh, experiment.boundary_spec(scene), compile=compile,
+                              linear_solver=linear_solver)
         problem.initialize()
 
         def record(t: float, its: int) -> dict[str, float]:
