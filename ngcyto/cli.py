@@ -1,8 +1,9 @@
-"""Command line: ``ngcyto run [SCENE.toml] [--out DIR]``."""
+"""Command line: ``ngcyto run``, ``ngcyto sweep``, ``ngcyto plot``."""
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from .scene import Scene
@@ -45,6 +46,53 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweeps import Sweep, status, sweep
+
+    if args.status:
+        directory = Path(args.status)
+        if not (directory / "sweep.toml").exists():
+            print(f"ngcyto: {directory} is not a sweep directory (no sweep.toml)", file=sys.stderr)
+            return 2
+        st = status(directory)
+        print(f"{directory}: {st['total']} points — done {st['done']}, failed {st['failed']}, pending {st['pending']}")
+        for f in st["failures"]:
+            sc = f.get("scene", {})
+            where = ", ".join(f"{k}={sc[k]!r}" for k in ("tau_ve", "tau_pe", "tau_vis") if sc.get(k) is not None)
+            print(f"  failed [{f['key']}] {where}: {f.get('error', '?')}")
+        return 0
+    if not args.sweep_file:
+        print("ngcyto: sweep needs SWEEP.toml (or --status DIR)", file=sys.stderr)
+        return 2
+    try:
+        definition = Sweep.from_toml(args.sweep_file)
+    except (ValueError, OSError) as exc:
+        print(f"ngcyto: invalid sweep: {exc}", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    ds = sweep(definition, args.out, workers=args.workers, threads_per_worker=args.threads,
+               scheduler=args.scheduler, dask_local=args.dask_local, compile=args.compile,
+               retry_failed=args.retry_failed, progress=not args.quiet)
+    counts = {k: int((ds["status"] == k).sum()) for k in ("done", "failed", "pending")}
+    print(f"{definition.size} points ({' x '.join(f'{a.field}[{len(a.values)}]' for a in definition.axes)}): "
+          f"done {counts['done']}, failed {counts['failed']}, pending {counts['pending']}; "
+          f"{time.perf_counter() - t0:.1f} s; dataset {Path(args.out) / 'sweep.nc'}")
+    return 0 if counts["failed"] == 0 and counts["pending"] == 0 else 1
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .diagram import plot_sweep
+
+    directory = Path(args.directory)
+    if not (directory / "sweep.toml").exists():
+        print(f"ngcyto: {directory} is not a sweep directory (no sweep.toml)", file=sys.stderr)
+        return 2
+    files = plot_sweep(directory, out=args.out, darcy=args.darcy, log_base=args.log_base)
+    for f in files:
+        print(f"wrote {f}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="ngcyto",
@@ -63,6 +111,29 @@ def main(argv: list[str] | None = None) -> int:
                      help="compile the forms (real needs ngscxx on PATH; default: fast)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
+
+    sw = sub.add_parser("sweep", help="run a parameter sweep (regime diagram), resumable",
+                        description="Run every point of SWEEP.toml into the content-addressed store --out "
+                                    "(finished points are skipped, so re-running resumes). Local worker "
+                                    "processes by default, or a Dask cluster.")
+    sw.add_argument("sweep_file", nargs="?", metavar="SWEEP.toml")
+    sw.add_argument("--out", default="ngcyto-sweep", help="sweep directory (default: ngcyto-sweep)")
+    sw.add_argument("--status", metavar="DIR", help="report done / failed / pending points of DIR and exit")
+    sw.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    sw.add_argument("--threads", type=int, help="NGSolve threads per worker (default: cores // workers)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask scheduler (tcp://host:8786)")
+    sw.add_argument("--dask-local", type=int, metavar="N", help="start a Dask LocalCluster with N workers")
+    sw.add_argument("--compile", choices=("none", "fast", "real", "auto"), help="override the file's compile mode")
+    sw.add_argument("--retry-failed", action="store_true", help="recompute points recorded as failed")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_sweep)
+
+    pl = sub.add_parser("plot", help="regime-diagram figures of a sweep directory (Figs. 4a, 6, 7a, 9)")
+    pl.add_argument("directory", metavar="DIR")
+    pl.add_argument("--out", help="figure directory (default: DIR/figures)")
+    pl.add_argument("--darcy", metavar="DIR", help="a Darcy sweep whose boundaries are overlaid (Fig. 7a)")
+    pl.add_argument("--log-base", type=float, default=10.0, help="log base of Eq. 46 (default 10)")
+    pl.set_defaults(func=_plot)
     args = parser.parse_args(argv)
     return args.func(args)
 

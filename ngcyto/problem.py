@@ -123,7 +123,7 @@ class BoundarySpec:
 # many scenes that differ only in them (sweeps; see Problem.retarget).
 RUNTIME_FIELDS = ("tau_ve", "tau_pe", "theta_ve", "viscoelastic_weight", "dt", "alpha_cfl", "hold_time",
                   "hold_dt_growth", "output_times", "newton_rtol", "newton_atol", "newton_max_iterations",
-                  "max_step_halvings")
+                  "max_step_halvings", "newton_predictor")
 
 
 def structure_key(scene: Scene) -> tuple:
@@ -383,22 +383,63 @@ class Problem:
         r[~self.free] = 0.0
         return float(np.linalg.norm(r))
 
-    def newton(self) -> tuple[bool, list[float]]:
+    def predict(self, t1: float) -> float:
+        """Tangent predictor for the step to t1 (``scene.newton_predictor = "tangent"``).
+
+        Linearizes at the last converged state (smooth, inside the elliptic range) and solves for
+        the response to the new boundary data, instead of starting Newton from the old field with
+        the bead nodes alone moved: that start puts a displacement jump into the first ring of
+        elements, which near τ_ve → 0 (a skeleton of vanishing step stiffness) compresses filaments
+        past their natural length (MODEL-NOTES 14) and stalls Newton.  Returns the norm of the
+        predictor's right-hand side (the size of the load increment), the scale of the Newton
+        tolerance.
+        """
+        x = self.gf.vec.FV().NumPy()
+        old = x.copy()
+        self.set_time(t1)
+        delta = x - old  # nonzero on prescribed DOFs only
+        x[:] = old
+        t0 = time.perf_counter()
+        self.a.AssembleLinearization(self.gf.vec)
+        self.a.Apply(self.gf.vec, self.res)
+        t1_ = time.perf_counter()
+        dvec = self.gf.vec.CreateVector()
+        dvec.FV().NumPy()[:] = delta
+        rhs = self.res.CreateVector()
+        rhs.data = self.res + self.a.mat * dvec
+        rhs.FV().NumPy()[~self.free] = 0.0
+        inv = self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver)
+        du = self.gf.vec.CreateVector()
+        du.data = inv * rhs
+        self.stats["assembly_time"] += t1_ - t0
+        self.stats["solve_time"] += time.perf_counter() - t1_
+        self.stats["predictor_solves"] = self.stats.get("predictor_solves", 0) + 1
+        step = du.FV().NumPy() * self.free
+        if np.all(np.isfinite(step)):
+            x[:] = old + delta - step
+        else:  # a singular tangent: fall back to the plain start
+            x[:] = old + delta
+        return float(np.linalg.norm(rhs.FV().NumPy()))
+
+    def newton(self, reference: float | None = None) -> tuple[bool, list[float]]:
         """Newton with backtracking on the residual norm; returns (converged, residual history).
 
-        Converged when ‖r‖ ≤ max(atol, rtol ‖r_0‖).  A full step is accepted when the
-        residual stays finite and grows less than 2× (Newton on saddle-point problems is
-        not monotone); otherwise the step is halved up to 6 times.
+        Converged when ‖r‖ ≤ max(atol, rtol r_ref) with r_ref = max(‖r_0‖, ``reference``) (the
+        predictor passes the size of the load increment, so a good prediction does not tighten
+        the tolerance).  A full step is accepted when the residual stays finite and grows less
+        than 2× (Newton on saddle-point problems is not monotone); otherwise the step is halved
+        up to 6 times.
         """
         s = self.scene
         hist: list[float] = [self._residual_norm()]
+        scale = max(hist[0], reference or 0.0)
         du = self.gf.vec.CreateVector()
         x = self.gf.vec.FV().NumPy()
         for it in range(s.newton_max_iterations):
             nrm = hist[-1]
             if not math.isfinite(nrm):
                 return False, hist
-            if nrm <= max(s.newton_atol, s.newton_rtol * hist[0]):
+            if nrm <= max(s.newton_atol, s.newton_rtol * scale):
                 return True, hist
             t0 = time.perf_counter()
             self.a.AssembleLinearization(self.gf.vec)
@@ -424,7 +465,7 @@ class Problem:
                 lam *= 0.5
                 self.stats["line_search_cuts"] = self.stats.get("line_search_cuts", 0) + 1
             hist.append(new)
-        return hist[-1] <= max(s.newton_atol, s.newton_rtol * hist[0]), hist
+        return hist[-1] <= max(s.newton_atol, s.newton_rtol * scale), hist
 
     def commit(self) -> None:
         """Accept the current iterate: update history (Eq. 40) and the previous state."""
@@ -452,8 +493,12 @@ class Problem:
         """Step from t0 to t1, halving the step (recursively, bounded) when Newton fails."""
         state = self.snapshot()
         self.set_step(t1 - t0)
-        self.set_time(t1)
-        ok, hist = self.newton()
+        reference = None
+        if self.scene.newton_predictor == "tangent":
+            reference = self.predict(t1)
+        else:
+            self.set_time(t1)
+        ok, hist = self.newton(reference)
         if ok:
             self.commit()
             return

@@ -23,6 +23,7 @@ OUTER_BCS = ("clamped", "traction-free")
 INTEGRATORS = ("midpoint", "backward-euler")
 STAB_MODULI = ("filament", "eq38")
 EXPERIMENTS = ("bead-pull", "confined-compression")
+PREDICTORS = ("tangent", "none")
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,9 @@ class Scene:
         accuracy of the early hold at a fraction of the steps (sweeps use 1.3).  Loading steps
         stay uniform, so E_A (Eq. 45) is unaffected (MODEL-NOTES 6).
     newton_rtol, newton_atol, newton_max_iterations, max_step_halvings : Newton controls.
+    newton_predictor : ``"tangent"`` (default) starts each step from the linearized response to the
+        new boundary data; ``"none"`` starts from the old state with only the boundary values moved
+        (needs ~2× the iterations, and fails at τ_ve ≲ 1e-3 with Δt ≫ τ_ve).
     """
 
     tau_ve: float = 1.0
@@ -109,6 +113,7 @@ class Scene:
     newton_atol: float = 1e-12
     newton_max_iterations: int = 25
     max_step_halvings: int = 6
+    newton_predictor: str = "tangent"
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -167,6 +172,7 @@ class Scene:
         choice("discretization", DISCRETIZATIONS)
         choice("stabilization_modulus", STAB_MODULI)
         choice("time_integrator", INTEGRATORS)
+        choice("newton_predictor", PREDICTORS)
         if not isinstance(self.symmetric, bool):
             raise ValueError(f"symmetric={self.symmetric!r}: expected true or false")
         if self.h_bead > self.h_far:
