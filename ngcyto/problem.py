@@ -273,6 +273,9 @@ class Problem:
 
         # --- quantities of the current state (for output) ------------------
         self._build_state_cfs()
+        self._S_hyp_flat = self.S_hyp_cf.Reshape((d * d,))
+        if compile != "none" and self.has_history:
+            self._S_hyp_flat = self._S_hyp_flat.Compile(realcompile=realc, wait=True)
 
     def retarget(self, scene: Scene) -> None:
         """Run ``scene`` with the forms already built (they must agree in :func:`structure_key`).
@@ -468,15 +471,20 @@ class Problem:
         return hist[-1] <= max(s.newton_atol, s.newton_rtol * scale), hist
 
     def commit(self) -> None:
-        """Accept the current iterate: update history (Eq. 40) and the previous state."""
+        """Accept the current iterate: update history (Eq. 40) and the previous state.
+
+        S_hyp is evaluated once per step at the integration points (compiled, like the forms);
+        the update S_ve ← e^(−Δt/τ) S_ve + wθ (S_hyp − S_hyp^old) is then plain vector
+        arithmetic, because the DOFs of an IntegrationRuleSpace are point values.
+        """
         if self.has_history:
-            Sve = self._as_matrix(self.Sve_old)
-            Shyp = self._as_matrix(self.Shyp_old)
-            Snew = self.S_hyp_cf
-            d2 = (self.d * self.d,)
-            self._tmp.Interpolate((self.p_decay * Sve + self.p_wtheta * (Snew - Shyp)).Reshape(d2))
-            self.Shyp_old.Interpolate(Snew.Reshape(d2))
-            self.Sve_old.vec.data = self._tmp.vec
+            self._tmp.Interpolate(self._S_hyp_flat)
+            sve = self.Sve_old.vec.FV().NumPy()
+            shyp_old = self.Shyp_old.vec.FV().NumPy()
+            snew = self._tmp.vec.FV().NumPy()
+            sve *= self.p_decay.Get()
+            sve += self.p_wtheta.Get() * (snew - shyp_old)
+            shyp_old[:] = snew
         self.gf_old.vec.data = self.gf.vec
 
     def initialize(self) -> None:
@@ -487,7 +495,7 @@ class Problem:
         self.gf_old.vec[:] = 0
         if self.has_history:
             self.Sve_old.vec[:] = 0
-            self.Shyp_old.Interpolate(self.S_hyp_cf.Reshape((self.d * self.d,)))
+            self.Shyp_old.Interpolate(self._S_hyp_flat)
 
     def advance(self, t0: float, t1: float, depth: int = 0, failure_dir: str | None = None) -> None:
         """Step from t0 to t1, halving the step (recursively, bounded) when Newton fails."""

@@ -1,0 +1,101 @@
+# %% [markdown]
+# # The regime diagrams: Darcy (Figs. 4a, 6, 9) and Brinkman at τ_vis = 1e-6 (Fig. 7a)
+#
+# **Question.** Over τ_ve, τ_pe ∈ [1e-4, 5e3] (20 × 20 log-spaced points), where are the seven regimes,
+# where do the straight-line boundaries of Section 5.1.3 (|gE| = 10⁻³ of Eq. 46) fall, do the baseline
+# points of Fig. 5 land in their regions, and how do the boundaries move with Brinkman flow?
+#
+# **Resolution evidence.** A 3 × 3 subset (τ_ve ∈ {1e-2, 1, 200} × τ_pe ∈ {1e-4, 1, 5e3}) is rerun at
+# h/2 (h_bead 0.025, h_far 5) and at Δt/2 (dt 0.005) and the relative change of E_A is tabulated.
+#
+# Run: `python studies/regime_diagram.py [--quick]` (the full run takes ~20 min for Darcy and ~35 min for
+# Brinkman on 2 cores; re-running resumes from the stores).  The sweeps are also plain CLI calls:
+# `ngcyto sweep studies/sweeps/darcy-diagram.toml --out studies/out/darcy-diagram` then
+# `ngcyto plot studies/out/darcy-diagram`.  Writes `studies/out/regime_diagram_*.{csv,json}` and the
+# figures in `studies/out/{darcy,brinkman}-diagram/figures/`.
+# %%
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ngcyto.analysis import BASELINE_POINTS, boundary_label
+from ngcyto.diagram import diagram_summary, plot_sweep
+from ngcyto.sweeps import Axis, Sweep, sweep
+
+QUICK = "--quick" in sys.argv
+HERE = Path(__file__).parent
+OUT = HERE / "out"
+OUT.mkdir(parents=True, exist_ok=True)
+TAG = "quick-" if QUICK else ""
+
+
+def definition(name: str) -> Sweep:
+    sw = Sweep.from_toml(HERE / "sweeps" / f"{name}.toml")
+    if QUICK:  # CI: a coarse 4 x 4 (3 x 3 Brinkman) version on a small domain
+        n = 4 if name.startswith("darcy") else 3
+        base = sw.base.replace(domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=0.3, dt=0.02)
+        sw = Sweep(base=base, axes=tuple(Axis.parse(a.field, {"log": [1e-4, 5e3], "n": n}) for a in sw.axes),
+                   compile="fast")
+    return sw
+
+
+# %% [markdown]
+# ## Darcy and Brinkman sweeps
+# %%
+walls = {}
+for name in ("darcy-diagram", "brinkman-diagram"):
+    t0 = time.perf_counter()
+    sweep(definition(name), OUT / f"{TAG}{name}", progress=not QUICK)
+    walls[name] = time.perf_counter() - t0
+    print(f"{name}: {walls[name]:.0f} s this run (0 if it was already complete)")
+
+darcy_dir, brinkman_dir = OUT / f"{TAG}darcy-diagram", OUT / f"{TAG}brinkman-diagram"
+plot_sweep(darcy_dir)
+plot_sweep(brinkman_dir, darcy=darcy_dir)
+
+# %% [markdown]
+# ## Boundaries, baseline points and label agreement
+# %%
+from ngcyto.sweeps import load_sweep  # noqa: E402
+
+report = {}
+for name, d in (("darcy", darcy_dir), ("brinkman", brinkman_dir)):
+    ds = load_sweep(d)
+    summ = diagram_summary(ds)
+    b = summ["boundaries"]
+    base_check = {reg: boundary_label(v, p, b) for reg, (v, p) in BASELINE_POINTS.items()}
+    report[name] = dict(boundaries=b, boundaries_envelope=summ["boundaries_envelope"],
+                        label_agreement=summ["label_agreement"], baseline_regions=base_check,
+                        fits=summ["fits"], wall_time_total=float(np.nansum(ds["wall_time"].values)),
+                        failed=int((ds["status"] == "failed").sum()))
+    print(f"{name}: boundaries τ_ve {b['ve_low']:.3g} | {b['ve_high']:.3g}, τ_pe {b['pe_low']:.3g} | {b['pe_high']:.3g}; "
+          f"force-curve labels agree with the boundary regions at {summ['label_agreement']:.0%} of points")
+    print("   baselines fall in: " + ", ".join(f"{k}->{v}" for k, v in base_check.items()))
+(OUT / f"{TAG}regime_diagram_summary.json").write_text(json.dumps(report, indent=2, default=float))
+
+# %% [markdown]
+# ## Resolution evidence: h/2 and Δt/2 on a 3 × 3 subset
+# %%
+sub_axes = (Axis.parse("tau_ve", [1e-2, 1.0, 200.0]), Axis.parse("tau_pe", [1e-4, 1.0, 5e3]))
+base = definition("darcy-diagram").base
+if QUICK:
+    sub_axes = (Axis.parse("tau_ve", [1.0, 200.0]), Axis.parse("tau_pe", [1.0]))
+variants = {"reference": base, "h/2": base.replace(h_bead=base.h_bead / 2, h_far=base.h_far / 2),
+            "dt/2": base.replace(dt=base.dt / 2)}
+E = {}
+for label, b in variants.items():
+    ds = sweep(Sweep(base=b, axes=sub_axes, compile=definition("darcy-diagram").compile),
+               OUT / f"{TAG}regime_diagram_refinement", progress=False)
+    E[label] = ds["apparent_modulus"].values
+rows = ["tau_ve,tau_pe,E_A,change_h2_percent,change_dt2_percent"]
+for i, v in enumerate(sub_axes[0].values):
+    for k, p in enumerate(sub_axes[1].values):
+        e0 = E["reference"][i, k]
+        dh = 100 * (E["h/2"][i, k] / e0 - 1)
+        dd = 100 * (E["dt/2"][i, k] / e0 - 1)
+        rows.append(f"{v},{p},{e0:.6g},{dh:.3f},{dd:.3f}")
+        print(f"τ_ve={v:8.3g} τ_pe={p:8.3g}  E_A={e0:.5f}  h/2: {dh:+6.2f} %  Δt/2: {dd:+6.2f} %")
+(OUT / f"{TAG}regime_diagram_refinement.csv").write_text("\n".join(rows) + "\n")
