@@ -4,7 +4,9 @@ from .problem import BoundarySpec, ConvergenceError, Prescribed, Problem, Tracti
 from .result import Result
 from .scene import Scene
 from .simulate import simulate
+from .sweeps import Sweep, load_sweep, point_result, sweep
 
 __version__ = "0.1.0"
 __all__ = ["Scene", "simulate", "Result", "ConvergenceError", "Problem", "BoundarySpec", "Prescribed", "Traction",
-           "Experiment", "BeadPull", "ConfinedCompression", "EXPERIMENTS"]
+           "Experiment", "BeadPull", "ConfinedCompression", "EXPERIMENTS",
+           "Sweep", "sweep", "load_sweep", "point_result"]

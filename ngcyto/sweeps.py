@@ -438,7 +438,36 @@ def sweep(definition: "Sweep | str | Path | None" = None, out: str | Path = "ngc
     return ds
 
 
+THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+class _worker_threads:
+    """Set the BLAS/OpenMP thread counts that spawned workers inherit (the sparse direct solver's
+    BLAS otherwise starts one thread per core in every worker and oversubscribes the machine:
+    measured 7× slower factorizations with 2 workers on 2 cores)."""
+
+    def __init__(self, threads: int):
+        self.threads, self.saved = str(threads), {}
+
+    def __enter__(self):
+        for k in THREAD_ENV:
+            self.saved[k] = os.environ.get(k)
+            os.environ[k] = self.threads
+
+    def __exit__(self, *exc):
+        for k, v in self.saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def _run_local(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts) -> None:
+    with _worker_threads(threads):
+        _run_local_pool(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts)
+
+
+def _run_local_pool(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -468,11 +497,12 @@ def _run_dask(todo, out, scheduler, dask_local, threads, mode, report) -> None:
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
-    if scheduler:
+    if scheduler:  # remote workers: start them with OMP_NUM_THREADS etc. set (README)
         client = Client(scheduler)
     else:
-        cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        with _worker_threads(threads):
+            cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
         client = Client(cluster)
     try:
         futs = [client.submit(run_point, s.to_dict(), str(out), threads, mode, key=f"ngcyto-point-{k}", pure=False,
