@@ -61,8 +61,10 @@ def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: i
     excluding the steps within the first ``exclude`` fraction of the travel.
 
     ``displacement`` and ``force`` start at t = 0; ``loading_end`` is the index of the
-    last loading sample.  With uniform steps this equals the secant slope
-    (MODEL-NOTES 6).
+    last loading sample.  The mean is weighted by the step's travel Δx_i: for uniform steps
+    (the paper) that is Eq. 45 exactly; for adaptive steps it keeps E_A a property of the
+    curve rather than of the step sequence (an unweighted mean would count a refined
+    transient many times; MODEL-NOTES 6).  Either way it equals the secant slope.
     """
     x = np.asarray(displacement[: loading_end + 1], float)
     f = np.asarray(force[: loading_end + 1], float)
@@ -72,7 +74,7 @@ def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: i
     dx = np.diff(x[M:])
     df = np.diff(f[M:])
     keep = dx > 0
-    return float(np.mean(df[keep] / dx[keep]))
+    return float(np.sum(df[keep]) / np.sum(dx[keep]))
 
 
 def bead_pressures(problem, bead: str) -> dict[str, float]:

@@ -122,6 +122,7 @@ class BoundarySpec:
 # (step weights, Newton settings, time grid), so one Problem — and its compiled forms — can run
 # many scenes that differ only in them (sweeps; see Problem.retarget).
 RUNTIME_FIELDS = ("tau_ve", "tau_pe", "theta_ve", "viscoelastic_weight", "dt", "alpha_cfl", "hold_time",
+                  "dt_tolerance", "dt_max", "loading_steps_min",
                   "hold_dt_growth", "output_times", "newton_rtol", "newton_atol", "newton_max_iterations",
                   "max_step_halvings", "newton_predictor")
 
@@ -361,6 +362,20 @@ class Problem:
             v[mask] = pr.amplitude(t) * values
         for tr, par in self._tractions:
             par.Set(tr.amplitude(t))
+
+    def checkpoint(self) -> tuple:
+        """Everything a step changes (fields, previous fields, history) for :meth:`rollback`."""
+        hist = (self.Sve_old.vec.FV().NumPy().copy(), self.Shyp_old.vec.FV().NumPy().copy()) \
+            if self.has_history else ()
+        return (self.snapshot(), self.gf_old.vec.FV().NumPy().copy()) + hist
+
+    def rollback(self, cp: tuple) -> None:
+        """Return to a :meth:`checkpoint` (a rejected adaptive step)."""
+        self.restore(cp[0])
+        self.gf_old.vec.FV().NumPy()[:] = cp[1]
+        if self.has_history:
+            self.Sve_old.vec.FV().NumPy()[:] = cp[2]
+            self.Shyp_old.vec.FV().NumPy()[:] = cp[3]
 
     def snapshot(self) -> np.ndarray:
         return self.gf.vec.FV().NumPy().copy()

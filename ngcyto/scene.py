@@ -68,7 +68,13 @@ class Scene:
     h_bead, h_far : element size on the bead and at the outer boundary.
     symmetric : mesh the half domain y ≥ 0 with a symmetry line.
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
-    dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``) or a positive number.
+    dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
+        :mod:`ngcyto.stepping`) or a positive number.
+    dt_tolerance : adaptive steps: allowed local error of the observables (bead forces), relative
+        to their largest magnitude so far.
+    dt_max : adaptive steps: the largest step.
+    loading_steps_min : adaptive steps: at least this many loading steps (the cap that keeps the
+        10 %-exclusion of Eq. 45 resolved, MODEL-NOTES 6).
     alpha_cfl : CFL number of Eq. 41.
     hold_dt_growth : factor by which each hold step exceeds the previous one (1 = uniform, the paper;
         up to 2).  The first hold step equals the loading step and the hold still ends exactly at
@@ -108,6 +114,9 @@ class Scene:
     time_integrator: str = "midpoint"
     dt: float | str = "paper"
     alpha_cfl: float = 0.5
+    dt_tolerance: float = 1e-3
+    dt_max: float = 0.1
+    loading_steps_min: int = 10
     hold_dt_growth: float = 1.0
     newton_rtol: float = 1e-9
     newton_atol: float = 1e-12
@@ -179,9 +188,12 @@ class Scene:
             raise ValueError(f"h_bead={self.h_bead!r}: must not exceed h_far={self.h_far!r}")
         if self.h_far > self.domain_size / 4:
             raise ValueError(f"h_far={self.h_far!r}: allowed range (0, domain_size/4 = {self.domain_size / 4}]")
+        num("dt_tolerance", 0, 0.1, lo_open=True)
+        num("dt_max", 0, 10, lo_open=True)
+        num("loading_steps_min", 2, 10000, integer=True)
         if isinstance(self.dt, str):
-            if self.dt != "paper":
-                raise ValueError(f"dt={self.dt!r}: allowed 'paper' or a positive number")
+            if self.dt not in ("paper", "adaptive"):
+                raise ValueError(f"dt={self.dt!r}: allowed 'paper', 'adaptive' or a positive number")
         else:
             num("dt", 0, 10, lo_open=True)
         if self.viscoelastic_arrangement == "maxwell" and self.theta_ve == 0:
@@ -215,12 +227,20 @@ class Scene:
         return math.isfinite(self.tau_ve) and self.theta_ve > 0
 
     @property
+    def initial_adaptive_step(self) -> float:
+        """First step of ``dt="adaptive"``: a quarter of the loading cap (it grows from there)."""
+        span = self.loading_time if self.loading_time > 0 else self.hold_time
+        return min(self.dt_max, span / self.loading_steps_min) / 4
+
+    @property
     def loading_time(self) -> float:
         """Duration of the loading phase: the ramp at unit speed (bead) or 0 (step load)."""
         return self.displacement if self.experiment == "bead-pull" else 0.0
 
     def time_step(self, h_min: float) -> float:
-        """Δt of Eq. 41 (``dt="paper"``) or the fixed ``dt``."""
+        """Δt of Eq. 41 (``dt="paper"``), the fixed ``dt``, or the first adaptive step."""
+        if self.dt == "adaptive":
+            return self.initial_adaptive_step
         if self.dt == "paper":
             return min(0.01 * self.tau_ve, self.alpha_cfl * h_min)
         return float(self.dt)

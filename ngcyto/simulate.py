@@ -1,4 +1,4 @@
-"""Run an experiment in time: uniform steps, Newton with step halving, observables per step."""
+"""Run an experiment in time: fixed or adaptive steps, Newton with step halving, observables per step."""
 from __future__ import annotations
 
 import os
@@ -33,22 +33,37 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         problem.retarget(scene)
         mesh = problem.mesh
     mesh = mesh or experiment.mesh(scene)
-    times, n_load = experiment.time_grid(scene)
+    adaptive = scene.dt == "adaptive"
+    if adaptive:
+        from .stepping import AdaptiveSteps
+
+        t_load = scene.loading_time
+        stepper = AdaptiveSteps(scene, t_load, t_load + scene.hold_time)
+        total_time = t_load + scene.hold_time
+    else:
+        grid, n_load = experiment.time_grid(scene)
+        total_time = float(grid[-1])
     rec: dict[str, list[float]] = {}
+    times = [0.0]
     with ngs.TaskManager():
         if problem is None:
             problem = Problem(scene, mesh, experiment.boundary_spec(scene), compile=compile,
                               linear_solver=linear_solver)
         problem.initialize()
 
-        def record(t: float, its: int) -> dict[str, float]:
+        def observe(t: float, its: int) -> dict[str, float]:
             obs = experiment.observe(problem, scene, t)
             obs["newton_iterations"] = its
-            for k, v in obs.items():
-                rec.setdefault(k, []).append(v)
             return obs
 
-        record(0.0, 0)
+        def record(obs: dict[str, float]) -> None:
+            for k, v in obs.items():
+                rec.setdefault(k, []).append(v)
+
+        obs0 = observe(0.0, 0)
+        record(obs0)
+        if adaptive:
+            stepper.start(0.0, obs0)
         vtk_files: list[str] = []
         pending = sorted(scene.output_times)
         jmin = 1.0
@@ -56,11 +71,22 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=len(times) - 1, desc="time steps", unit="step")
-        for t0, t1 in zip(times[:-1], times[1:]):
+            bar = tqdm(total=round(total_time, 12), desc="simulated time", unit="t",
+                       bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} [{elapsed}<{remaining}{postfix}]")
+        t0 = 0.0
+        k = 0
+        while (stepper.finished(t0) is False) if adaptive else (k < len(grid) - 1):
+            t1 = stepper.propose(t0) if adaptive else float(grid[k + 1])
             before = problem.stats["newton_iterations"]
+            if adaptive:
+                cp = problem.checkpoint()
             problem.advance(float(t0), float(t1), failure_dir=vtk_dir)
-            obs = record(float(t1), problem.stats["newton_iterations"] - before)
+            obs = observe(float(t1), problem.stats["newton_iterations"] - before)
+            if adaptive and not stepper.judge(t0, t1, obs):
+                problem.rollback(cp)
+                continue
+            record(obs)
+            times.append(float(t1))
             jmin = min(jmin, problem.min_jacobian())
             if callback is not None:
                 callback(problem, float(t1))
@@ -69,16 +95,25 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
                     vtk_files.append(write_fields(problem, vtk_dir, float(t1)))
                 pending.pop(0)
             if bar is not None:
-                bar.update(1)
+                bar.update(t1 - t0)
                 if "force" in obs:
                     bar.set_postfix(t=f"{t1:.3g}", F=f"{obs['force']:.4g}")
+            t0 = t1
+            k += 1
         if bar is not None:
             bar.close()
-    series = {"time": np.asarray(times, float)}
+    times_arr = np.asarray(times, float)
+    if adaptive:
+        n_load = int(np.argmin(np.abs(times_arr - scene.loading_time))) if scene.loading_time > 0 else 0
+    series = {"time": times_arr}
     series.update({k: np.asarray(v) for k, v in rec.items()})
     summary = experiment.summarize(series, n_load, scene)
+    steps = np.diff(times_arr)
     stats = dict(problem.stats, ndof=problem.ndof, nsteps=len(times) - 1, wall_time=_time.perf_counter() - wall0,
-                 dt=float(times[1] - times[0]) if len(times) > 1 else 0.0, nelements=mesh.ne, min_jacobian=jmin)
+                 dt=float(steps[0]) if steps.size else 0.0, dt_min=float(steps.min()) if steps.size else 0.0,
+                 dt_max=float(steps.max()) if steps.size else 0.0, nelements=mesh.ne, min_jacobian=jmin)
+    if adaptive:
+        stats["rejected_steps"] = stepper.rejected
     return Result(scene=scene, series=series, loading_end=n_load, apparent_modulus=summary.get("apparent_modulus"),
                   stats=stats, field_files=vtk_files)
 

@@ -235,8 +235,9 @@ class Store:
         (tmp / "point.json").write_text(json.dumps(record, indent=1, default=_json_default))
         try:
             os.rename(tmp, self.point_dir(key))  # atomic; fails if the target exists
-        except OSError:
+        except OSError:  # computed twice (a race between sweeps sharing a store): keep the first
             shutil.rmtree(tmp, ignore_errors=True)
+            self._log(dict(key=key, event="duplicate", pid=os.getpid()))
             return False
         (self.root / "failed" / f"{key}.json").unlink(missing_ok=True)
         self._log(dict(key=key, event="done", pid=os.getpid(), wall_time=record.get("wall_time")))

@@ -139,12 +139,14 @@ def test_dask_local_cluster_runs_the_same_points(tmp_path):
 
 
 def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
-    # newton_max_iterations = 1 with no step halving: the large-τ_pe points fail Newton, others may not
-    sw = Sweep(base=Scene(**TINY, newton_max_iterations=1, max_step_halvings=0),
-               axes=(Axis.parse("tau_ve", [1.0]), Axis.parse("tau_pe", [1e-3, 10.0])), compile="fast")
+    # without the predictor the first step needs several Newton iterations: one allowed iteration and
+    # no step halving fails, 25 succeed
+    sw = Sweep(base=Scene(**TINY, newton_predictor="none", max_step_halvings=0),
+               axes=(Axis.parse("tau_ve", [1.0]), Axis.parse("newton_max_iterations", [1, 25])), compile="fast")
     ds = sweep(sw, tmp_path, workers=1, progress=False)
     st = status(tmp_path)
-    assert st["failed"] >= 1 and st["done"] + st["failed"] == 2 and st["pending"] == 0
+    assert st["failed"] == 1 and st["done"] == 1 and st["pending"] == 0
+    assert str(ds["status"].sel(newton_max_iterations=25).item()) == "done"
     assert "ConvergenceError" in st["failures"][0]["error"]
     assert (ds["status"] == "failed").sum() == st["failed"]
     cli = subprocess.run([sys.executable, "-m", "ngcyto.cli", "sweep", "--status", str(tmp_path)],
@@ -207,9 +209,10 @@ def test_killing_a_worker_and_the_parent_loses_nothing_and_computes_nothing_twic
     assert rerun.returncode == 0, rerun.stderr[-2000:]
     st = status(out)
     assert st["done"] == sw.size and st["failed"] == 0
-    done_events = [e["key"] for e in Store(out).log() if e["event"] == "done"]
-    assert sorted(done_events) == sorted(point_key(s) for _, s in sw.points())
-    assert not list((out / "tmp").glob("*/point.json")) or True  # partial tmp dirs may remain; never in points/
+    log = Store(out).log()
+    done_events = [e["key"] for e in log if e["event"] == "done"]
+    assert sorted(done_events) == sorted(point_key(s) for _, s in sw.points())  # each exactly once
+    assert not [e for e in log if e["event"] == "duplicate"]
     for d in (out / "points").iterdir():
         assert (d / "point.json").exists() and (d / "timeseries.csv").exists()
 

@@ -1,0 +1,109 @@
+"""Accuracy-controlled time steps (``Scene.dt = "adaptive"``).
+
+The paper's rule (Eq. 41, Δt = min(0.01 τ_ve, α_CFL h_min)) ties the step to τ_ve even when
+nothing happens on that timescale: with the exponential Maxwell update (Eq. 40 with the
+``exact-linear`` weight) a step Δt ≫ τ_ve is exact for a linear strain history, and through the
+hold the response flattens out.  The controller here sizes steps by the error they make.
+
+Error estimate.  The implicit midpoint rule is second order, so its local error is
+O(Δt³ s''') for an observable s(t).  The quadratic through the last three accepted values
+extrapolated to the new time differs from the computed value by s'''·Δt_a Δt_b Δt_c / 6 — the
+same order and the same third derivative — so
+
+    err = max_k |s_k(t_{n+1}) − P₂[s_k](t_{n+1})| / S,
+
+with S the largest |s| of any observable so far (the bead forces F, F_sk, F_pore, the reactions
+— every scalar the experiment observes), is a cheap embedded estimate: no extra solves.  With two
+points the linear extrapolant is used (order 2, a conservative indicator).  A step is rejected
+(state rolled back, history included) when err > 1.5 tol and retried with
+Δt · max(0.2, 0.9 (tol/err)^(1/3)); an accepted step sets the next to Δt · clip(0.9 (tol/err)^(1/3),
+0.3, 2).
+
+Must-points: the end of loading, the end of the hold and ``output_times`` are hit exactly, and the
+estimate restarts after the end of loading (the bead stops: s' jumps, and extrapolating across the
+kink would measure the kink, not the error).
+
+Cap for Eq. 45 (MODEL-NOTES 6): loading steps are at most t_load / ``loading_steps_min``, so the 10 %
+exclusion is resolved; E_A is then the displacement-weighted mean of the per-step slopes, which is
+Eq. 45 exactly for uniform steps (see :func:`ngcyto.observables.apparent_modulus`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .scene import Scene
+
+IGNORED = ("bead_displacement", "newton_iterations")
+
+
+class AdaptiveSteps:
+    """Step-size controller; ``propose`` → run the step → ``judge`` (accept or reject)."""
+
+    def __init__(self, scene: Scene, t_load: float, t_end: float):
+        self.tol = scene.dt_tolerance
+        self.t_load, self.t_end = t_load, t_end
+        self.dt = scene.initial_adaptive_step
+        self.dt_max = scene.dt_max
+        self.load_cap = t_load / scene.loading_steps_min if t_load > 0 else math.inf
+        self.dt_min = 1e-10 * max(t_end, 1.0)
+        must = {t_end} | ({t_load} if t_load > 0 else set())
+        must |= {float(t) for t in scene.output_times if 0 < t < t_end}
+        self.must = sorted(must)
+        self.points: list[tuple[float, np.ndarray]] = []  # accepted (t, s) since the last kink
+        self.scale = 0.0
+        self.rejected = 0
+        self.errors: list[float] = []
+
+    def start(self, t: float, obs: dict[str, float]) -> None:
+        self.points = [(t, self._signals(obs))]
+
+    @staticmethod
+    def _signals(obs: dict[str, float]) -> np.ndarray:
+        return np.array([v for k, v in sorted(obs.items()) if k not in IGNORED], float)
+
+    def propose(self, t: float) -> float:
+        """The next time t1 > t."""
+        dt = min(self.dt, self.dt_max, self.load_cap if t < self.t_load - 1e-12 else math.inf)
+        nxt = next(m for m in self.must if m > t + 1e-12)
+        if t + 1.25 * dt >= nxt:  # land on the must-point instead of leaving a sliver
+            return nxt
+        return t + dt
+
+    def estimate(self, t1: float, s1: np.ndarray) -> float:
+        pts = self.points
+        if len(pts) < 2:
+            return 0.0
+        ts = np.array([p[0] for p in pts[-3:]])
+        ss = np.array([p[1] for p in pts[-3:]])
+        if len(ts) == 3:
+            L = [np.prod([(t1 - ts[j]) / (ts[i] - ts[j]) for j in range(3) if j != i]) for i in range(3)]
+        else:
+            L = [(t1 - ts[1]) / (ts[0] - ts[1]), (t1 - ts[0]) / (ts[1] - ts[0])]
+        pred = sum(li * si for li, si in zip(L, ss))
+        scale = max(self.scale, float(np.max(np.abs(s1))) if s1.size else 0.0, 1e-300)
+        return float(np.max(np.abs(s1 - pred)) / scale) if s1.size else 0.0
+
+    def judge(self, t0: float, t1: float, obs: dict[str, float]) -> bool:
+        """Accept (True: record the step) or reject (False: roll back, ``propose`` again)."""
+        s1 = self._signals(obs)
+        err = self.estimate(t1, s1)
+        dt = t1 - t0
+        order = 3 if len(self.points) >= 3 else 2
+        if err > 1.5 * self.tol and dt > self.dt_min:
+            self.rejected += 1
+            self.dt = dt * max(0.2, 0.9 * (self.tol / err) ** (1 / order))
+            return False
+        self.errors.append(err)
+        factor = 2.0 if err == 0 else min(2.0, max(0.3, 0.9 * (self.tol / err) ** (1 / order)))
+        self.dt = dt * factor if len(self.points) >= 2 else dt
+        self.scale = max(self.scale, float(np.max(np.abs(s1))) if s1.size else 0.0)
+        self.points.append((t1, s1))
+        if abs(t1 - self.t_load) < 1e-12:  # kink: restart the estimate
+            self.points = [(t1, s1)]
+            self.dt = min(self.dt, dt)
+        return True
+
+    def finished(self, t: float) -> bool:
+        return t >= self.t_end - 1e-12

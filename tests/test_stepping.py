@@ -1,0 +1,66 @@
+"""Adaptive time steps (dt = "adaptive"): must-points, growth through the hold, accuracy against a
+fine fixed-step reference, tolerance response, and E_A with non-uniform steps."""
+import numpy as np
+import pytest
+
+from ngcyto import Scene, simulate
+from ngcyto.observables import apparent_modulus
+
+TINY = dict(domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=0.5, viscoelastic_weight="exact-linear",
+            output_times=(0.15,))
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return simulate(Scene(tau_ve=1.0, tau_pe=1.0, dt=0.0025, **TINY), compile="fast")
+
+
+@pytest.fixture(scope="module")
+def adaptive():
+    return {tol: simulate(Scene(tau_ve=1.0, tau_pe=1.0, dt="adaptive", dt_tolerance=tol, **TINY), compile="fast")
+            for tol in (1e-2, 1e-3)}
+
+
+def test_must_points_and_growth(adaptive):
+    r = adaptive[1e-3]
+    t = r.time
+    for must in (0.1, 0.15, 0.6):
+        assert np.min(np.abs(t - must)) < 1e-12, must
+    assert t[r.loading_end] == pytest.approx(0.1, abs=1e-12)
+    steps = np.diff(t)
+    assert np.all(steps[: r.loading_end] <= 0.1 / 10 + 1e-15)  # the Eq. 45 cap: ≥ 10 loading steps
+    hold = steps[r.loading_end:]
+    assert hold[-1] > 4 * hold[0]  # steps grow as the relaxation flattens out
+    assert r.stats["nsteps"] < 60  # against 240 fixed steps of the reference
+
+
+def test_adaptive_matches_a_fine_reference_and_tightens_with_the_tolerance(reference, adaptive):
+    def err(r):
+        e_ea = abs(r.apparent_modulus / reference.apparent_modulus - 1)
+        f_ref = np.interp(r.time, reference.time, reference.force)
+        e_f = np.max(np.abs(r.force - f_ref)) / np.max(np.abs(reference.force))
+        return e_ea, e_f
+
+    e_loose, e_tight = err(adaptive[1e-2]), err(adaptive[1e-3])
+    assert e_tight[0] < 3e-3 and e_tight[1] < 3e-3, e_tight
+    assert e_tight[1] < e_loose[1]
+    assert adaptive[1e-3].stats["nsteps"] > adaptive[1e-2].stats["nsteps"]
+
+
+def test_weighted_apparent_modulus():
+    x = np.linspace(0, 0.1, 11)
+    f = 0.5 * x + 0.3 * x**2
+    uniform = apparent_modulus(x, f, 10)
+    slopes = np.diff(f[1:]) / np.diff(x[1:])
+    assert uniform == pytest.approx(np.mean(slopes), rel=1e-12)  # Eq. 45 for uniform steps
+    # refining the start of the loading changes an unweighted mean but not the weighted one
+    xr = np.concatenate([np.linspace(0, 0.05, 51), np.linspace(0.05, 0.1, 6)[1:]])
+    fr = 0.5 * xr + 0.3 * xr**2
+    assert apparent_modulus(xr, fr, len(xr) - 1) == pytest.approx(uniform, rel=1e-12)
+
+
+def test_bad_dt_is_rejected():
+    with pytest.raises(ValueError, match="dt='adaptiv': allowed 'paper', 'adaptive' or a positive number"):
+        Scene(dt="adaptiv")
+    with pytest.raises(ValueError, match=r"dt_tolerance=0.0: allowed range \(0, 0.1\]"):
+        Scene(dt="adaptive", dt_tolerance=0.0)
