@@ -19,6 +19,20 @@ from .sweeps import load_sweep
 REGIME_COLOURS = dict(zip(REGIMES, ("#7f7f7f", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2")))
 
 
+def _finish(fig, files: list, path: Path) -> None:
+    """Lay out, save (130 dpi) and close a figure; remember its path."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    files.append(path)
+
+
+def _tau_plane(ax, title: str) -> None:
+    ax.set(xscale="log", yscale="log", xlabel="τ_ve", ylabel="τ_pe", title=title)
+
+
 def _boundary_lines(ax, b, colour="white", style="--", label=None):
     first = True
     for key in ("ve_low", "ve_high"):
@@ -114,10 +128,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
             ax.set_xscale("log")
         ax.set_xlabel(first)
         ax.set_ylabel("E_A")
-        fig.tight_layout()
-        files.append(out / "apparent_modulus.png")
-        fig.savefig(files[-1], dpi=130)
-        plt.close(fig)
+            _finish(fig, files, out / "apparent_modulus.png")
         return files
 
     summ = diagram_summary(ds, log_base=log_base)
@@ -140,12 +151,9 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     for reg, (x, y) in BASELINE_POINTS.items():
         if tv.min() <= x <= tv.max() and tp.min() <= y <= tp.max():
             ax.plot(x, y, "o", mfc="none", mec="white", ms=8)
-    ax.set(xscale="log", yscale="log", xlabel="τ_ve", ylabel="τ_pe", title="Apparent Young's modulus (Fig. 4a)")
+    _tau_plane(ax, "Apparent Young's modulus (Fig. 4a)")
     ax.legend(loc="lower right", fontsize=7)
-    fig.tight_layout()
-    files.append(out / "fig4a_apparent_modulus.png")
-    fig.savefig(files[-1], dpi=130)
-    plt.close(fig)
+    _finish(fig, files, out / "fig4a_apparent_modulus.png")
 
     # Fig. 6: log gradients with the 1e-3 contours and the straight lines
     g = log_gradients(ds, log_base=log_base)
@@ -156,12 +164,8 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
         fig.colorbar(cs, ax=ax, label=f"log10 |{name}|")
         ax.contour(TV, TP, G, levels=[GRADIENT_THRESHOLD], colors="red", linewidths=2)
         _boundary_lines(ax, b)
-        ax.set(xscale="log", yscale="log", xlabel="τ_ve", ylabel="τ_pe",
-               title=f"{name} = dE_A/dlog{log_base:g} τ (Eq. 46); red: 1e-3")
-    fig.tight_layout()
-    files.append(out / "fig6_log_gradients.png")
-    fig.savefig(files[-1], dpi=130)
-    plt.close(fig)
+        _tau_plane(ax, f"{name} = dE_A/dlog{log_base:g} τ (Eq. 46); red: 1e-3")
+    _finish(fig, files, out / "fig6_log_gradients.png")
 
     # labels from the force curves against the straight-line regions
     lab = ds["label"].transpose("tau_pe", "tau_ve").values
@@ -174,12 +178,8 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     for r in REGIMES:
         ax.plot([], [], "s", color=REGIME_COLOURS[r], label=r)
     ax.legend(ncol=7, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13))
-    ax.set(xscale="log", yscale="log", xlabel="τ_ve", ylabel="τ_pe",
-           title=f"force-curve labels; agreement with boundaries {summ['label_agreement']:.0%}")
-    fig.tight_layout()
-    files.append(out / "regime_labels.png")
-    fig.savefig(files[-1], dpi=130)
-    plt.close(fig)
+    _tau_plane(ax, f"force-curve labels; agreement with boundaries {summ['label_agreement']:.0%}")
+    _finish(fig, files, out / "regime_labels.png")
 
     # Fig. 9: Appendix 3 fits
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
@@ -204,11 +204,8 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
         p = (gf["E_c"], gf["E_i"], math.log10(gf["T_ve"]), math.log10(gf["T_pe"]))
         cs = axes[3].contourf(TV, TP, global_model(TV, TP, p), levels=30, cmap="viridis")
         fig.colorbar(cs, ax=axes[3])
-        axes[3].set(xscale="log", yscale="log", xlabel="τ_ve", ylabel="τ_pe", title=f"global fit, r²={gf['r2']:.3f}")
-    fig.tight_layout()
-    files.append(out / "fig9_exponential_fits.png")
-    fig.savefig(files[-1], dpi=130)
-    plt.close(fig)
+        _tau_plane(axes[3], f"global fit, r²={gf['r2']:.3f}")
+    _finish(fig, files, out / "fig9_exponential_fits.png")
 
     files.append(out / "diagram.json")
     files[-1].write_text(json.dumps(summ, indent=2, default=float))

@@ -114,10 +114,11 @@ def test_local_sweep_store_resume_and_dataset(tmp_path):
     assert (ds["status"] == "done").all() and ds["apparent_modulus"].shape == (2, 2)
     assert np.isfinite(ds["apparent_modulus"]).all() and set(np.unique(ds["label"].values)) <= set("I II III IV V VI VII".split())
     # a point equals a direct simulation of its scene
-    r = simulate(sw.base.replace(tau_ve=100.0, tau_pe=10.0))
-    assert float(ds["apparent_modulus"].sel(tau_ve=100.0, tau_pe=10.0)) == pytest.approx(r.apparent_modulus, rel=1e-9)
+    # (to the Newton tolerance: the worker's thread count changes the assembly's summation order)
+    r = simulate(sw.base.replace(tau_ve=100.0, tau_pe=10.0), compile="fast")
+    assert float(ds["apparent_modulus"].sel(tau_ve=100.0, tau_pe=10.0)) == pytest.approx(r.apparent_modulus, rel=1e-6)
     hist = point_result(tmp_path, tau_ve=100.0, tau_pe=10.0)
-    np.testing.assert_allclose(hist.force, r.force, rtol=1e-9)
+    np.testing.assert_allclose(hist.force, r.force, rtol=1e-6, atol=1e-12)
     # re-running computes nothing; the dataset reloads from sweep.nc and from the store alike
     n_log = len(Store(tmp_path).log())
     sweep(sw, tmp_path, workers=2, progress=False)
@@ -135,7 +136,7 @@ def test_dask_local_cluster_runs_the_same_points(tmp_path):
     ds = sweep(sw, tmp_path / "dask", dask_local=2, progress=False)
     ref = sweep(sw, tmp_path / "local", workers=1, progress=False)
     assert (ds["status"] == "done").all()
-    np.testing.assert_allclose(ds["apparent_modulus"].values, ref["apparent_modulus"].values, rtol=1e-9)
+    np.testing.assert_allclose(ds["apparent_modulus"].values, ref["apparent_modulus"].values, rtol=1e-6)
 
 
 def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
