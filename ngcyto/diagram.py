@@ -128,7 +128,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
             ax.set_xscale("log")
         ax.set_xlabel(first)
         ax.set_ylabel("E_A")
-            _finish(fig, files, out / "apparent_modulus.png")
+        _finish(fig, files, out / "apparent_modulus.png")
         return files
 
     summ = diagram_summary(ds, log_base=log_base)
