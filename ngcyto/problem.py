@@ -121,7 +121,7 @@ class BoundarySpec:
 # Scene fields that enter a built Problem only through Parameters or Python-side controls
 # (step weights, Newton settings, time grid), so one Problem — and its compiled forms — can run
 # many scenes that differ only in them (sweeps; see Problem.retarget).
-RUNTIME_FIELDS = ("tau_ve", "tau_pe", "theta_ve", "viscoelastic_weight", "dt", "alpha_cfl", "hold_time",
+RUNTIME_FIELDS = ("tau_ve", "tau_pe", "tau_vis", "theta_ve", "viscoelastic_weight", "dt", "alpha_cfl", "hold_time",
                   "dt_tolerance", "dt_max", "loading_steps_min",
                   "hold_dt_growth", "output_times", "newton_rtol", "newton_atol", "newton_max_iterations",
                   "max_step_halvings", "newton_predictor")
@@ -130,15 +130,14 @@ RUNTIME_FIELDS = ("tau_ve", "tau_pe", "theta_ve", "viscoelastic_weight", "dt", "
 def structure_key(scene: Scene) -> tuple:
     """What a built Problem depends on beyond its Parameters: two scenes with equal keys share forms.
 
-    τ_ve and θ_ve are Parameters only while the Maxwell branch has history; τ_pe only for Darcy
-    flow (Brinkman bakes τ_pe and τ_vis into the momentum balance of w).
+    τ_ve and θ_ve are Parameters only while the Maxwell branch has history; τ_pe and τ_vis are
+    Parameters whenever the unknowns are the same (finite τ_pe; Brinkman or not).
     """
     fixed = tuple((k, v) for k, v in scene.to_dict().items() if k not in RUNTIME_FIELDS)
-    extra = (("has_history", scene.has_history), ("has_fluid_flow", scene.has_fluid_flow))
+    extra = (("has_history", scene.has_history), ("has_fluid_flow", scene.has_fluid_flow),
+             ("has_brinkman", scene.has_brinkman))
     if not scene.has_history:
         extra += (("theta_ve", scene.theta_ve),)
-    if scene.has_brinkman:
-        extra += (("tau_pe", scene.tau_pe),)
     return fixed + extra
 
 
@@ -226,7 +225,10 @@ class Problem:
                 w_theta = self.theta * w + (1 - self.theta) * w_old
                 residual = residual + (J_old - 1) * q + brinkman_flux_residual(ngs.grad(q), J_old, F_theta, w_theta,
                                                                                self.p_dt)
-                residual = residual + brinkman_residual(F, ngs.grad(p), w, gw, wt, gwt, s.tau_pe, s.tau_vis, self.p_dt)
+                # τ_pe and τ_vis as Parameters: one Brinkman Problem (and its compiled code) serves a sweep
+                self.p_tau_pe, self.p_tau_vis = ngs.Parameter(s.tau_pe), ngs.Parameter(s.tau_vis)
+                residual = residual + brinkman_residual(F, ngs.grad(p), w, gw, wt, gwt, self.p_tau_pe,
+                                                        self.p_tau_vis, self.p_dt)
             else:
                 grad_p_theta = self.theta * ngs.grad(p) + (1 - self.theta) * ngs.grad(self.gf_old.components[self.ip])
                 residual = residual + darcy_residual(q, J_old, F_theta, grad_p_theta, ngs.grad(q), self.p_dt_tau)
@@ -390,6 +392,9 @@ class Problem:
         self.p_wtheta.Set(w * s.theta_ve)
         self.p_dt_tau.Set(dt / s.tau_pe if s.has_fluid_flow else 0.0)
         self.p_dt.Set(dt)
+        if self.brinkman:
+            self.p_tau_pe.Set(s.tau_pe)
+            self.p_tau_vis.Set(s.tau_vis)
 
     def _residual_norm(self) -> float:
         """Assemble the residual at the current iterate; keep the unmasked copy for reactions."""

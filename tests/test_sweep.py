@@ -148,6 +148,10 @@ def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
     st = status(tmp_path)
     assert st["failed"] == 1 and st["done"] == 1 and st["pending"] == 0
     assert str(ds["status"].sel(newton_max_iterations=25).item()) == "done"
+    from ngcyto.diagram import plot_sweep
+
+    files = plot_sweep(tmp_path)  # not a (τ_ve, τ_pe) plane: E_A against the first axis
+    assert [f.name for f in files] == ["apparent_modulus.png"] and files[0].stat().st_size > 0
     assert "ConvergenceError" in st["failures"][0]["error"]
     assert (ds["status"] == "failed").sum() == st["failed"]
     cli = subprocess.run([sys.executable, "-m", "ngcyto.cli", "sweep", "--status", str(tmp_path)],
