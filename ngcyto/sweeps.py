@@ -463,8 +463,28 @@ class _worker_threads:
                 os.environ[k] = v
 
 
+class _main_hidden:
+    """Spawned workers re-execute the parent's ``__main__`` file unless it is guarded by
+    ``if __name__ == "__main__"`` — a study script (or notebook export) calling :func:`sweep` would
+    run again in every worker.  The workers only need :func:`run_point`, importable from ngcyto, so
+    while they start the main module's ``__file__`` and ``__spec__`` are hidden from
+    ``multiprocessing`` (which then skips re-running it)."""
+
+    def __enter__(self):
+        self.main = sys.modules.get("__main__")
+        self.saved = {a: getattr(self.main, a) for a in ("__file__", "__spec__") if hasattr(self.main, a)}
+        if "__file__" in self.saved:
+            del self.main.__file__
+        if self.main is not None:
+            self.main.__spec__ = None
+
+    def __exit__(self, *exc):
+        for a, v in self.saved.items():
+            setattr(self.main, a, v)
+
+
 def _run_local(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts) -> None:
-    with _worker_threads(threads):
+    with _worker_threads(threads), _main_hidden():
         _run_local_pool(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts)
 
 
@@ -501,7 +521,7 @@ def _run_dask(todo, out, scheduler, dask_local, threads, mode, report) -> None:
     if scheduler:  # remote workers: start them with OMP_NUM_THREADS etc. set (README)
         client = Client(scheduler)
     else:
-        with _worker_threads(threads):
+        with _worker_threads(threads), _main_hidden():
             cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
                                    dashboard_address=None)
         client = Client(cluster)

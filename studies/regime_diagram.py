@@ -53,8 +53,15 @@ for name in ("darcy-diagram", "brinkman-diagram"):
     print(f"{name}: {walls[name]:.0f} s this run (0 if it was already complete)")
 
 darcy_dir, brinkman_dir = OUT / f"{TAG}darcy-diagram", OUT / f"{TAG}brinkman-diagram"
+# the boundaries depend on the grid through the finite differences of Eq. 46: compare Brinkman with
+# Darcy on the Brinkman grid (same points, tau_vis omitted)
+bsw = definition("brinkman-diagram")
+darcy_on_bgrid = Sweep(base=bsw.base.replace(tau_vis=None), axes=bsw.axes, compile=bsw.compile)
+darcy_b_dir = OUT / f"{TAG}darcy-diagram-brinkman-grid"
+sweep(darcy_on_bgrid, darcy_b_dir, progress=not QUICK)
 plot_sweep(darcy_dir)
-plot_sweep(brinkman_dir, darcy=darcy_dir)
+plot_sweep(darcy_b_dir)
+plot_sweep(brinkman_dir, darcy=darcy_b_dir)
 
 # %% [markdown]
 # ## Boundaries, baseline points and label agreement
@@ -62,7 +69,7 @@ plot_sweep(brinkman_dir, darcy=darcy_dir)
 from ngcyto.sweeps import load_sweep  # noqa: E402
 
 report = {}
-for name, d in (("darcy", darcy_dir), ("brinkman", brinkman_dir)):
+for name, d in (("darcy", darcy_dir), ("darcy (Brinkman grid)", darcy_b_dir), ("brinkman", brinkman_dir)):
     ds = load_sweep(d)
     summ = diagram_summary(ds)
     b = summ["boundaries"]

@@ -81,11 +81,13 @@ def test_point_key_is_content_addressed():
 
 
 # ---------------------------------------------------------------------------- reuse and graded steps
-def test_reused_problem_gives_the_same_result_as_a_fresh_one():
+@pytest.mark.parametrize("tau_vis", [None, (1e-4, 1e-6)], ids=["darcy", "brinkman"])
+def test_reused_problem_gives_the_same_result_as_a_fresh_one(tau_vis):
     from ngcyto.experiments import BeadPull
     from ngcyto.problem import Problem
 
-    s1, s2 = Scene(tau_ve=200.0, tau_pe=5e3, **TINY), Scene(tau_ve=1.0, tau_pe=1.0, **TINY)
+    v1, v2 = tau_vis or (None, None)
+    s1, s2 = Scene(tau_ve=200.0, tau_pe=5e3, tau_vis=v1, **TINY), Scene(tau_ve=1.0, tau_pe=1.0, tau_vis=v2, **TINY)
     fresh = simulate(s2)
     ex = BeadPull()
     problem = Problem(s1, ex.mesh(s1), ex.boundary_spec(s1))
@@ -300,3 +302,16 @@ def test_exponential_fit_recovers_its_parameters():
     assert f["T"] == pytest.approx(0.2, rel=1e-3) and f["r2"] > 0.999999
     with pytest.raises(ValueError, match="need ≥ 4"):
         fit_exponential(tau[:3], E[:3])
+
+
+def test_an_unguarded_script_can_sweep_with_worker_processes(tmp_path):
+    # studies are scripts without `if __name__ == "__main__"`: spawned workers must not re-run them
+    sweep_file = tmp_path / "s.toml"
+    _write_tiny_file(sweep_file, n_ve=2, n_pe=1)
+    script = tmp_path / "study.py"
+    script.write_text("import sys\nfrom ngcyto.sweeps import sweep\nprint('MAIN RUN', flush=True)\n"
+                      f"ds = sweep({str(sweep_file)!r}, {str(tmp_path / 'out')!r}, workers=2, progress=False)\n"
+                      "print('DONE', int((ds.status == 'done').sum()))\n")
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.count("MAIN RUN") == 1 and "DONE 2" in proc.stdout
