@@ -25,6 +25,7 @@ Sweep TOML::
     [axes]
     tau_ve = {log = [1e-4, 5e3], n = 20}     # also {linear = [a, b], n = N}, {values = [...]}, [...]
     tau_pe = {log = [1e-4, 5e3], n = 20}
+    # tau_vis = ["none", 1e-6, 1e-4]        # "none": Darcy (TOML has no null)
 """
 from __future__ import annotations
 
@@ -99,6 +100,9 @@ class Axis:
             raise ValueError(f"axis {field!r}: expected a list or a table (values / log / linear); got {spec!r}")
         if not values:
             raise ValueError(f"axis {field!r}: empty range")
+        # TOML has no null: "none" stands for None in fields whose default is None (tau_vis = Darcy)
+        if next(f for f in dataclasses.fields(Scene) if f.name == field).default is None:
+            values = [None if isinstance(v, str) and v.lower() == "none" else v for v in values]
         if len(set(map(repr, values))) != len(values):
             raise ValueError(f"axis {field!r}: repeated values {values!r}")
         return cls(field, tuple(values))
@@ -192,7 +196,8 @@ class Sweep:
                 lines.append(f"{k} = {_toml_value(v)}")
         lines.append("\n[axes]")
         for ax in self.axes:
-            lines.append(f"{ax.field} = {{values = {_toml_value(list(ax.values))}}}")
+            vals = ["none" if v is None else v for v in ax.values]
+            lines.append(f"{ax.field} = {{values = {_toml_value(vals)}}}")
         return "\n".join(lines) + "\n"
 
 

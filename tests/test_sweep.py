@@ -71,6 +71,11 @@ def test_sweep_toml_round_trip_and_base_overrides(tmp_path):
     again.write_text(sw.to_toml())
     sw2 = Sweep.from_toml(again)
     assert sw2 == sw and [point_key(s) for _, s in sw2.points()] == [point_key(s) for _, s in sw.points()]
+    # Darcy and Brinkman on one axis: "none" in TOML is None (Darcy)
+    mixed = Sweep(base=Scene(), axes=(Axis.parse("tau_vis", ["none", 1e-6]),))
+    assert mixed.axes[0].values == (None, 1e-6)
+    again.write_text(mixed.to_toml())
+    assert Sweep.from_toml(again) == mixed
     with pytest.raises(ValueError, match=r"unknown table\(s\) \['axis'\]"):
         Sweep.from_dict({"axis": {"tau_ve": [1.0]}})
 
