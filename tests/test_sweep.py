@@ -270,7 +270,8 @@ def test_log_gradients_of_a_known_field():
     g = log_gradients(ds)
     np.testing.assert_allclose(g["gE_ve"].values, 0.01, rtol=1e-10)
     lp = np.log10(ds["tau_pe"].values)
-    np.testing.assert_allclose(g["gE_pe"].values[:, 1:-1], (0.004 * lp)[None, 1:-1], rtol=1e-6, atol=1e-12)
+    expected = np.broadcast_to((0.004 * lp)[None, 1:-1], g["gE_pe"].values[:, 1:-1].shape)
+    np.testing.assert_allclose(g["gE_pe"].values[:, 1:-1], expected, rtol=1e-6, atol=1e-12)
     ge = log_gradients(ds, log_base=math.e)
     np.testing.assert_allclose(ge["gE_ve"].values, 0.01 / math.log(10), rtol=1e-10)
 
