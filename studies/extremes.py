@@ -35,7 +35,8 @@ meshes = Sweep(base=base.replace(tau_ve=1.0, tau_pe=1.0, domain_size=100.0, h_be
 sizes = Sweep(base=base.replace(tau_ve=1.0, tau_pe=1.0, h_far=2.0 if QUICK else 10.0),
               axes=(Axis.parse("domain_size", [10.0, 40.0] if QUICK else [10.0, 40.0, 100.0, 200.0]),),
               compile="fast")
-if QUICK:
+if QUICK:  # CI: tests/test_extremes.py already runs every corner; here a Darcy subset
+    corners = Sweep(base=base, axes=corners.axes[:2] + (Axis.parse("alpha", [1.0, 1.1]),), compile="fast")
     meshes = Sweep(base=meshes.base.replace(domain_size=20.0, h_far=5.0), axes=meshes.axes, compile="fast")
     sizes = Sweep(base=sizes.base.replace(h_far=2.0, h_bead=0.25), axes=sizes.axes, compile="fast")
 # %%
