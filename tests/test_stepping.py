@@ -64,3 +64,14 @@ def test_bad_dt_is_rejected():
         Scene(dt="adaptiv")
     with pytest.raises(ValueError, match=r"dt_tolerance=0.0: allowed range \(0, 0.1\]"):
         Scene(dt="adaptive", dt_tolerance=0.0)
+
+
+def test_tangent_predictor_same_answer_fewer_iterations():
+    sc = Scene(tau_ve=1.0, tau_pe=1.0, dt=0.01, **dict(TINY, hold_time=0.1))
+    with_pred = simulate(sc, compile="fast")
+    without = simulate(sc.replace(newton_predictor="none"), compile="fast")
+    np.testing.assert_allclose(with_pred.force, without.force, rtol=1e-6, atol=1e-12)
+    assert with_pred.stats["newton_iterations"] < 0.7 * without.stats["newton_iterations"]
+    # near tau_ve -> 0 with dt >> tau_ve the plain start stalls; the predictor converges without halving
+    fast = simulate(sc.replace(tau_ve=1e-4, viscoelastic_weight="exact-linear"), compile="fast")
+    assert fast.stats["step_halvings"] == 0 and fast.stats["newton_iterations"] <= 2 * fast.stats["nsteps"]
