@@ -19,7 +19,8 @@ points the linear extrapolant is used (order 2, a conservative indicator).  A st
 Δt · max(0.2, 0.9 (tol/err)^(1/3)); an accepted step sets the next to Δt · clip(0.9 (tol/err)^(1/3),
 0.3, 2).
 
-Must-points: the end of loading, the end of the hold and ``output_times`` are hit exactly, and the
+Must-points: 10 % of the loading (where Eq. 45's slope window starts), the end of loading, the end
+of the hold and ``output_times`` are hit exactly, and the
 estimate restarts after the end of loading (the bead stops: s' jumps, and extrapolating across the
 kink would measure the kink, not the error).
 
@@ -36,6 +37,7 @@ import numpy as np
 from .scene import Scene
 
 IGNORED = ("bead_displacement", "newton_iterations")
+EXCLUDE = 0.1  # Eq. 45 excludes the first 10 % of the travel (observables.apparent_modulus)
 
 
 class AdaptiveSteps:
@@ -48,7 +50,9 @@ class AdaptiveSteps:
         self.dt_max = scene.dt_max
         self.load_cap = t_load / scene.loading_steps_min if t_load > 0 else math.inf
         self.dt_min = 1e-10 * max(t_end, 1.0)
-        must = {t_end} | ({t_load} if t_load > 0 else set())
+        # the start of Eq. 45's slope window (10 % of the travel) is a must-point too: E_A is a secant
+        # from there, and with free steps the first sample past it would move the window
+        must = {t_end} | ({t_load, EXCLUDE * t_load} if t_load > 0 else set())
         must |= {float(t) for t in scene.output_times if 0 < t < t_end}
         self.must = sorted(must)
         self.points: list[tuple[float, np.ndarray]] = []  # accepted (t, s) since the last kink
