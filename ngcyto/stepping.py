@@ -69,10 +69,14 @@ class AdaptiveSteps:
 
     def propose(self, t: float) -> float:
         """The next time t1 > t."""
-        dt = min(self.dt, self.dt_max, self.load_cap if t < self.t_load - 1e-12 else math.inf)
+        cap = min(self.dt_max, self.load_cap if t < self.t_load - 1e-12 else math.inf)
+        dt = min(self.dt, cap)
         nxt = next(m for m in self.must if m > t + 1e-12)
-        if t + 1.25 * dt >= nxt:  # land on the must-point instead of leaving a sliver
+        rem = nxt - t
+        if rem <= 1.25 * dt and rem <= cap:  # land on the must-point (stretching by ≤ 25 %, never past the cap)
             return nxt
+        if rem < 2 * dt:  # two equal steps instead of a full one and a sliver
+            return t + 0.5 * rem
         return t + dt
 
     def estimate(self, t1: float, s1: np.ndarray) -> float:
