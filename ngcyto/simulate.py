@@ -75,7 +75,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} [{elapsed}<{remaining}{postfix}]")
         t0 = 0.0
         k = 0
-        while (stepper.finished(t0) is False) if adaptive else (k < len(grid) - 1):
+        while not stepper.finished(t0) if adaptive else k < len(grid) - 1:
             t1 = stepper.propose(t0) if adaptive else float(grid[k + 1])
             before = problem.stats["newton_iterations"]
             if adaptive:

@@ -58,7 +58,6 @@ class AdaptiveSteps:
         self.points: list[tuple[float, np.ndarray]] = []  # accepted (t, s) since the last kink
         self.scale = 0.0
         self.rejected = 0
-        self.errors: list[float] = []
 
     def start(self, t: float, obs: dict[str, float]) -> None:
         self.points = [(t, self._signals(obs))]
@@ -103,7 +102,6 @@ class AdaptiveSteps:
             self.rejected += 1
             self.dt = dt * max(0.2, 0.9 * (self.tol / err) ** (1 / order))
             return False
-        self.errors.append(err)
         factor = 2.0 if err == 0 else min(2.0, max(0.3, 0.9 * (self.tol / err) ** (1 / order)))
         self.dt = dt * factor if len(self.points) >= 2 else dt
         self.scale = max(self.scale, float(np.max(np.abs(s1))) if s1.size else 0.0)

@@ -48,9 +48,8 @@ for mode in ("local-1", "local-2", "dask-2", "local-1x2t"):
     wall, n = run(mode)
     results[mode] = (wall, n)
     print(f"{mode:8s}: {n} points in {wall:6.1f} s  ->  {60 * n / wall:5.1f} points/min", flush=True)
-w1, n1 = results["local-1"]
-w2, n2 = results["local-2"]
-wd, nd = results["dask-2"]
+w1, w2, wd = results["local-1"][0], results["local-2"][0], results["dask-2"][0]
+n2 = results["local-2"][1]
 print(f"scaling 2 vs 1 local worker : {w1 / w2:.2f}x (linear = 2; 1 NGSolve thread per worker)")
 print(f"1 worker x 2 threads        : {results['local-1x2t'][0] / w2:.2f}x the wall time of 2 workers x 1 thread")
 print(f"Dask LocalCluster vs local  : {wd / w2:.2f}x the wall time of 2 plain processes")

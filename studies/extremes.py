@@ -10,13 +10,12 @@
 # All points use adaptive steps (tolerance 1e-3, exact-linear weight), hold 0.5, and run as one sweep
 # (resumable).  Run: `python studies/extremes.py [--quick]`; writes `studies/out/extremes.csv`.
 # %%
+import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from ngcyto import Scene
-from ngcyto.sweeps import Axis, Sweep, sweep
+from ngcyto.sweeps import Axis, Store, Sweep, sweep
 
 QUICK = "--quick" in sys.argv
 OUT = Path(__file__).parent / "out"
@@ -42,17 +41,13 @@ if QUICK:  # CI: tests/test_extremes.py already runs every corner; here a Darcy 
 # %%
 rows = ["case,tau_ve,tau_pe,tau_vis,alpha,theta_ve,h_bead,domain_size,status,steps,rejected,newton,wall_s,E_A,error"]
 failed = 0
+store = Store(OUT / f"{TAG}extremes")
 for name, sw in (("corners", corners), ("theta", theta), ("h_bead", meshes), ("L", sizes)):
-    ds = sweep(sw, OUT / f"{TAG}extremes", progress=not QUICK)
+    ds = sweep(sw, store.root, progress=not QUICK)
     flat = ds.stack(point=list(ds["apparent_modulus"].dims))
     for i in range(flat.sizes["point"]):
         p = flat.isel(point=i)
         key = str(p["key"].values)
-        import json
-
-        from ngcyto.sweeps import Store
-
-        store = Store(OUT / f"{TAG}extremes")
         sc = store.read(key)["scene"] if store.is_done(key) else store.read_failure(key)["scene"]
         status = str(p["status"].values)
         failed += status != "done"
@@ -66,4 +61,3 @@ for name, sw in (("corners", corners), ("theta", theta), ("h_bead", meshes), ("L
 (OUT / f"{TAG}extremes.csv").write_text("\n".join(rows) + "\n")
 print("\n".join(rows))
 print(f"{len(rows) - 1} points, {failed} not converged")
-assert np.isfinite(failed)
