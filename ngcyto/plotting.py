@@ -1,4 +1,4 @@
-"""Figures (Fig. 5g style force plots)."""
+"""Figures: Fig. 5g style force plots, fit overlays."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -26,6 +26,87 @@ def plot_forces(result, path: str | Path | None = None, title: str | None = None
     ax1.legend()
     s = result.scene
     fig.suptitle(title or f"τ_ve = {s.tau_ve:g}, τ_pe = {s.tau_pe:g}, {s.discretization}, {s.viscoelastic_arrangement}")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+    return fig
+
+
+def plot_fit(fit, path: str | Path | None = None):
+    """Data and fitted model with residuals (left), the fitted point on the regime diagram (right)."""
+    import numpy as np
+
+    from .recording import units
+
+    rec = fit.recording
+    f = units().Quantity(1.0, "N").to(rec.force_unit).magnitude
+    fig = plt.figure(figsize=(12, 5.5))
+    gs = fig.add_gridspec(2, 2, height_ratios=(3, 1), width_ratios=(1.4, 1))
+    ax = fig.add_subplot(gs[0, 0])
+    axr = fig.add_subplot(gs[1, 0], sharex=ax)
+    axd = fig.add_subplot(gs[:, 1])
+    t = rec.time
+    ax.plot(t, rec.force * f, ".", color="0.55", ms=3, label="data")
+    ax.plot(t, fit.model_force * f, "k-", lw=2, label=f"poroviscoelastic ({fit.regime})")
+    for lf, style in zip(fit.lumped, ("b--", "g-.", "m:")):
+        ax.plot(t, lf.prediction * f, style, lw=1.2, label=f"{lf.model} (ΔAIC {lf.aic - fit.information_criteria['aic']:+.0f})")
+    for x in (rec.ramp_start, rec.ramp_start + rec.loading_duration):
+        ax.axvline(x, color="0.8", lw=0.8)
+    ax.set_ylabel(f"force ({rec.force_unit})")
+    ax.legend(fontsize=8)
+    ax.set_title("fit (model: 2D; stiffness up to the 2D-to-3D factor)", fontsize=9)
+    axr.plot(t, (rec.force - fit.model_force) * f, "k.", ms=2)
+    axr.axhline(0, color="0.6", lw=0.8)
+    axr.set_xlabel("time (s)")
+    axr.set_ylabel("residual")
+    # regime diagram: the profile-likelihood region and the straight-line boundaries
+    b = fit.boundaries
+    g = fit.regime_grid
+    if g.get("map"):
+        mp = g["map"]
+        E = np.asarray(mp["apparent_modulus"])
+        if mp["order"][0] != "tau_ve":
+            E = E.T
+        TV, TP = np.meshgrid(mp["tau_ve"], mp["tau_pe"], indexing="ij")
+        cs = axd.contourf(TV, TP, np.log10(np.maximum(E, 1e-6)), levels=20, cmap="viridis")
+        fig.colorbar(cs, ax=axd, label="log10 E_A* (surrogate)")
+    if g and len(g.get("names", [])) == 2:
+        from scipy.stats import chi2
+
+        X, Y = np.meshgrid(10 ** np.asarray(g["axes"][0]), 10 ** np.asarray(g["axes"][1]), indexing="ij")
+        D = np.asarray(g["delta"])
+        if g["names"][0] != "tau_ve":
+            X, Y, D = Y.T, X.T, D.T
+        axd.contour(X, Y, D, levels=[chi2.ppf(fit.confidence, 2)], colors="tab:red", linewidths=1.5)
+    for k in ("ve_low", "ve_high"):
+        if np.isfinite(b.get(k, np.nan)):
+            axd.axvline(b[k], color="w" if g.get("map") else "k", ls="--", lw=1)
+    for k in ("pe_low", "pe_high"):
+        if np.isfinite(b.get(k, np.nan)):
+            axd.axhline(b[k], color="w" if g.get("map") else "k", ls="--", lw=1)
+    tv, tp = fit.scene.tau_ve, fit.scene.tau_pe
+    xe = fit.intervals.get("tau_ve")
+    ye = fit.intervals.get("tau_pe")
+
+    def err(iv, v, lo_default, hi_default):
+        if iv is None:
+            return [[0], [0]]
+        lo = iv["low"] if iv["low"] is not None else lo_default
+        hi = iv["high"] if iv["high"] is not None else hi_default
+        return [[max(v - lo, 0)], [max(hi - v, 0)]]
+
+    axd.errorbar([tv], [tp], xerr=err(xe, tv, 1e-4, 5e3), yerr=err(ye, tp, 1e-4, 5e3), fmt="o", color="tab:red",
+                 ms=7, capsize=4, label="fit ± interval")
+    axd.set_xscale("log")
+    axd.set_yscale("log")
+    axd.set_xlim(1e-4, 5e3)
+    axd.set_ylim(1e-4, 5e3)
+    axd.set_xlabel("τ_ve")
+    axd.set_ylabel("τ_pe")
+    p = fit.regime_probability.get(fit.regime, 0.0)
+    axd.set_title(f"regime {fit.regime} (p = {p:.0%}); red contour: {fit.confidence:.0%} joint region", fontsize=9)
+    axd.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=120)

@@ -1,0 +1,287 @@
+"""Optical-tweezers recordings: a force–time curve with units, and its nondimensional form.
+
+A recording is a CSV with a header naming the columns and their units::
+
+    time [s], force [pN], displacement [nm]      # displacement optional
+    0.000, 0.02, 0.0
+    ...
+
+(``time (ms)`` works too; ``#`` lines are comments).  Units are parsed and converted by
+`pint <https://pint.readthedocs.io>`_; a column without a unit is an error unless the unit is
+given on the command line (``--time-unit`` …).  Without a displacement column the bead motion is a
+ramp-and-hold given by ``speed`` and ``distance`` starting at ``ramp_start``.
+
+Nondimensionalisation (paper Section 2.2, Table 1): lengths on the bead radius a, times on a/V,
+stresses on the filament stiffness c:
+
+* t* = (t − t_start) V / a,   Δx* = D / a,
+* τ_ve = V t_ve / a,   τ_pe = V a / (c k),   τ_vis = V μ / (c a).
+
+The model is 2D (a cylinder per unit depth).  Its force F* (Eqs. 42–43, divided by π a) is turned
+into a force by F = π a² c F* · g: the mean traction on the bead times its projected area π a², with
+a 2D-to-3D geometry factor g that a 2D model cannot determine (paper Section 6.1; g = 1 by default).
+Relaxation times and the curve shape are quantitative; the absolute stiffness c carries 1/g.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+MIN_POINTS = 20
+MIN_HOLD_POINTS = 5
+
+COLUMN_ALIASES = {"time": ("time", "t"), "force": ("force", "f"), "displacement": ("displacement", "x", "position")}
+
+
+@lru_cache(maxsize=1)
+def units():
+    """The shared pint UnitRegistry."""
+    import pint
+
+    return pint.UnitRegistry()
+
+
+def quantity(value, unit: str | None = None, *, name: str, dimension: str):
+    """A pint Quantity from ``value`` (number + ``unit``, a string such as ``"1 um/s"``, or a Quantity),
+    checked to have ``dimension`` (e.g. ``"[length]"``)."""
+    import pint
+
+    ureg = units()
+    try:
+        if isinstance(value, str):
+            q = ureg.Quantity(value)
+        elif isinstance(value, ureg.Quantity):
+            q = value
+        else:
+            if unit is None:
+                raise ValueError(f"{name}={value!r}: no unit; give e.g. '{value} {_example_unit(dimension)}'")
+            q = ureg.Quantity(value, unit)
+    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AttributeError, TypeError) as exc:
+        raise ValueError(f"{name}={value!r}: not a quantity with a unit ({exc})") from None
+    if not q.check(dimension):
+        raise ValueError(f"{name}={value!r}: expected a quantity of dimension {dimension}, got {q.dimensionality}")
+    return q
+
+
+def _example_unit(dimension: str) -> str:
+    return {"[length]": "um", "[time]": "s", "[force]": "pN", "[length] / [time]": "um/s"}.get(dimension, "")
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A measured bead-pull curve in SI units (s, N, m) with the protocol that produced it.
+
+    time, force : samples (strictly increasing time).
+    radius, speed, distance : bead radius a, pulling speed V, travel D of the ramp (m, m/s, m).
+    ramp_start : time at which the ramp starts (s).
+    force_unit : the unit the force was recorded in (used for reports and plots).
+    displacement : the measured bead displacement (m) if the file had one.
+    """
+
+    time: np.ndarray
+    force: np.ndarray
+    radius: float
+    speed: float
+    distance: float
+    ramp_start: float = 0.0
+    force_unit: str = "pN"
+    displacement: np.ndarray | None = None
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time, float)
+        f = np.asarray(self.force, float)
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "force", f)
+        if t.ndim != 1 or f.shape != t.shape:
+            raise ValueError(f"time and force must be 1-D of equal length (got {t.shape} and {f.shape})")
+        if t.size < MIN_POINTS:
+            raise ValueError(f"recording has {t.size} points: at least {MIN_POINTS} are needed")
+        for name, arr in (("time", t), ("force", f)):
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise ValueError(f"{name} has {int(bad.sum())} non-finite value(s) (NaN/inf), first at row {i}: "
+                                 "remove or interpolate them")
+        dt = np.diff(t)
+        if (dt <= 0).any():
+            i = int(np.argmax(dt <= 0))
+            raise ValueError(f"time is not strictly increasing: row {i + 1} (t={t[i + 1]!r}) follows t={t[i]!r}")
+        for name in ("radius", "speed", "distance"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r}: must be a positive finite number (SI units)")
+        if not math.isfinite(self.ramp_start):
+            raise ValueError(f"ramp_start={self.ramp_start!r}: must be finite")
+        t_end_ramp = self.ramp_start + self.loading_duration
+        if t[-1] <= t_end_ramp:
+            raise ValueError(f"the curve has no hold phase: it ends at t={t[-1]:.4g} s, the ramp ends at "
+                             f"t={t_end_ramp:.4g} s (ramp_start + distance/speed); a relaxation fit needs the hold")
+        n_hold = int((t > t_end_ramp).sum())
+        if n_hold < MIN_HOLD_POINTS:
+            raise ValueError(f"the hold phase has {n_hold} sample(s): at least {MIN_HOLD_POINTS} are needed")
+        if int(((t >= self.ramp_start) & (t <= t_end_ramp)).sum()) < 2:
+            raise ValueError("the ramp (loading) phase has fewer than 2 samples: the loading slope is not measured")
+
+    # ------------------------------------------------------------------ protocol
+    @property
+    def loading_duration(self) -> float:
+        """D / V (s)."""
+        return self.distance / self.speed
+
+    @property
+    def time_scale(self) -> float:
+        """a / V (s): the model's unit of time."""
+        return self.radius / self.speed
+
+    @property
+    def nondimensional_time(self) -> np.ndarray:
+        """t* = (t − t_start) V / a."""
+        return (self.time - self.ramp_start) / self.time_scale
+
+    @property
+    def nondimensional_displacement(self) -> float:
+        """Δx* = D / a (the scene's ``displacement``)."""
+        return self.distance / self.radius
+
+    @property
+    def nondimensional_hold(self) -> float:
+        """Duration of the hold in units of a/V (the scene's ``hold_time``)."""
+        return float(self.nondimensional_time[-1]) - self.nondimensional_displacement
+
+    def force_in(self, unit: str) -> np.ndarray:
+        return units().Quantity(self.force, "N").to(unit).magnitude
+
+    def describe(self) -> str:
+        ureg = units()
+        a = ureg.Quantity(self.radius, "m").to_compact()
+        v = ureg.Quantity(self.speed, "m/s").to_compact()
+        d = ureg.Quantity(self.distance, "m").to_compact()
+        return (f"{self.time.size} samples over {self.time[-1] - self.time[0]:.4g} s; bead radius {a:~.4g}, "
+                f"speed {v:~.4g}, ramp {d:~.4g} in {self.loading_duration:.4g} s from t = {self.ramp_start:.4g} s")
+
+
+# ---------------------------------------------------------------------------- CSV
+_HEADER = re.compile(r"^\s*([A-Za-z_][\w ]*?)\s*(?:[\[(]\s*(.*?)\s*[\])])?\s*$")
+
+
+def parse_header(header: list[str]) -> dict[str, tuple[int, str | None]]:
+    """{"time": (column, unit or None), ...} from header cells like ``"time [ms]"``."""
+    found: dict[str, tuple[int, str | None]] = {}
+    for i, cell in enumerate(header):
+        m = _HEADER.match(cell)
+        if not m:
+            continue
+        name, unit = m.group(1).strip().lower(), (m.group(2) or None)
+        for key, aliases in COLUMN_ALIASES.items():
+            if name in aliases and key not in found:
+                found[key] = (i, unit)
+    for key in ("time", "force"):
+        if key not in found:
+            raise ValueError(f"the header {header!r} has no {key!r} column (expected e.g. 'time [s], force [pN]')")
+    return found
+
+
+def read_recording(path: str | Path, *, radius, speed=None, distance=None, ramp_start=0.0,
+                   time_unit: str | None = None, force_unit: str | None = None,
+                   displacement_unit: str | None = None) -> Recording:
+    """Read a CSV recording (see the module docstring).
+
+    radius, speed, distance : quantities (``"1 um"``, ``"0.5 um/s"``, pint Quantities).  With a
+        displacement column, speed, distance and ramp start are measured from it (a given speed or
+        distance must then agree within 5 %); without one, speed and distance are required.
+    ramp_start : time the ramp starts (a quantity, or a number in the file's time unit).
+    *_unit : units for columns whose header has none (a header unit takes precedence only if equal).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"recording {str(path)!r}: no such file")
+    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise ValueError(f"recording {str(path)!r} is empty")
+    header = [c.strip() for c in lines[0].split(",")]
+    cols = parse_header(header)
+    try:
+        data = np.array([[float(x) if x.strip() else np.nan for x in ln.split(",")] for ln in lines[1:]], float)
+    except ValueError as exc:
+        raise ValueError(f"recording {str(path)!r}: a value is not a number ({exc})") from None
+    if data.ndim != 2 or data.shape[0] == 0 or data.shape[1] < len(header):
+        raise ValueError(f"recording {str(path)!r}: every row needs {len(header)} comma-separated values")
+    given = {"time": time_unit, "force": force_unit, "displacement": displacement_unit}
+    dims = {"time": "[time]", "force": "[force]", "displacement": "[length]"}
+    si = {"time": "s", "force": "N", "displacement": "m"}
+    values, unit_of = {}, {}
+    for key, (i, unit) in cols.items():
+        u = unit or given[key]
+        if unit and given[key] and units()(unit) != units()(given[key]):
+            raise ValueError(f"column {key!r}: header unit {unit!r} contradicts --{key}-unit {given[key]!r}")
+        if u is None:
+            raise ValueError(f"column {key!r} has no unit: write '{key} [{_example_unit(dims[key])}]' in the header "
+                             f"or pass the {key} unit (e.g. --{key}-unit {_example_unit(dims[key])})")
+        q = quantity(data[:, i], u, name=f"column {key!r}", dimension=dims[key])
+        values[key] = q.to(si[key]).magnitude
+        unit_of[key] = u
+    a = quantity(radius, name="radius", dimension="[length]").to("m").magnitude
+    t = values["time"]
+    if isinstance(ramp_start, (int, float)):
+        t0 = units().Quantity(float(ramp_start), unit_of["time"]).to("s").magnitude
+    else:
+        t0 = quantity(ramp_start, name="ramp_start", dimension="[time]").to("s").magnitude
+    disp = values.get("displacement")
+    v = quantity(speed, name="speed", dimension="[length] / [time]").to("m/s").magnitude if speed is not None else None
+    d = quantity(distance, name="distance", dimension="[length]").to("m").magnitude if distance is not None else None
+    if disp is not None:
+        v_m, d_m, t0 = ramp_from_displacement(t, disp)
+        for name, given_v, measured in (("speed", v, v_m), ("distance", d, d_m)):
+            if given_v is not None and abs(given_v - measured) > 0.05 * measured:
+                raise ValueError(f"{name}={given_v:.4g} (SI) disagrees with the displacement column ({measured:.4g})")
+        v, d = v_m, d_m
+    if v is None or d is None:
+        missing = [n for n, x in (("speed", v), ("distance", d)) if x is None]
+        raise ValueError(f"no displacement column, so the ramp needs {' and '.join(missing)} (e.g. --speed 1um/s "
+                         "--distance 100nm)")
+    return Recording(time=t, force=values["force"], radius=a, speed=v, distance=d, ramp_start=t0,
+                     force_unit=unit_of["force"], displacement=disp, source=str(path))
+
+
+def ramp_from_displacement(t: np.ndarray, x: np.ndarray) -> tuple[float, float, float]:
+    """(speed, distance, ramp start) of a ramp-and-hold displacement record; raises if it is not one.
+
+    The hold level is the median of the last quarter; the ramp is where x rises from 5 % to 95 % of
+    it, and a straight line through that part gives the speed and the start.
+    """
+    x = np.asarray(x, float) - float(np.median(x[: max(2, x.size // 20)]))
+    D = float(np.median(x[-max(2, x.size // 4):]))
+    if not D > 0:
+        raise ValueError("the displacement column does not increase: expected a ramp to a hold at positive displacement")
+    ramp = (x > 0.05 * D) & (x < 0.95 * D)
+    if ramp.sum() < 2:
+        raise ValueError("the displacement column has fewer than 2 samples on its ramp (5–95 % of the travel)")
+    slope, icpt = np.polyfit(t[ramp], x[ramp], 1)
+    if slope <= 0:
+        raise ValueError("the displacement ramp does not rise")
+    resid = x[ramp] - (slope * t[ramp] + icpt)
+    if np.abs(resid).max() > 0.1 * D:
+        raise ValueError("the displacement ramp is not at constant speed (deviates > 10 % of the travel from a line); "
+                         "the model prescribes a constant-speed ramp")
+    hold = t > (D - icpt) / slope
+    if hold.any() and np.abs(x[hold] - D).max() > 0.1 * D:
+        raise ValueError("the displacement does not hold after the ramp (varies > 10 % of the travel)")
+    return float(slope), D, float(-icpt / slope)
+
+
+def write_recording(path: str | Path, time_s, force, force_unit: str = "pN", displacement_m=None) -> Path:
+    """Write a CSV recording (time in s, force in ``force_unit``, optional displacement in nm)."""
+    cols = [np.asarray(time_s, float), np.asarray(force, float)]
+    header = f"time [s],force [{force_unit}]"
+    if displacement_m is not None:
+        cols.append(np.asarray(displacement_m, float) * 1e9)
+        header += ",displacement [nm]"
+    path = Path(path)
+    np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.9g")
+    return path
