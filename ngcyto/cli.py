@@ -1,4 +1,4 @@
-"""Command line: ``ngcyto run``, ``ngcyto sweep``, ``ngcyto plot``."""
+"""Command line: ``ngcyto run``, ``ngcyto sweep``, ``ngcyto plot``, ``ngcyto fit``."""
 from __future__ import annotations
 
 import argparse
@@ -93,6 +93,44 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fit(args: argparse.Namespace) -> int:
+    from .fitting import fit
+
+    fixed = {}
+    for item in args.fix or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            print(f"ngcyto: --fix {item!r}: expected NAME=VALUE (e.g. --fix alpha=1.05)", file=sys.stderr)
+            return 2
+        try:
+            fixed[name.strip()] = float(value)
+        except ValueError:
+            fixed[name.strip()] = value.strip()
+    surrogate = None if args.surrogate == "none" else args.surrogate
+    try:
+        result = fit(args.data, radius=args.radius, speed=args.speed, distance=args.distance,
+                     ramp_start=args.ramp_start if args.ramp_start is not None else 0.0,
+                     time_unit=args.time_unit, force_unit=args.force_unit, displacement_unit=args.displacement_unit,
+                     free=[f.strip() for f in args.free.split(",") if f.strip()], fixed=fixed,
+                     stiffness=args.stiffness, surrogate=surrogate, local=not args.no_local,
+                     max_simulations=args.max_simulations, geometry_factor=args.geometry_factor,
+                     confidence=args.confidence, workers=args.workers, progress=not args.quiet)
+    except ValueError as exc:  # bad input: nothing has been written
+        print(f"ngcyto: {exc}", file=sys.stderr)
+        return 2
+    print(result.table())
+    written = result.save(args.out)
+    print(f"\nwritten to {args.out}/: " + ", ".join(written))
+    return 0
+
+
+def _ramp_start(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="ngcyto",
@@ -134,6 +172,39 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("--darcy", metavar="DIR", help="a Darcy sweep whose boundaries are overlaid (Fig. 7a)")
     pl.add_argument("--log-base", type=float, default=10.0, help="log base of Eq. 46 (default 10)")
     pl.set_defaults(func=_plot)
+    ft = sub.add_parser("fit", help="fit the model to a measured force-relaxation curve (optical tweezers)",
+                        description="Fit tau_ve, tau_pe (and optionally tau_vis, alpha) and the stiffness to a CSV "
+                                    "recording 'time [s], force [pN]' (optional 'displacement [nm]'). Prints the "
+                                    "parameters with profile-likelihood intervals, the regime I-VII with its "
+                                    "probability, and lumped-model fits (SLS, Jeffreys, power law) with AIC/BIC; "
+                                    "writes scene.toml, fit.json and fit.png into --out.")
+    ft.add_argument("data", metavar="DATA.csv")
+    ft.add_argument("--radius", required=True, help="bead radius with unit, e.g. 0.5um")
+    ft.add_argument("--speed", help="pulling speed, e.g. 0.5um/s (measured from a displacement column if present)")
+    ft.add_argument("--distance", help="ramp travel, e.g. 50nm (measured from a displacement column if present)")
+    ft.add_argument("--ramp-start", type=_ramp_start, help="time the ramp starts (number in the file's time unit, "
+                                                          "or a quantity; default 0)")
+    ft.add_argument("--time-unit", help="unit of the time column if the header has none")
+    ft.add_argument("--force-unit", help="unit of the force column if the header has none")
+    ft.add_argument("--displacement-unit", help="unit of the displacement column if the header has none")
+    ft.add_argument("--free", default="tau_ve,tau_pe,scale",
+                    help="comma-separated free parameters among tau_ve,tau_pe,tau_vis,alpha,scale "
+                         "(default tau_ve,tau_pe,scale)")
+    ft.add_argument("--fix", action="append", metavar="NAME=VALUE",
+                    help="fix a scene field (nondimensional), e.g. --fix alpha=1.05 --fix tau_pe=inf")
+    ft.add_argument("--stiffness", help="filament stiffness c when scale is not free, e.g. 100Pa")
+    ft.add_argument("--surrogate", default="auto",
+                    help="auto (default: shipped, or built and cached on first use), default, none, or a "
+                         "surrogate .nc file")
+    ft.add_argument("--no-local", action="store_true", help="surrogate only: no direct simulations (fast, approximate)")
+    ft.add_argument("--max-simulations", type=int, default=40, help="budget of direct simulations (default 40)")
+    ft.add_argument("--geometry-factor", type=float, default=1.0,
+                    help="2D-to-3D force factor g in F = pi a^2 c g F* (default 1; unknown to a 2D model)")
+    ft.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals (default 0.95)")
+    ft.add_argument("--workers", type=int, help="processes for direct simulations (default: one per free timescale)")
+    ft.add_argument("--out", default="ngcyto-fit", help="output directory (default: ngcyto-fit)")
+    ft.add_argument("--quiet", action="store_true", help="no progress output")
+    ft.set_defaults(func=_fit)
     args = parser.parse_args(argv)
     return args.func(args)
 

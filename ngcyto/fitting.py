@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from .recording import Recording, read_recording, units
+from .recording import Recording, dimensional_parameters, force_scale, read_recording, units
 from .scene import Scene
 from .surrogate import DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, surrogate_for, to_coordinate
 
@@ -552,7 +552,7 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
     clash = sorted(set(fixed) & set(free))
     if clash:
         raise FitError(f"{clash} are both free and fixed")
-    area = math.pi * rec.radius ** 2 * geometry_factor
+    area = force_scale(rec.radius, 1.0, geometry_factor)  # S per unit stiffness c
     fixed_scale = None
     if "scale" not in free:
         if stiffness is None:
@@ -583,7 +583,7 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
                        f"(displacement = distance/radius = {dx:.4g}, hold = {hold:.4g} in units of a/V)") from None
     if surrogate == "auto":
         sur_base = proto_base.replace(hold_time=_nice_ceiling(hold))
-        sur = surrogate_for(sur_base, progress=progress or True)
+        sur = surrogate_for(sur_base, progress=progress)
     fit_base = proto_base
     if sur is not None and not sur.covers(dx, hold):
         raise FitError(f"surrogate {sur.source!r} was built for displacement {sur.base.displacement:g} and hold "
@@ -715,11 +715,9 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         E_star = _apparent_modulus(obj, x_hat)
         estimates["apparent_modulus"] = E_star
         c = estimates["scale"] / area
-        a, V = rec.radius, rec.speed
-        dimensional = dict(c=c, t_ve=scene.tau_ve * a / V, k=V * a / (c * scene.tau_pe) if math.isfinite(scene.tau_pe) else 0.0,
-                           E_A=c * E_star)
-        if scene.tau_vis is not None:
-            dimensional["mu"] = scene.tau_vis * c * a / V
+        dimensional = dict(c=c, E_A=c * E_star, **dimensional_parameters(
+            radius=rec.radius, speed=rec.speed, stiffness=c, tau_ve=scene.tau_ve, tau_pe=scene.tau_pe,
+            tau_vis=scene.tau_vis))
         if "scale" in intervals:
             iv = intervals["scale"]
             intervals["scale"]["c_low"] = None if iv["low"] is None else iv["low"] / area

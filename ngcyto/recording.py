@@ -166,6 +166,31 @@ class Recording:
                 f"speed {v:~.4g}, ramp {d:~.4g} in {self.loading_duration:.4g} s from t = {self.ramp_start:.4g} s")
 
 
+def dimensional_parameters(*, radius: float, speed: float, stiffness: float, tau_ve: float, tau_pe: float,
+                           tau_vis: float | None = None) -> dict[str, float]:
+    """SI values of the nondimensional groups (Table 1): t_ve = τ_ve a / V (s), permeability
+    k = V a / (c τ_pe) (m² / (Pa s)), pore-fluid viscosity μ = τ_vis c a / V (Pa s)."""
+    out = dict(t_ve=tau_ve * radius / speed,
+               k=speed * radius / (stiffness * tau_pe) if math.isfinite(tau_pe) else 0.0)
+    if tau_vis is not None:
+        out["mu"] = tau_vis * stiffness * radius / speed
+    return out
+
+
+def nondimensional_parameters(*, radius: float, speed: float, stiffness: float, t_ve: float, k: float,
+                              mu: float | None = None) -> dict[str, float]:
+    """The inverse of :func:`dimensional_parameters`: τ_ve = V t_ve / a, τ_pe = V a / (c k), τ_vis = V μ / (c a)."""
+    out = dict(tau_ve=speed * t_ve / radius, tau_pe=speed * radius / (stiffness * k) if k > 0 else math.inf)
+    if mu is not None:
+        out["tau_vis"] = speed * mu / (stiffness * radius)
+    return out
+
+
+def force_scale(radius: float, stiffness: float, geometry_factor: float = 1.0) -> float:
+    """S in F = S F*: π a² c g (newtons per unit of the model force, module docstring)."""
+    return math.pi * radius ** 2 * stiffness * geometry_factor
+
+
 # ---------------------------------------------------------------------------- CSV
 _HEADER = re.compile(r"^\s*([A-Za-z_][\w ]*?)\s*(?:[\[(]\s*(.*?)\s*[\])])?\s*$")
 

@@ -1,0 +1,200 @@
+"""Fitting a force-relaxation recording (issue 7): input validation and units, lumped models,
+surrogates, and recovery of known parameters from synthetic recordings (coarse settings)."""
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.interpolate import PchipInterpolator
+
+from ngcyto import Scene, fit, simulate
+from ngcyto.cli import main
+from ngcyto.fitting import FitError
+from ngcyto.lumped import MODELS, fit_lumped, sls_basis
+from ngcyto.recording import (Recording, dimensional_parameters, force_scale, nondimensional_parameters,
+                              read_recording, write_recording)
+from ngcyto.surrogate import Surrogate
+from ngcyto.sweeps import Axis, Sweep, sweep
+
+# coarse points (~0.5 s each) with a hold of 1.0 (ten ramp durations)
+TINY = dict(domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
+            viscoelastic_weight="exact-linear", output_times=())
+A, V, C = 0.5e-6, 0.5e-6, 100.0  # bead radius (m), speed (m/s), stiffness (Pa): a/V = 1 s
+
+
+@pytest.fixture(scope="module")
+def tiny_surrogate(tmp_path_factory):
+    root = tmp_path_factory.mktemp("surrogate")
+    definition = Sweep(base=Scene(**TINY), axes=(Axis.parse("tau_ve", {"log": [1e-2, 1e2], "n": 5}),
+                                                 Axis.parse("tau_pe", {"log": [1e-2, 1e2], "n": 5})),
+                       compile="fast")
+    sweep(definition, root / "store", workers=2, progress=False)
+    s = Surrogate.from_sweep(root / "store")
+    s.save(root / "tiny.nc")
+    return Surrogate.load(root / "tiny.nc")
+
+
+def synthetic(scene: Scene, noise: float = 0.02, seed: int = 0, offset: float = 2e-12, n: int = 200) -> Recording:
+    """A recording of ``scene`` (a = 0.5 µm, V = 0.5 µm/s, c = 100 Pa) with Gaussian noise of
+    ``noise`` × peak force and a force offset."""
+    r = simulate(scene)
+    t = np.linspace(-0.05, scene.displacement + scene.hold_time, n)  # a/V = 1 s, so t* = t
+    F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(A, C)
+    y = F + np.random.default_rng(seed).normal(0, noise * F.max(), t.size) + offset
+    return Recording(time=t, force=y, radius=A, speed=V, distance=scene.displacement * A, force_unit="pN",
+                     source="synthetic")
+
+
+def within(iv, truth):
+    lo = iv["low"] if iv["low"] is not None else -math.inf
+    hi = iv["high"] if iv["high"] is not None else math.inf
+    return lo <= truth <= hi
+
+
+# ---------------------------------------------------------------------------- input
+def _csv(tmp_path, header, rows):
+    p = tmp_path / "rec.csv"
+    p.write_text(header + "\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    return p
+
+
+def _ramp_rows(n=60, t_end=1.2):
+    t = np.linspace(0, t_end, n)
+    return [(ti, 10 * min(ti, 0.1) * math.exp(-max(ti - 0.1, 0))) for ti in t]
+
+
+def test_units_and_nondimensional_groups(tmp_path):
+    rows = [(1e3 * t, 1e-3 * f) for t, f in _ramp_rows()]  # ms and nN
+    rec = read_recording(_csv(tmp_path, "time (ms), force [nN]", rows), radius="0.5 um", speed="500 nm/s",
+                         distance="50 nm")
+    assert rec.time[-1] == pytest.approx(1.2)
+    assert rec.force.max() == pytest.approx(1e-12, rel=1e-6)  # 1 pN
+    assert rec.nondimensional_displacement == pytest.approx(0.1)
+    assert rec.nondimensional_time[-1] == pytest.approx(1.2 * V / A)
+    assert rec.nondimensional_hold == pytest.approx(1.1)
+    d = dimensional_parameters(radius=A, speed=V, stiffness=C, tau_ve=0.3, tau_pe=2.0, tau_vis=1e-6)
+    assert d["t_ve"] == pytest.approx(0.3 * A / V)
+    assert d["k"] == pytest.approx(V * A / (C * 2.0))
+    back = nondimensional_parameters(radius=A, speed=V, stiffness=C, t_ve=d["t_ve"], k=d["k"], mu=d["mu"])
+    assert back == pytest.approx(dict(tau_ve=0.3, tau_pe=2.0, tau_vis=1e-6))
+
+
+def test_ramp_from_displacement_column(tmp_path):
+    t = np.linspace(-0.2, 1.5, 120)
+    x = 50 * np.clip((t - 0.1) / 0.1, 0, 1)  # nm: ramp from t = 0.1 s at 500 nm/s
+    p = write_recording(tmp_path / "d.csv", t, np.ones_like(t), "pN", displacement_m=x * 1e-9)
+    rec = read_recording(p, radius="0.5um")
+    assert rec.speed == pytest.approx(5e-7, rel=0.02)
+    assert rec.distance == pytest.approx(5e-8, rel=0.01)
+    assert rec.ramp_start == pytest.approx(0.1, abs=0.01)
+    with pytest.raises(ValueError, match="speed"):
+        read_recording(p, radius="0.5um", speed="2 um/s")
+
+
+@pytest.mark.parametrize("header,rows,kwargs,match", [
+    ("time [s], force [pN]", [(t, f) for t, f in _ramp_rows()][::-1], {}, "not strictly increasing"),
+    ("time [s], force [pN]", [(t, f if i != 7 else "nan") for i, (t, f) in enumerate(_ramp_rows())], {}, "non-finite"),
+    ("time [s], force [pN]", _ramp_rows(n=10), {}, "at least 20"),
+    ("time [s], force [pN]", _ramp_rows(t_end=0.09), {}, "no hold phase"),
+    ("time, force [pN]", _ramp_rows(), {}, "column 'time' has no unit"),
+    ("time [s], force [um]", _ramp_rows(), {}, "dimension"),
+    ("time [s], force [pN]", _ramp_rows(), dict(distance=None), "distance"),
+    ("t [s], signal [pN]", _ramp_rows(), {}, "no 'force' column"),
+])
+def test_bad_recordings_are_named(tmp_path, header, rows, kwargs, match):
+    args = dict(radius="0.5um", speed="0.5um/s", distance="50nm")
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        read_recording(_csv(tmp_path, header, rows), **args)
+
+
+def test_bad_input_writes_nothing(tmp_path, capsys):
+    p = _csv(tmp_path, "time [s], force [pN]", _ramp_rows(t_end=0.09))
+    out = tmp_path / "out"
+    code = main(["fit", str(p), "--radius", "0.5um", "--speed", "0.5um/s", "--distance", "50nm", "--out", str(out)])
+    assert code == 2
+    assert "no hold phase" in capsys.readouterr().err
+    assert not out.exists()
+
+
+# ---------------------------------------------------------------------------- lumped models
+def test_lumped_models_recover_their_parameters_and_aic_prefers_the_true_one():
+    t = np.linspace(-0.1, 3.0, 300)
+    y = sls_basis(t, V, 0.1, 0.4) @ np.array([2e-5, 5e-5]) + 1e-13
+    y = y + np.random.default_rng(3).normal(0, 0.005 * y.max(), t.size)
+    fits = {m: fit_lumped(m, t, y, V, 0.1) for m in MODELS}
+    p = fits["sls"].parameters
+    assert p["tau"] == pytest.approx(0.4, rel=0.03)
+    assert p["k_inf"] == pytest.approx(2e-5, rel=0.03)
+    assert p["k_1"] == pytest.approx(5e-5, rel=0.03)
+    assert fits["sls"].aic < fits["jeffreys"].aic - 10
+    assert fits["sls"].aic < fits["power-law"].aic - 10
+
+
+# ---------------------------------------------------------------------------- surrogate
+def test_surrogate_reproduces_its_nodes(tiny_surrogate, tmp_path):
+    s = tiny_surrogate
+    i, j = 2, 3
+    node = s.curve(tau_ve=s.axes["tau_ve"][i], tau_pe=s.axes["tau_pe"][j])
+    assert np.allclose(node, s.curves["force"][i, j], rtol=1e-10, atol=1e-14)
+    assert s.covers(0.1, 0.9) and not s.covers(0.1, 1.5) and not s.covers(0.2, 0.5)
+    path = s.save(tmp_path / "again.nc")
+    assert np.array_equal(Surrogate.load(path).curves["force"], s.curves["force"])
+
+
+def test_surrogate_protocol_mismatch_is_an_error(tiny_surrogate):
+    rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), radius=A, speed=V, distance=0.2 * A)
+    with pytest.raises(FitError, match="displacement"):
+        fit(rec, surrogate=tiny_surrogate)
+    with pytest.raises(FitError, match="stiffness"):
+        fit(rec, surrogate=tiny_surrogate, free=("tau_ve", "tau_pe"))
+    with pytest.raises(FitError, match="choose among"):
+        fit(rec, surrogate=tiny_surrogate, free=("tau_ve", "theta"))
+
+
+# ---------------------------------------------------------------------------- recovery
+def test_fit_recovers_a_poroviscoelastic_scene(tiny_surrogate):
+    truth = Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0)
+    rec = synthetic(truth, noise=0.02, seed=1)
+    res = fit(rec, surrogate=tiny_surrogate, workers=2)
+    for k, v in (("tau_ve", 0.3), ("tau_pe", 3.0)):
+        iv = res.intervals[k]
+        assert iv["status"] == "identified", (k, iv)
+        assert within(iv, v), (k, iv)
+        assert math.log10(iv["high"] / iv["low"]) < 1.0, (k, iv)  # not absurdly wide
+    c = res.dimensional["c"]
+    assert c == pytest.approx(C, rel=0.05)
+    iv = res.intervals["scale"]
+    assert iv["c_low"] <= C <= iv["c_high"]
+    assert res.estimates["offset"] == pytest.approx(2e-12, abs=0.1 * rec.force.max())
+    assert res.regime == "V" and res.regime_probability["V"] > 0.9
+    assert {f.model for f in res.lumped} == set(MODELS)
+    # residuals at the noise level: the fitted curve is the measured one up to noise
+    assert res.noise == pytest.approx(0.02 * (rec.force.max() - 2e-12), rel=0.3)
+
+
+def test_unidentifiable_timescale_gets_a_bound(tiny_surrogate):
+    # tau_ve = 100 >> hold: the Maxwell branch never relaxes, so the curve only bounds tau_ve below
+    truth = Scene(**TINY).replace(tau_ve=100.0, tau_pe=1.0)
+    rec = synthetic(truth, noise=0.02, seed=2)
+    res = fit(rec, surrogate=tiny_surrogate, workers=2)
+    iv = res.intervals["tau_ve"]
+    assert iv["status"] == "lower bound", iv
+    assert within(iv, 100.0) and iv["low"] > 1.0
+    assert res.intervals["tau_pe"]["status"] == "identified" and within(res.intervals["tau_pe"], 1.0)
+
+
+def test_cli_fit_writes_scene_report_and_plot(tiny_surrogate, tmp_path):
+    truth = Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0)
+    rec = synthetic(truth, noise=0.02, seed=4)
+    csv = write_recording(tmp_path / "rec.csv", rec.time, rec.force * 1e12, "pN")
+    out = tmp_path / "fit"
+    code = main(["fit", str(csv), "--radius", "0.5um", "--speed", "0.5um/s", "--distance", "50nm",
+                 "--surrogate", tiny_surrogate.source, "--no-local", "--out", str(out), "--quiet"])
+    assert code == 0
+    scene = Scene.from_toml(out / "scene.toml")
+    report = json.loads((out / "fit.json").read_text())
+    assert scene.tau_ve == pytest.approx(report["estimates"]["tau_ve"])
+    assert report["regime"] in ("IV", "V")
+    assert (out / "fit.png").stat().st_size > 10_000
+    assert "2D-to-3D" in report["note"]
