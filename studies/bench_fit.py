@@ -1,0 +1,39 @@
+"""Benchmark (issue 7, item 8): a 3-parameter fit (tau_ve, tau_pe, stiffness) of a 200-point curve with
+the shipped surrogate; target <= 2 min on 2 cores.  Also the surrogate-only fit (--no-local path).
+
+Run: python studies/bench_fit.py
+The curve is regime V (tau_ve = tau_pe = 1) simulated on the default mesh with a finer time grid than
+the fit uses, a = V = 0.5 um(/s), 2 % noise, 1 pN offset.  Both fits run in this process, one after
+the other, on the same recording.
+"""
+import time
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from ngcyto import fit, simulate
+from ngcyto.recording import Recording, force_scale
+from ngcyto.surrogate import default_surrogate
+
+A, V, C = 0.5e-6, 0.5e-6, 100.0
+sur = default_surrogate()
+truth = simulate(sur.base.replace(tau_ve=1.0, tau_pe=1.0, dt=0.005, hold_dt_growth=1.1))
+t = np.linspace(-0.1, sur.base.displacement + sur.base.hold_time, 200)
+F = np.where(t > 0, PchipInterpolator(truth.time, truth.force)(np.clip(t, 0, truth.time[-1])), 0.0) * force_scale(A, C)
+y = F + np.random.default_rng(0).normal(0, 0.02 * F.max(), t.size) + 1e-12
+rec = Recording(time=t, force=y, radius=A, speed=V, distance=sur.base.displacement * A, force_unit="pN")
+
+rows = []
+for label, kwargs in (("full (surrogate + direct + profiles)", dict(local=True)),
+                      ("surrogate only (--no-local)", dict(local=False))):
+    t0 = time.perf_counter()
+    res = fit(rec, surrogate=sur, **kwargs)
+    wall = time.perf_counter() - t0
+    tm = res.timings
+    rows.append((label, wall, res.simulations, tm, res))
+    print(f"{label:<38} {wall:6.1f} s  (global {tm['global_stage']:.1f}, local {tm['local_stage']:.1f} with "
+          f"{res.simulations} simulations, profiles {tm['uncertainty']:.1f}, regime+lumped "
+          f"{tm['regime_and_lumped']:.1f})  tau_ve {res.estimates['tau_ve']:.4g} tau_pe {res.estimates['tau_pe']:.4g} "
+          f"c {res.dimensional['c']:.4g} Pa")
+full = rows[0][1]
+print(f"target: full 3-parameter fit <= 120 s: {full:.1f} s -> {'met' if full <= 120 else 'NOT met'}")
