@@ -9,8 +9,9 @@ in closed form for every θ (variable projection), so the searches below run ove
 Stages
 ------
 1. **Global** — on a surrogate (:mod:`ngcyto.surrogate`): every θ on a grid 4× finer than the
-   surrogate's, then a bounded least-squares polish.  Cannot get stuck in a local minimum of the
-   grid's resolution.
+   surrogate's; the best point of each regime region within 25 σ² of the best is polished on the
+   surrogate and simulated directly, and the best direct fit starts the local stage.
+   If a profile (stage 3) later meets a better point, the local stage restarts there.
 2. **Local** — ``scipy.optimize.least_squares`` (trust-region reflective, finite differences of
    0.01 decade) with direct simulations, from the global optimum; removes the interpolation error.
 3. **Uncertainty** — profile likelihood: for each free parameter, the best RSS with that parameter
@@ -33,6 +34,7 @@ import json
 import math
 import os
 import shutil
+import sys
 import tempfile
 import time as _time
 from dataclasses import dataclass, field
@@ -50,6 +52,8 @@ DEFAULT_BOUNDS = {"tau_ve": (1e-4, 5e3), "tau_pe": (1e-4, 5e3), "tau_vis": (1e-8
 PROFILE_POINTS = 25
 _STATUS = {(True, True): "identified", (False, True): "upper bound", (True, False): "lower bound",
            (False, False): "not identifiable"}
+CANDIDATE_WINDOW = 25.0  # regime candidates within this many σ² of the best surrogate RSS are simulated
+MAX_RESTARTS = 2  # local-stage restarts from a better point found by the profiles
 FD_STEP = 0.01  # forward-difference step of the local Jacobian (fit coordinates)
 SCALE_SPAN = 1.0  # decades either side of Ŝ explored by the scale profile
 
@@ -211,6 +215,8 @@ def _problem_for(scene: Scene, compile: str):
         exp = EXPERIMENTS[scene.experiment]
         with ngs.TaskManager():
             problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile=compile)
+        if len(_PROBLEMS) >= 4:  # a free alpha builds a Problem per value: keep memory bounded
+            _PROBLEMS.pop(next(iter(_PROBLEMS)))
         _PROBLEMS[skey] = problem
     return problem
 
@@ -280,6 +286,41 @@ def _best_on_grid(obj: _Objective, idx: list[int], fixed: dict[int, float], x_re
     return _polish_surrogate(obj, x_best, idx, fixed, scale)
 
 
+def _global_start(obj, names, sur_idx, x0, per_axis, local, n_params) -> np.ndarray:
+    """Start of the local stage: the best surrogate point of every regime region (I–VII, by the
+    surrogate's boundaries) whose RSS is within ``CANDIDATE_WINDOW`` σ² of the best, each polished on
+    the surrogate, then simulated directly (side by side) — the best direct RSS wins.
+
+    Where the RSS is flat across a boundary (e.g. τ_pe from 30 to 5000 in regime II moves the curve
+    by less than the noise) the surrogate's interpolation error alone would decide the start, and a
+    local search from the wrong side stalls; one candidate per region removes that."""
+    from .analysis import boundary_label
+
+    G = _grid(obj.lo[sur_idx], obj.hi[sur_idx], per_axis)
+    X = np.repeat(x0[None, :], G.shape[0], axis=0)
+    X[:, sur_idx] = G
+    rss = np.concatenate([obj.project(obj.surrogate_curves(X[s:s + 2048]))[2] for s in range(0, len(X), 2048)])
+    best = int(np.argmin(rss))
+    sigma2 = rss[best] / max(obj.t.size - n_params, 1)
+    b = obj.surrogate.boundaries
+    labels = []
+    for x in X:
+        sc = {k: float(from_coordinate(k, v)) for k, v in zip(names, x)}
+        labels.append(boundary_label(sc.get("tau_ve", obj.base.tau_ve), sc.get("tau_pe", obj.base.tau_pe), b))
+    labels = np.array(labels)
+    candidates = []
+    for lab in sorted(set(labels)):
+        sel = np.flatnonzero(labels == lab)
+        j = sel[np.argmin(rss[sel])]
+        if rss[j] <= rss[best] + CANDIDATE_WINDOW * sigma2:
+            candidates.append(_polish_surrogate(obj, X[j], sur_idx, {})[0])
+    if not local or len(candidates) == 1:
+        return candidates[0] if len(candidates) == 1 else _polish_surrogate(obj, X[best], sur_idx, {})[0]
+    curves = obj.direct_curves(candidates)
+    direct = [obj.project(c[None, :])[2][0] for c in curves]
+    return candidates[int(np.argmin(direct))]
+
+
 def _local(obj: _Objective, x0: np.ndarray, max_simulations: int):
     """Least squares with direct simulations; returns (x, converged within the budget).
 
@@ -336,7 +377,7 @@ def _profile_interval(at, grid: np.ndarray, coarse: np.ndarray, x_hat: float, rs
     rss_min = min(rss_hat, float(np.nanmin(coarse)))
     delta = (np.asarray(coarse, float) - rss_min) / sigma2
     g, d = grid, np.where(np.isfinite(delta), delta, np.inf)
-    i0 = int(np.argmin(np.abs(g - x_hat)))
+    i0 = int(np.argmin(d))  # the profile's best point (== the estimate unless the local stage stopped early)
     lo_i = i0
     while lo_i > 0 and d[lo_i - 1] <= q:
         lo_i -= 1
@@ -352,7 +393,9 @@ def _profile_interval(at, grid: np.ndarray, coarse: np.ndarray, x_hat: float, rs
                 return float(brentq(f, a, b, xtol=1e-4))
         except ValueError:
             pass
-        return float(a + (q - d[inside]) * (b - a) / (d[outside] - d[inside])) if d[outside] != d[inside] else float(a)
+        if d[inside] <= q < d[outside] and np.isfinite(d[outside]):
+            return float(a + (q - d[inside]) * (b - a) / (d[outside] - d[inside]))
+        return float(a)
 
     low = crossing(lo_i, lo_i - 1) if lo_i > 0 else None
     high = crossing(hi_i, hi_i + 1) if hi_i < len(g) - 1 else None
@@ -535,6 +578,10 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
     """
     t_start = _time.perf_counter()
     warnings: list[str] = []
+
+    def say(msg: str) -> None:
+        if progress:
+            print(f"ngcyto fit: {msg} ({_time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
     rec = data if isinstance(data, Recording) else read_recording(
         data, radius=radius, speed=speed, distance=distance, ramp_start=ramp_start, time_unit=time_unit,
         force_unit=force_unit, displacement_unit=displacement_unit)
@@ -616,70 +663,65 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         # --- 1. global
         t1 = _time.perf_counter()
         sur_idx = [i for i, k in enumerate(names) if sur is not None and k in sur.axes]
-        if sur is not None and names:
-            per_axis = int(np.clip(4 * max(len(sur.axes[names[i]]) for i in sur_idx) if sur_idx else 1, 5,
+        if sur_idx:
+            per_axis = int(np.clip(4 * max(len(sur.axes[names[i]]) for i in sur_idx), 5,
                                    61 if len(sur_idx) <= 2 else 15))
-            x_glob, _ = _best_on_grid(obj, sur_idx, {}, x0, per_axis)
+            x_glob = _global_start(obj, names, sur_idx, x0, per_axis, local, n_params=len(names) + 2)
         else:
             x_glob = x0
         t2 = _time.perf_counter()
-        # --- 2. local
+        # --- 2. local, 3. uncertainty; repeated from a better point if a profile finds one
         converged = None
-        if local and names:
-            x_hat, converged = _local(obj, x_glob, max_simulations)
-            if not converged:
-                warnings.append(f"the local stage stopped at its budget of {max_simulations} simulations "
-                                "(max_simulations); the estimate is the best point found")
-        else:
-            x_hat = x_glob
-        m_hat = obj.direct_curve(x_hat) if (local or sur is None or not names) else obj.surrogate_curves(x_hat[None])[0]
-        if local and sur is not None:
-            obj.correction = m_hat - obj.surrogate_curves(x_hat[None, :], corrected=False)[0]
-        t3 = _time.perf_counter()
-        S_hat, b_hat, rss_arr = obj.project(m_hat[None, :])
-        S_hat, b_hat, rss_hat = float(S_hat[0]), float(b_hat[0]), float(rss_arr[0])
+        say(f"global stage done: {', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_glob))}")
         n = rec.time.size
         p = len(names) + (1 if fixed_scale is None else 0) + 1
         if n - p < 5:
             raise FitError(f"{n} samples for {p} parameters: too few to estimate the noise")
-        sigma2 = rss_hat / (n - p)
         from scipy.stats import chi2
 
         q = float(chi2.ppf(confidence, 1))
-
-        # --- 3. uncertainty
-        intervals: dict[str, dict[str, Any]] = {}
-        profiles: dict[str, dict[str, list]] = {}
-        if sur is not None and sigma2 > 0:
-            for i in sur_idx:
-                others = [j for j in sur_idx if j != i]
-                k = names[i]
-
-                def at(v, i=i, others=others):
-                    return _profile_point(obj, others, {i: v}, x_hat)
-
-                grid = np.unique(np.r_[np.linspace(obj.lo[i], obj.hi[i], PROFILE_POINTS), x_hat[i]])
-                coarse = np.minimum([at(g) for g in grid], _warm_profile(obj, grid, i, others, x_hat))
-                iv, delta = _profile_interval(at, grid, coarse, x_hat[i], rss_hat, sigma2, q)
-                conv = (lambda v, k=k: None if v is None else float(from_coordinate(k, v)))
-                intervals[k] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
-                                    range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
-                profiles[k] = dict(value=[conv(g) for g in grid], delta=delta.tolist())
-            if fixed_scale is None:
-                sign = float(np.sign(S_hat)) or 1.0
-
-                def at_scale(v):
-                    return _profile_point(obj, sur_idx, {}, x_hat, scale=sign * 10 ** v)
-
-                s_hat = math.log10(abs(S_hat))
-                grid = np.unique(np.r_[s_hat + np.linspace(-SCALE_SPAN, SCALE_SPAN, PROFILE_POINTS), s_hat])
-                iv, delta = _profile_interval(at_scale, grid, np.array([at_scale(g) for g in grid]), s_hat, rss_hat,
-                                              sigma2, q)
-                conv = (lambda v: None if v is None else float(sign * 10 ** v * obj.y_unit))
-                intervals["scale"] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
-                                          range=[conv(iv["range"][0]), conv(iv["range"][1])],
-                                          method="profile likelihood")
-                profiles["scale"] = dict(value=[conv(g) for g in grid], delta=delta.tolist())
+        x_start = x_glob
+        t_unc = 0.0
+        for attempt in range(MAX_RESTARTS + 1):
+            t_loc = _time.perf_counter()
+            if local and names:
+                say(f"local stage: direct simulations (at most {max_simulations - obj.simulations} more, "
+                    f"{obj.workers} worker(s))")
+                x_hat, converged = _local(obj, x_start, max_simulations)
+            else:
+                x_hat = x_start
+            m_hat = obj.direct_curve(x_hat) if (local or sur is None or not names) \
+                else obj.surrogate_curves(x_hat[None])[0]
+            obj.correction = np.zeros_like(obj.t)
+            if local and sur is not None:
+                obj.correction = m_hat - obj.surrogate_curves(x_hat[None, :], corrected=False)[0]
+            S_hat, b_hat, rss_arr = obj.project(m_hat[None, :])
+            S_hat, b_hat, rss_hat = float(S_hat[0]), float(b_hat[0]), float(rss_arr[0])
+            sigma2 = rss_hat / (n - p)
+            t_loc = _time.perf_counter() - t_loc
+            t_u = _time.perf_counter()
+            say(f"{obj.simulations} simulations so far; profile likelihoods")
+            intervals, profiles, x_better, rss_better = {}, {}, None, rss_hat
+            if sur is not None and sigma2 > 0:
+                intervals, profiles, x_better, rss_better = _profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat,
+                                                                      sigma2, q, fixed_scale is None)
+            t_unc += _time.perf_counter() - t_u
+            if x_better is None or rss_better > rss_hat - 0.5 * sigma2:
+                break
+            if attempt == MAX_RESTARTS or (local and obj.simulations >= max_simulations):
+                warnings.append("a profile found a better fit than the estimate "
+                                f"(ΔRSS/σ² = {(rss_better - rss_hat) / sigma2:.1f}) and no restart is left; "
+                                "the intervals are centred on the profile's best point")
+                break
+            say(f"a profile found a better point ({', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_better))}); "
+                "restarting the local stage there")
+            warnings.append(f"restart {attempt + 1}: the local stage stopped in a flat or local minimum; "
+                            "restarted from the best point of the profiles")
+            x_start = x_better
+        if local and names and not converged:
+            warnings.append(f"the local stage stopped at its budget of {max_simulations} simulations "
+                            "(max_simulations); the estimate is the best point found")
+        t3 = _time.perf_counter()
         wald_names = [k for k in free if k not in intervals]
         if wald_names and sigma2 > 0:
             intervals.update(_wald(obj, x_hat, m_hat, S_hat, names, wald_names, sigma2, confidence))
@@ -726,7 +768,8 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
                          dimensional=dimensional, regime=regime, regime_probability=regime_probability,
                          model_force=(S_hat * m_hat + b_hat) * obj.y_unit, rss=rss_hat * obj.y_unit ** 2,
                          noise=math.sqrt(sigma2) * obj.y_unit, n_parameters=p, lumped=lumped_fits, profiles=profiles,
-                         timings=dict(global_stage=t2 - t1, local_stage=t3 - t2, uncertainty=t4 - t3,
+                         timings=dict(global_stage=t2 - t1, local_stage=t3 - t2 - t_unc,
+                                      uncertainty=t_unc + t4 - t3,
                                       regime_and_lumped=t5 - t4, total=_time.perf_counter() - t_start,
                                       simulation=obj.simulation_time),
                          simulations=obj.simulations, warnings=warnings, geometry_factor=geometry_factor,
@@ -745,8 +788,55 @@ def _nice_ceiling(x: float) -> float:
     return float(10 ** (k + 1))
 
 
-def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarray, scale=None) -> float:
-    """Profile RSS with ``fixed`` held: the best of a 7-point-per-axis grid over ``idx`` and the
+def _profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, scale_free):
+    """Profile-likelihood intervals of every surrogate-axis parameter (and of the scale), and the best
+    full parameter vector any profile met (a better fit than ``x_hat`` means the local stage stopped
+    early)."""
+    intervals: dict[str, dict[str, Any]] = {}
+    profiles: dict[str, dict[str, list]] = {}
+    best = {"x": None, "rss": rss_hat}
+
+    def keep(x, r):
+        if r < best["rss"]:
+            best.update(x=np.array(x, float), rss=float(r))
+        return r
+
+    for i in sur_idx:
+        others = [j for j in sur_idx if j != i]
+        k = names[i]
+
+        def at(v, i=i, others=others):
+            return keep(*_profile_point(obj, others, {i: v}, x_hat))
+
+        grid = np.unique(np.r_[np.linspace(obj.lo[i], obj.hi[i], PROFILE_POINTS), x_hat[i]])
+        coarse = np.array([at(g) for g in grid])
+        warm, xs = _warm_profile(obj, grid, i, others, x_hat)
+        for x, r in zip(xs, warm):
+            keep(x, r)
+        coarse = np.minimum(coarse, warm)
+        iv, delta = _profile_interval(at, grid, coarse, x_hat[i], rss_hat, sigma2, q)
+        conv = (lambda v, k=k: None if v is None else float(from_coordinate(k, v)))
+        intervals[k] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
+                            range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
+        profiles[k] = dict(value=[conv(g) for g in grid], delta=delta.tolist())
+    if scale_free:
+        sign = float(np.sign(S_hat)) or 1.0
+
+        def at_scale(v):
+            return keep(*_profile_point(obj, sur_idx, {}, x_hat, scale=sign * 10 ** v))
+
+        s_hat = math.log10(abs(S_hat))
+        grid = np.unique(np.r_[s_hat + np.linspace(-SCALE_SPAN, SCALE_SPAN, PROFILE_POINTS), s_hat])
+        iv, delta = _profile_interval(at_scale, grid, np.array([at_scale(g) for g in grid]), s_hat, rss_hat, sigma2, q)
+        conv = (lambda v: None if v is None else float(sign * 10 ** v * obj.y_unit))
+        intervals["scale"] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
+                                  range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
+        profiles["scale"] = dict(value=[conv(g) for g in grid], delta=delta.tolist())
+    return intervals, profiles, best["x"], best["rss"]
+
+
+def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarray, scale=None):
+    """(x, RSS) of the profile with ``fixed`` held: the best of a 7-point-per-axis grid over ``idx`` and the
     estimate itself, polished by least squares on the corrected surrogate."""
     x = np.array(x_hat, float)
     for i, v in fixed.items():
@@ -757,19 +847,21 @@ def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarr
         X[1:, idx] = G
         rss = obj.project(obj.surrogate_curves(X), scale)[2]
         x = X[int(np.argmin(rss))]
-    return _polish_surrogate(obj, x, idx, fixed, scale)[1]
+    return _polish_surrogate(obj, x, idx, fixed, scale)
 
 
 def _warm_profile(obj, grid, i, others, x_hat) -> np.ndarray:
     """Profile by continuation from the optimum outwards (catches what a coarse grid start misses)."""
     out = np.full(grid.size, np.inf)
+    xs = [None] * grid.size
     i_hat = int(np.argmin(np.abs(grid - x_hat[i])))
     for order in (range(i_hat, grid.size), range(i_hat, -1, -1)):
         x = x_hat.copy()
         for j in order:
             x, r = _polish_surrogate(obj, x, others, {i: grid[j]})
-            out[j] = min(out[j], r)
-    return out
+            if r < out[j]:
+                out[j], xs[j] = r, x.copy()
+    return out, xs
 
 
 def _wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[str, dict[str, Any]]:
@@ -826,8 +918,8 @@ def _regime_probability(obj, x_hat, names, sigma2, boundaries, scene, intervals)
         iv = intervals.get(names[i], {})
         if iv.get("status") == "identified":
             a, b = np.log10(iv["low"]), np.log10(iv["high"])
-            lo[j] = max(lo[j], x_hat[i] - 3 * (x_hat[i] - a) - 0.05)
-            hi[j] = min(hi[j], x_hat[i] + 3 * (b - x_hat[i]) + 0.05)
+            lo[j] = max(lo[j], min(x_hat[i], a) - 3 * abs(x_hat[i] - a) - 0.05)
+            hi[j] = min(hi[j], max(x_hat[i], b) + 3 * abs(b - x_hat[i]) + 0.05)
     G = _grid(lo, hi, n)
     X = np.repeat(x_hat[None, :], G.shape[0], axis=0)
     X[:, idx] = G

@@ -198,3 +198,30 @@ def test_cli_fit_writes_scene_report_and_plot(tiny_surrogate, tmp_path):
     assert report["regime"] in ("IV", "V")
     assert (out / "fit.png").stat().st_size > 10_000
     assert "2D-to-3D" in report["note"]
+
+
+def test_free_alpha_gets_a_wald_interval(tiny_surrogate):
+    # alpha is not an axis of the surrogate: held in the global stage, fitted by direct simulations,
+    # Wald interval from the Jacobian
+    truth = Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0, alpha=1.05)
+    rec = synthetic(truth, noise=0.01, seed=5)
+    res = fit(rec, surrogate=tiny_surrogate, free=("alpha", "scale"), fixed={"tau_ve": 0.3, "tau_pe": 3.0},
+              initial={"alpha": 1.02}, workers=1, lumped=False)
+    iv = res.intervals["alpha"]
+    assert iv["method"] == "wald"
+    assert within(iv, 1.05) and iv["high"] - iv["low"] < 0.05, iv
+    assert any("not surrogate axes" in w for w in res.warnings)
+
+
+def test_surrogate_built_on_first_use_is_cached(tmp_path, monkeypatch):
+    from ngcyto import surrogate as sg
+
+    monkeypatch.setenv("NGCYTO_CACHE", str(tmp_path))
+    base = Scene(**TINY).replace(displacement=0.05, hold_time=0.5)  # a protocol the shipped one does not cover
+    s = sg.surrogate_for(base, n=4, progress=False)
+    assert s.covers(0.05, 0.5) and s.curves["force"].shape[:2] == (4, 4)
+    packed = list(tmp_path.glob("surrogates/*/surrogate.nc"))
+    assert len(packed) == 1
+    monkeypatch.setattr("ngcyto.sweeps.sweep", lambda *a, **k: pytest.fail("rebuilt a cached surrogate"))
+    again = sg.surrogate_for(base, n=4, progress=False)
+    assert np.array_equal(again.curves["force"], s.curves["force"])
