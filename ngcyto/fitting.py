@@ -471,8 +471,9 @@ class FitResult:
                        "not identifiable": "not identifiable"}[iv["status"]]
             dim = ""
             if dname:
-                q = ureg.Quantity(dims[dname], dunit).to_compact() if dname != "k" else ureg.Quantity(dims[dname], dunit)
-                dim = f"{dname} = {q:~.3g}"
+                q = ureg.Quantity(dims[dname], dunit)
+                q = q.to("um**2/(Pa*s)") if dname == "k" else q.to_compact()
+                dim = f"{dname} = {q:~.3gP}"
             shown = est if name != "scale" else ureg.Quantity(est, "N").to(fu).magnitude
             if name == "scale" and iv and iv["status"] == "identified":
                 f = ureg.Quantity(1.0, "N").to(fu).magnitude

@@ -25,6 +25,16 @@ STAB_MODULI = ("filament", "eq38")
 EXPERIMENTS = ("bead-pull", "confined-compression")
 PREDICTORS = ("tangent", "none")
 
+# Mesh and time-stepping presets (issue 6; error and cost measured by studies/presets.py, see README
+# "Quality presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for
+# steps far longer than τ_ve (MODEL-NOTES 8); the paper's weight needs Δt ≪ τ_ve.
+QUALITY_PRESETS: dict[str, dict[str, Any]] = {
+    "draft": dict(h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3, viscoelastic_weight="exact-linear"),
+    "standard": dict(h_bead=0.05, h_far=10.0, dt="adaptive", dt_tolerance=1e-3, viscoelastic_weight="exact-linear"),
+    "publication": dict(h_bead=0.025, h_far=5.0, dt="adaptive", dt_tolerance=3e-4,
+                        viscoelastic_weight="exact-linear"),
+}
+
 
 @dataclass(frozen=True)
 class Scene:
@@ -248,14 +258,27 @@ class Scene:
     def replace(self, **changes: Any) -> "Scene":
         return dataclasses.replace(self, **changes)
 
+    @classmethod
+    def preset(cls, quality: str, **fields_: Any) -> "Scene":
+        """A scene at a quality preset (``"draft"``, ``"standard"``, ``"publication"``; the mesh and
+        step settings of :data:`QUALITY_PRESETS`); explicit ``fields_`` override the preset."""
+        if quality not in QUALITY_PRESETS:
+            raise ValueError(f"quality={quality!r}: allowed values {tuple(QUALITY_PRESETS)}")
+        return cls(**{**QUALITY_PRESETS[quality], **fields_})
+
     # ------------------------------------------------------------------ TOML
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Scene":
         known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
+        unknown = sorted(set(data) - known - {"quality"})
         if unknown:
             raise ValueError(f"unknown scene field(s) {unknown}; known fields: {sorted(known)}")
         data = dict(data)
+        if "quality" in data:  # a preset expands into its fields; explicit fields win
+            quality = data.pop("quality")
+            if quality not in QUALITY_PRESETS:
+                raise ValueError(f"quality={quality!r}: allowed values {tuple(QUALITY_PRESETS)}")
+            data = {**QUALITY_PRESETS[quality], **data}
         for k in ("tau_ve", "tau_pe"):
             if isinstance(data.get(k), str) and data[k].strip().lower() in ("inf", "+inf", "infinity"):
                 data[k] = math.inf

@@ -89,3 +89,13 @@ def test_toml_round_trip_with_and_without_tau_vis(tmp_path):
         s.to_toml(tmp_path / "s.toml")
         assert Scene.from_toml(tmp_path / "s.toml") == s
     assert "tau_vis" not in Scene().to_toml()  # None (Darcy) is written by omission
+
+
+def test_quality_presets_expand_and_explicit_fields_win():
+    from ngcyto.scene import QUALITY_PRESETS
+
+    s = Scene.from_dict({"quality": "publication", "h_far": 4.0, "tau_ve": 2.0})
+    assert s.h_bead == QUALITY_PRESETS["publication"]["h_bead"] and s.h_far == 4.0 and s.tau_ve == 2.0
+    assert s.dt == "adaptive" and Scene.preset("draft").h_bead > Scene.preset("standard").h_bead
+    with pytest.raises(ValueError, match="quality='best'"):
+        Scene.from_dict({"quality": "best"})

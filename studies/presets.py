@@ -1,0 +1,113 @@
+# %% [markdown]
+# # Quality presets: E_A error against a refined reference, and cost (issue 6, items 3–4)
+#
+# **Question.** For the seven Fig. 5 baselines, how far is E_A at `quality = "draft" | "standard" |
+# "publication"` from a reference at h/4 of "standard" (h_bead 0.0125, h_far 2.5) with adaptive steps at
+# a sixteenth of its tolerance (second order in Δt: ≈ Δt/4), and what does each cost?  Also the
+# paper's fixed Eq. 41 step on the standard mesh, for comparison.
+#
+# Every run is a point in a content-addressed store (`studies/out/presets/`, resumable), computed by
+# two worker processes; the wall times are per point (one process, one NGSolve thread each).
+# Run: `python studies/presets.py [--quick]`; writes `studies/out/presets.csv` and `presets.png`.
+# %%
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from ngcyto import Scene  # noqa: E402
+from ngcyto.analysis import BASELINE_POINTS  # noqa: E402
+from ngcyto.scene import QUALITY_PRESETS  # noqa: E402
+import multiprocessing as mp  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+
+from ngcyto.sweeps import Store, _die_with_parent, _main_hidden, _worker_threads, point_key, run_point  # noqa: E402
+
+QUICK = "--quick" in sys.argv
+OUT = Path(__file__).parent / "out"
+OUT.mkdir(parents=True, exist_ok=True)
+TAG = "quick-" if QUICK else ""
+HOLD = 1.0
+# the reference: h/4 and tolerance/16 of "standard"
+std = QUALITY_PRESETS["standard"]
+SETTINGS = {name: dict(p) for name, p in QUALITY_PRESETS.items()}
+SETTINGS["paper-dt"] = dict(h_bead=std["h_bead"], h_far=std["h_far"], dt="paper")
+SETTINGS["reference"] = dict(std, h_bead=std["h_bead"] / 4, h_far=std["h_far"] / 4,
+                             dt_tolerance=std["dt_tolerance"] / 16)
+REGIMES = dict(BASELINE_POINTS)
+if QUICK:  # CI: coarse meshes on a small domain, two regimes, no paper-dt
+    coarse = {"draft": 0.4, "standard": 0.3, "publication": 0.2, "reference": 0.1}
+    SETTINGS = {k: dict(v, h_bead=coarse[k], h_far=5.0 if k != "reference" else 2.5) for k, v in SETTINGS.items()
+                if k in coarse}
+    REGIMES = {k: REGIMES[k] for k in ("V", "VII")}
+base = dict(hold_time=HOLD, output_times=(), domain_size=20.0 if QUICK else 100.0)
+
+# %%
+store = Store(OUT / f"{TAG}presets")
+points = [(name, regime, Scene(**base, **setting, tau_ve=tv, tau_pe=tp))
+          for name, setting in SETTINGS.items() for regime, (tv, tp) in REGIMES.items()]
+todo = [(n, r, s) for n, r, s in points if not store.is_done(point_key(s))]
+todo.sort(key=lambda p: p[2].h_bead)  # the most expensive first, so the two workers finish together
+# run_point is the sweep worker: each point is stored atomically (resumable), one NGSolve thread each
+with _worker_threads(1), _main_hidden():
+    with ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn"), initializer=_die_with_parent) as pool:
+        for (n, r, s), rec in zip(todo, pool.map(run_point, [p[2].to_dict() for p in todo],
+                                                  [str(store.root)] * len(todo), [1] * len(todo),
+                                                  ["fast"] * len(todo))):
+            print(f"{n:<12} {r:<4} {rec['status']} {rec.get('wall_time', 0):.1f} s {rec.get('error', '')}", flush=True)
+
+# %%
+rows = []
+for name, regime, scene in points:
+    key = point_key(scene)
+    if not store.is_done(key):
+        rows.append(dict(setting=name, regime=regime, status="failed"))
+        continue
+    rec = store.read(key)
+    rows.append(dict(setting=name, regime=regime, status="done", E_A=rec["apparent_modulus"],
+                     wall_s=rec["wall_time"], nsteps=rec["nsteps"], ndof=rec["ndof"],
+                     newton=rec["newton_iterations"]))
+ref = {r["regime"]: r["E_A"] for r in rows if r["setting"] == "reference" and r["status"] == "done"}
+for r in rows:
+    if r["status"] == "done" and r["regime"] in ref:
+        r["error_pct"] = 100 * (r["E_A"] / ref[r["regime"]] - 1)
+lines = ["setting,regime,status,E_A,error_pct,wall_s,nsteps,ndof,newton"]
+for r in rows:
+    lines.append(",".join(str(r.get(k, "")) for k in ("setting", "regime", "status", "E_A", "error_pct", "wall_s",
+                                                       "nsteps", "ndof", "newton")))
+(OUT / f"{TAG}presets.csv").write_text("\n".join(lines) + "\n")
+print(f"\n{'setting':<12}{'max |err| %':>12}{'errors % (' + ', '.join(REGIMES) + ')':>48}{'total wall s':>14}")
+summary = {}
+for name in SETTINGS:
+    rs = [r for r in rows if r["setting"] == name and r["status"] == "done"]
+    errs = [r.get("error_pct", np.nan) for r in rs]
+    # regime I: E_A ≈ 4e-5 (viscous), so its relative error compares noise; reported, not in the max
+    rel = [abs(e) for r, e in zip(rs, errs) if r["regime"] != "I"]
+    summary[name] = dict(max_error=max(rel) if rel else np.nan, wall=sum(r["wall_s"] for r in rs),
+                         errors={r["regime"]: e for r, e in zip(rs, errs)})
+    print(f"{name:<12}{summary[name]['max_error']:>12.2f}{', '.join(f'{e:+.2f}' for e in errs):>48}"
+          f"{summary[name]['wall']:>14.1f}")
+(OUT / f"{TAG}presets.json").write_text(json.dumps(summary, indent=2, default=float))
+
+# %%
+fig, ax = plt.subplots(figsize=(6, 4.5))
+for name, sm in summary.items():
+    if name == "reference":
+        continue
+    ax.plot(sm["wall"], max(sm["max_error"], 1e-3), "o", ms=8)
+    ax.annotate(name, (sm["wall"], max(sm["max_error"], 1e-3)), textcoords="offset points", xytext=(5, 5))
+ax.set_xscale("log")
+ax.set_yscale("log")
+ax.axhline(1.0, color="0.6", ls="--", lw=0.8)
+ax.set_xlabel("wall time, seven baselines (s, one process each)")
+ax.set_ylabel("max |E_A error| vs reference (%, II–VII)")
+ax.set_title("quality presets: accuracy against cost", fontsize=10)
+fig.tight_layout()
+fig.savefig(OUT / f"{TAG}presets.png", dpi=120)
+print(f"wrote {OUT / f'{TAG}presets.csv'}, {OUT / f'{TAG}presets.png'}")
