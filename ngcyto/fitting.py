@@ -478,6 +478,11 @@ class FitResult:
             if name == "scale" and iv and iv["status"] == "identified":
                 f = ureg.Quantity(1.0, "N").to(fu).magnitude
                 rng = f"[{iv['low'] * f:.3g}, {iv['high'] * f:.3g}] {fu}"
+            if iv is not None and iv["status"] != "identified":
+                # the curve only bounds this parameter: the point estimate is not a result
+                lines.append(f"{name:<11}{'(' + format(shown, '.3g') + ')':>12}  {rng:<26}{dim} "
+                             "[bound: estimate not meaningful]")
+                continue
             lines.append(f"{name:<11}{shown:>12.4g}  {rng:<26}{dim}")
         off = ureg.Quantity(self.estimates["offset"], "N").to(fu).magnitude
         lines.append(f"{'offset':<11}{off:>12.4g}  {fu}")
