@@ -201,40 +201,23 @@ class _Objective:
         return self.y - S[0] * m - b[0]
 
 
-def _problem_for(scene: Scene, compile: str):
-    """The per-process Problem for ``scene``'s structure (built once, reused: see sweeps._PROBLEMS)."""
-    import ngsolve as ngs
-
-    from .experiments import EXPERIMENTS
-    from .problem import Problem, structure_key
-    from .sweeps import _PROBLEMS
-
-    skey = structure_key(scene)
-    problem = _PROBLEMS.get(skey)
-    if problem is None:
-        exp = EXPERIMENTS[scene.experiment]
-        with ngs.TaskManager():
-            problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile=compile)
-        if len(_PROBLEMS) >= 4:  # a free alpha builds a Problem per value: keep memory bounded
-            _PROBLEMS.pop(next(iter(_PROBLEMS)))
-        _PROBLEMS[skey] = problem
-    return problem
-
-
 def _build_problem(scene_data: dict, compile: str) -> bool:
     import ngsolve as ngs
 
+    from .sweeps import cached_problem
+
     ngs.SetNumThreads(1)
-    _problem_for(Scene.from_dict(scene_data), compile)
+    cached_problem(Scene.from_dict(scene_data), compile)
     return True
 
 
 def _simulate_force(scene_data: dict, compile: str) -> tuple[np.ndarray, np.ndarray, float]:
     """(t*, F*, E_A*) of one scene (runs in a worker process or in the parent)."""
     from .simulate import simulate
+    from .sweeps import cached_problem
 
     scene = Scene.from_dict(scene_data)
-    result = simulate(scene, problem=_problem_for(scene, compile))
+    result = simulate(scene, problem=cached_problem(scene, compile))
     return result.time, result.force, float(result.apparent_modulus)
 
 

@@ -190,7 +190,6 @@ class Problem:
         p, q = trial[self.ip], test[self.ip]
         F = deformation_gradient(grad_u)
         C = right_cauchy_green(F)
-        J = jacobian(F)
 
         # --- history -------------------------------------------------------
         self.psi_hyp = lambda Cx: network_energy(Cx, s.alpha, s.isochoric_split)

@@ -43,7 +43,7 @@ import traceback
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
@@ -310,6 +310,27 @@ def point_record(result, scene: Scene) -> dict:
     return rec
 
 
+def cached_problem(scene: Scene, compile: str = "fast"):
+    """This process's built :class:`~ngcyto.problem.Problem` for ``scene``'s structure (built on first
+    use, then reused: mesh, forms and compiled code).  At most 4 are kept — a swept or fitted α builds
+    one per value."""
+    import ngsolve as ngs
+
+    from .experiments import EXPERIMENTS
+    from .problem import Problem, structure_key
+
+    skey = structure_key(scene)
+    problem = _PROBLEMS.get(skey)
+    if problem is None:
+        exp = EXPERIMENTS[scene.experiment]
+        with ngs.TaskManager():
+            problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile=compile)
+        if len(_PROBLEMS) >= 4:
+            _PROBLEMS.pop(next(iter(_PROBLEMS)))
+        _PROBLEMS[skey] = problem
+    return problem
+
+
 def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str = "fast") -> dict:
     """Compute one point into the store (skipped if already there); returns its status record.
 
@@ -318,8 +339,7 @@ def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str =
     """
     import ngsolve as ngs
 
-    from .experiments import EXPERIMENTS
-    from .problem import Problem, structure_key
+    from .problem import structure_key
     from .simulate import simulate
 
     ngs.SetNumThreads(max(1, int(threads)))
@@ -330,16 +350,7 @@ def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str =
         return dict(key=key, status="done", skipped=True)
     t0 = time.perf_counter()
     try:
-        skey = structure_key(scene)
-        problem = _PROBLEMS.get(skey)
-        if problem is None:
-            exp = EXPERIMENTS[scene.experiment]
-            with ngs.TaskManager():
-                problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile=compile)
-            if len(_PROBLEMS) >= 4:
-                _PROBLEMS.pop(next(iter(_PROBLEMS)))
-            _PROBLEMS[skey] = problem
-        result = simulate(scene, problem=problem)
+        result = simulate(scene, problem=cached_problem(scene, compile))
         record = point_record(result, scene)
         record["wall_time"] = time.perf_counter() - t0
         record["key"] = key
