@@ -50,8 +50,10 @@ base = dict(hold_time=HOLD, output_times=(), domain_size=20.0 if QUICK else 100.
 
 # %%
 store = Store(OUT / f"{TAG}presets")
+# Eq. 41 at τ_ve = 1e-3 (regime I) is Δt = 1e-5: 110 000 steps; that comparison is studies/bench_adaptive.py's
 points = [(name, regime, Scene(**base, **setting, tau_ve=tv, tau_pe=tp))
-          for name, setting in SETTINGS.items() for regime, (tv, tp) in REGIMES.items()]
+          for name, setting in SETTINGS.items() for regime, (tv, tp) in REGIMES.items()
+          if not (name == "paper-dt" and tv < 1e-2)]
 todo = [(n, r, s) for n, r, s in points if not store.is_done(point_key(s))]
 todo.sort(key=lambda p: p[2].h_bead)  # the most expensive first, so the two workers finish together
 # run_point is the sweep worker: each point is stored atomically (resumable), one NGSolve thread each
@@ -82,7 +84,7 @@ for r in rows:
     lines.append(",".join(str(r.get(k, "")) for k in ("setting", "regime", "status", "E_A", "error_pct", "wall_s",
                                                        "nsteps", "ndof", "newton")))
 (OUT / f"{TAG}presets.csv").write_text("\n".join(lines) + "\n")
-print(f"\n{'setting':<12}{'max |err| %':>12}{'errors % (' + ', '.join(REGIMES) + ')':>48}{'total wall s':>14}")
+print(f"\n{'setting':<12}{'max |err| %':>12}  {'E_A error % against the reference, per regime':<64}{'wall s':>10}")
 summary = {}
 for name in SETTINGS:
     rs = [r for r in rows if r["setting"] == name and r["status"] == "done"]
@@ -91,8 +93,8 @@ for name in SETTINGS:
     rel = [abs(e) for r, e in zip(rs, errs) if r["regime"] != "I"]
     summary[name] = dict(max_error=max(rel) if rel else np.nan, wall=sum(r["wall_s"] for r in rs),
                          errors={r["regime"]: e for r, e in zip(rs, errs)})
-    print(f"{name:<12}{summary[name]['max_error']:>12.2f}{', '.join(f'{e:+.2f}' for e in errs):>48}"
-          f"{summary[name]['wall']:>14.1f}")
+    listed = ", ".join(f"{r['regime']} {e:+.2f}" for r, e in zip(rs, errs))
+    print(f"{name:<12}{summary[name]['max_error']:>12.2f}  {listed:<64}{summary[name]['wall']:>10.1f}")
 (OUT / f"{TAG}presets.json").write_text(json.dumps(summary, indent=2, default=float))
 
 # %%
