@@ -617,8 +617,11 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
     except ValueError as exc:
         raise FitError(f"the recording's protocol or a fixed value is outside the model's range: {exc} "
                        f"(displacement = distance/radius = {dx:.4g}, hold = {hold:.4g} in units of a/V)") from None
+    if "tau_vis" in free and proto_base.tau_vis is None:
+        # a free τ_vis means Brinkman flow (Section 5.2): start from ``initial`` or 1e-6
+        proto_base = proto_base.replace(tau_vis=float((initial or {}).get("tau_vis", 1e-6)))
     if surrogate == "auto":
-        sur_base = proto_base.replace(hold_time=_nice_ceiling(hold))
+        sur_base = proto_base.replace(hold_time=_nice_ceiling(hold), tau_vis=None)
         sur = surrogate_for(sur_base, progress=progress)
     fit_base = proto_base
     if sur is not None and not sur.covers(dx, hold):
@@ -853,6 +856,26 @@ def _warm_profile(obj, grid, i, others, x_hat) -> np.ndarray:
     return out, xs
 
 
+def _wald_variances(A: np.ndarray, rcond: float = 1e-8) -> np.ndarray:
+    """diag((AᵀA)⁻¹) with columns scaled to unit norm first; a direction the data do not constrain
+    (singular value below ``rcond`` × the largest) gives an infinite variance to every parameter it
+    involves — a pseudo-inverse would silently give it zero, i.e. a zero-width interval."""
+    norms = np.linalg.norm(A, axis=0)
+    out = np.full(A.shape[1], np.inf)
+    ok = norms > 0
+    if not ok.any():
+        return out
+    U, sv, Vt = np.linalg.svd(A[:, ok] / norms[ok], full_matrices=False)
+    weak = sv < rcond * sv.max()
+    with np.errstate(divide="ignore"):
+        inv2 = np.where(weak, np.inf, 1.0 / sv ** 2)
+    V2 = Vt.T ** 2
+    diag = np.where((V2[:, weak] > 1e-12).any(axis=1), np.inf, V2[:, ~weak] @ inv2[~weak]) if weak.any() \
+        else V2 @ inv2
+    out[ok] = diag / norms[ok] ** 2
+    return out
+
+
 def _wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[str, dict[str, Any]]:
     """Wald intervals from the Jacobian of the residual in (θ, S, b) (θ by forward differences of
     0.01 in the fit coordinates, with direct simulations)."""
@@ -872,16 +895,17 @@ def _wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[s
         full_names.append("scale")
     cols.append(np.ones((obj.t.size, 1)))
     A = np.hstack(cols)
-    cov = sigma2 * np.linalg.pinv(A.T @ A)
+    var = sigma2 * _wald_variances(A)
     z = float(norm.ppf(0.5 + confidence / 2))
     out = {}
     for k in wanted:
         i = full_names.index(k)
-        sd = math.sqrt(max(cov[i, i], 0.0))
+        sd = math.sqrt(var[i]) if math.isfinite(var[i]) else math.inf
         if k == "scale":
             c = S_hat * obj.y_unit
-            out[k] = dict(low=c - z * sd * obj.y_unit, high=c + z * sd * obj.y_unit, status="identified",
-                          method="wald", range=[None, None])
+            ok = math.isfinite(sd)
+            out[k] = dict(low=c - z * sd * obj.y_unit if ok else None, high=c + z * sd * obj.y_unit if ok else None,
+                          status="identified" if ok else "not identifiable", method="wald", range=[None, None])
             continue
         lo, hi = x_hat[i] - z * sd, x_hat[i] + z * sd
         low = None if lo <= obj.lo[i] else float(from_coordinate(k, lo))

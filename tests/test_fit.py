@@ -225,3 +225,17 @@ def test_surrogate_built_on_first_use_is_cached(tmp_path, monkeypatch):
     monkeypatch.setattr("ngcyto.sweeps.sweep", lambda *a, **k: pytest.fail("rebuilt a cached surrogate"))
     again = sg.surrogate_for(base, n=4, progress=False)
     assert np.array_equal(again.curves["force"], s.curves["force"])
+
+
+def test_free_tau_vis_switches_to_brinkman_and_reports_it(tiny_surrogate):
+    truth = Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0, tau_vis=1e-4)
+    rec = synthetic(truth, noise=0.01, seed=6)
+    res = fit(rec, surrogate=tiny_surrogate, free=("tau_vis", "scale"), fixed={"tau_ve": 0.3, "tau_pe": 3.0},
+              workers=1, lumped=False, max_simulations=12)
+    assert res.scene.tau_vis is not None and res.scene.has_brinkman
+    # tau_vis = 1e-4 changes F by 0.06 % from Darcy (measured): far below 1 % noise, so the curve cannot
+    # identify it and the report must say so rather than give a (zero-width) interval
+    iv = res.intervals["tau_vis"]
+    assert iv["method"] == "wald" and within(iv, 1e-4), iv
+    assert iv["status"] in ("not identifiable", "upper bound"), iv
+    assert "mu" in res.dimensional and math.isfinite(res.dimensional["mu"])
