@@ -13,6 +13,7 @@ def _run(args: argparse.Namespace) -> int:
     from .plotting import plot_forces
     from .problem import ConvergenceError
     from .simulate import simulate
+    from .stepping import StepSizeError
 
     try:
         scene = Scene.from_toml(args.scene) if args.scene else Scene()
@@ -23,7 +24,7 @@ def _run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     try:
         result = simulate(scene, progress=not args.quiet, compile=args.compile, vtk_dir=str(out / "fields"))
-    except ConvergenceError as exc:
+    except (ConvergenceError, StepSizeError) as exc:
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
     result.save(out)

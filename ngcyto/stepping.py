@@ -40,6 +40,10 @@ IGNORED = ("bead_displacement", "newton_iterations")
 EXCLUDE = 0.1  # Eq. 45 excludes the first 10 % of the travel (observables.apparent_modulus)
 
 
+class StepSizeError(RuntimeError):
+    """Adaptive steps cannot meet ``dt_tolerance`` (the message says what to change)."""
+
+
 class AdaptiveSteps:
     """Step-size controller; ``propose`` → run the step → ``judge`` (accept or reject)."""
 
@@ -98,12 +102,22 @@ class AdaptiveSteps:
         err = self.estimate(t1, s1)
         dt = t1 - t0
         order = 3 if len(self.points) >= 3 else 2
-        if err > 1.5 * self.tol and dt > self.dt_min:
+        if not math.isfinite(err) or not np.all(np.isfinite(s1)):
+            raise StepSizeError(f"adaptive steps: non-finite observables or error estimate at t={t1:.6g} "
+                                f"(dt={dt:.3g}); use a fixed dt to inspect the run")
+        if err > 1.5 * self.tol:
+            if dt <= 1.5 * self.dt_min:  # (t1 − t0 carries round-off at this size)
+                # shrinking further cannot help: the observables are not smooth in time here; without this
+                # stop the controller shrank Δt geometrically towards 0 and the run never ended
+                raise StepSizeError(
+                    f"adaptive steps: the local error {err:.3g} stays above dt_tolerance={self.tol:g} at the "
+                    f"smallest step {self.dt_min:.3g} (t={t1:.6g}); the bead forces jump in time there — raise "
+                    "dt_tolerance, or use a fixed dt")
             self.rejected += 1
-            self.dt = dt * max(0.2, 0.9 * (self.tol / err) ** (1 / order))
+            self.dt = max(self.dt_min, dt * max(0.2, 0.9 * (self.tol / err) ** (1 / order)))
             return False
         factor = 2.0 if err == 0 else min(2.0, max(0.3, 0.9 * (self.tol / err) ** (1 / order)))
-        self.dt = dt * factor if len(self.points) >= 2 else dt
+        self.dt = max(self.dt_min, dt * factor) if len(self.points) >= 2 else dt
         self.scale = max(self.scale, float(np.max(np.abs(s1))) if s1.size else 0.0)
         self.points.append((t1, s1))
         if abs(t1 - self.t_load) < 1e-12:  # kink: restart the estimate

@@ -75,3 +75,18 @@ def test_tangent_predictor_same_answer_fewer_iterations():
     # near tau_ve -> 0 with dt >> tau_ve the plain start stalls; the predictor converges without halving
     fast = simulate(sc.replace(tau_ve=1e-4, viscoelastic_weight="exact-linear"), compile="fast")
     assert fast.stats["step_halvings"] == 0 and fast.stats["newton_iterations"] <= 2 * fast.stats["nsteps"]
+
+
+def test_unresolvable_jump_stops_with_a_named_error_instead_of_hanging():
+    from ngcyto.stepping import AdaptiveSteps, StepSizeError
+
+    steps = AdaptiveSteps(Scene(dt="adaptive", hold_time=1.0), 0.1, 1.1)
+    steps.start(0.0, {"force": 0.0})
+    t, n = 0.0, 0
+    with pytest.raises(StepSizeError, match="raise dt_tolerance"):
+        while n < 10_000:  # a force that jumps at t = 0.05 whatever the step: no step size resolves it
+            t1 = steps.propose(t)
+            if steps.judge(t, t1, {"force": 0.0 if t1 < 0.05 else 1.0}):
+                t = t1
+            n += 1
+    assert n < 200  # it stopped, and quickly (the old controller shrank dt towards 0 for ever)
