@@ -96,6 +96,8 @@ def _plot(args: argparse.Namespace) -> int:
 
 def _fit(args: argparse.Namespace) -> int:
     from .fitting import fit
+    from .problem import ConvergenceError
+    from .stepping import StepSizeError
 
     fixed = {}
     for item in args.fix or []:
@@ -119,6 +121,9 @@ def _fit(args: argparse.Namespace) -> int:
     except ValueError as exc:  # bad input: nothing has been written
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 2
+    except (ConvergenceError, StepSizeError) as exc:  # a direct simulation failed: nothing has been written
+        print(f"ngcyto: {exc}", file=sys.stderr)
+        return 3
     print(result.table())
     written = result.save(args.out)
     print(f"\nwritten to {args.out}/: " + ", ".join(written))

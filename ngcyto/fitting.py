@@ -136,8 +136,8 @@ class _Objective:
         with _worker_threads(1), _main_hidden():
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=mp.get_context("spawn"),
                                              initializer=_die_with_parent)
-            self._warmup = [self._pool.submit(_build_problem, self.base.to_dict(), self.compile)
-                            for _ in range(self.workers)]
+            for _ in range(self.workers):
+                self._pool.submit(_build_problem, self.base.to_dict(), self.compile)
 
     def close(self) -> None:
         if self._pool is not None:
@@ -236,8 +236,7 @@ def _polish_surrogate(obj: _Objective, x0: np.ndarray, idx: list[int], fixed: di
     for i, v in fixed.items():
         x[i] = v
     if not idx:
-        S, b, r = obj.project(obj.surrogate_curves(x[None, :]), scale)
-        return x, float(r[0])
+        return x, float(_surrogate_rss(obj, x[None, :], scale)[0])
 
     def fun(z):
         xx = x.copy()
@@ -251,22 +250,36 @@ def _polish_surrogate(obj: _Objective, x0: np.ndarray, idx: list[int], fixed: di
     return x, float(2 * sol.cost)
 
 
-def _best_on_grid(obj: _Objective, idx: list[int], fixed: dict[int, float], x_ref: np.ndarray,
-                  per_axis: int, scale=None) -> tuple[np.ndarray, float]:
-    """Best grid point over ``idx`` (others fixed) on the corrected surrogate, then polished."""
-    if idx:
-        G = _grid(obj.lo[idx], obj.hi[idx], per_axis)
-        X = np.repeat(x_ref[None, :], G.shape[0], axis=0)
-        X[:, idx] = G
-    else:
-        X = x_ref[None, :].copy()
-    for i, v in fixed.items():
-        X[:, i] = v
-    rss = np.empty(X.shape[0])
-    for s in range(0, X.shape[0], 2048):
-        rss[s:s + 2048] = obj.project(obj.surrogate_curves(X[s:s + 2048]), scale)[2]
-    x_best = X[int(np.argmin(rss))]
-    return _polish_surrogate(obj, x_best, idx, fixed, scale)
+def _points_on_grid(x_ref: np.ndarray, idx: list[int], lo: np.ndarray, hi: np.ndarray, per_axis: int) -> np.ndarray:
+    """Copies of ``x_ref`` with coordinates ``idx`` on a regular grid over [lo, hi] (per_axis points each)."""
+    G = _grid(lo, hi, per_axis)
+    X = np.repeat(np.asarray(x_ref, float)[None, :], G.shape[0], axis=0)
+    X[:, idx] = G
+    return X
+
+
+def _surrogate_rss(obj: _Objective, X: np.ndarray, scale=None) -> np.ndarray:
+    """Projected RSS of the (corrected) surrogate at every row of X, in chunks that bound the memory."""
+    return np.concatenate([obj.project(obj.surrogate_curves(X[s:s + 2048]), scale)[2] for s in range(0, len(X), 2048)])
+
+
+def _regime_labels(obj: _Objective, names: list[str], X: np.ndarray, boundaries: dict[str, float]) -> np.ndarray:
+    """Regime I–VII of every row of X (fit coordinates; a τ that is not fitted is the base's)."""
+    from .analysis import boundary_label
+
+    cols = {k: from_coordinate(k, X[:, names.index(k)]) if k in names else np.full(len(X), getattr(obj.base, k))
+            for k in ("tau_ve", "tau_pe")}
+    return np.array([boundary_label(a, b, boundaries) for a, b in zip(cols["tau_ve"], cols["tau_pe"])])
+
+
+def _fd_points(obj: _Objective, x: np.ndarray) -> list[np.ndarray]:
+    """x + FD_STEP e_i for each coordinate (− FD_STEP where + would leave the bounds)."""
+    pts = []
+    for i in range(len(x)):
+        xp = np.array(x, float)
+        xp[i] += FD_STEP if xp[i] + FD_STEP <= obj.hi[i] else -FD_STEP
+        pts.append(xp)
+    return pts
 
 
 def _global_start(obj, names, sur_idx, x0, per_axis, local, n_params) -> np.ndarray:
@@ -277,20 +290,11 @@ def _global_start(obj, names, sur_idx, x0, per_axis, local, n_params) -> np.ndar
     Where the RSS is flat across a boundary (e.g. τ_pe from 30 to 5000 in regime II moves the curve
     by less than the noise) the surrogate's interpolation error alone would decide the start, and a
     local search from the wrong side stalls; one candidate per region removes that."""
-    from .analysis import boundary_label
-
-    G = _grid(obj.lo[sur_idx], obj.hi[sur_idx], per_axis)
-    X = np.repeat(x0[None, :], G.shape[0], axis=0)
-    X[:, sur_idx] = G
-    rss = np.concatenate([obj.project(obj.surrogate_curves(X[s:s + 2048]))[2] for s in range(0, len(X), 2048)])
+    X = _points_on_grid(x0, sur_idx, obj.lo[sur_idx], obj.hi[sur_idx], per_axis)
+    rss = _surrogate_rss(obj, X)
     best = int(np.argmin(rss))
     sigma2 = rss[best] / max(obj.t.size - n_params, 1)
-    b = obj.surrogate.boundaries
-    labels = []
-    for x in X:
-        sc = {k: float(from_coordinate(k, v)) for k, v in zip(names, x)}
-        labels.append(boundary_label(sc.get("tau_ve", obj.base.tau_ve), sc.get("tau_pe", obj.base.tau_pe), b))
-    labels = np.array(labels)
+    labels = _regime_labels(obj, names, X, obj.surrogate.boundaries)
     candidates = []
     for lab in sorted(set(labels)):
         sel = np.flatnonzero(labels == lab)
@@ -330,11 +334,7 @@ def _local(obj: _Objective, x0: np.ndarray, max_simulations: int):
         return r
 
     def jac(z):
-        pts = []
-        for i in range(z.size):
-            zp = np.array(z, float)
-            zp[i] += FD_STEP if zp[i] + FD_STEP <= obj.hi[i] else -FD_STEP
-            pts.append(zp)
+        pts = _fd_points(obj, z)
         check([z] + pts)
         curves = obj.direct_curves([z] + pts)
         r0 = obj.residual(curves[0])
@@ -611,7 +611,9 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         sur = Surrogate.load(surrogate)
     elif surrogate == "default":
         sur = default_surrogate()
-    proto_base = (base or (sur.base if sur is not None else default_surrogate().base))
+    # the shipped surrogate, loaded once: the default base and the first candidate of "auto"
+    shipped = default_surrogate() if sur is None and (base is None or surrogate == "auto") else None
+    proto_base = base or (sur.base if sur is not None else shipped.base)
     try:
         proto_base = proto_base.replace(displacement=dx, hold_time=hold, output_times=(), **fixed)
     except ValueError as exc:
@@ -622,7 +624,7 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         proto_base = proto_base.replace(tau_vis=float((initial or {}).get("tau_vis", 1e-6)))
     if surrogate == "auto":
         sur_base = proto_base.replace(hold_time=_nice_ceiling(hold), tau_vis=None)
-        sur = surrogate_for(sur_base, progress=progress)
+        sur = surrogate_for(sur_base, progress=progress, default=shipped)
     fit_base = proto_base
     if sur is not None and not sur.covers(dx, hold):
         raise FitError(f"surrogate {sur.source!r} was built for displacement {sur.base.displacement:g} and hold "
@@ -675,7 +677,6 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         x_start = x_glob
         t_unc = 0.0
         for attempt in range(MAX_RESTARTS + 1):
-            t_loc = _time.perf_counter()
             if local and names:
                 say(f"local stage: direct simulations (at most {max_simulations - obj.simulations} more, "
                     f"{obj.workers} worker(s))")
@@ -690,7 +691,6 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
             S_hat, b_hat, rss_arr = obj.project(m_hat[None, :])
             S_hat, b_hat, rss_hat = float(S_hat[0]), float(b_hat[0]), float(rss_arr[0])
             sigma2 = rss_hat / (n - p)
-            t_loc = _time.perf_counter() - t_loc
             t_u = _time.perf_counter()
             say(f"{obj.simulations} simulations so far; profile likelihoods")
             intervals, profiles, x_better, rss_better = {}, {}, None, rss_hat
@@ -834,11 +834,8 @@ def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarr
     for i, v in fixed.items():
         x[i] = v
     if idx:
-        G = _grid(obj.lo[idx], obj.hi[idx], 7)
-        X = np.repeat(x[None, :], G.shape[0] + 1, axis=0)
-        X[1:, idx] = G
-        rss = obj.project(obj.surrogate_curves(X), scale)[2]
-        x = X[int(np.argmin(rss))]
+        X = np.vstack([x[None, :], _points_on_grid(x, idx, obj.lo[idx], obj.hi[idx], 7)])
+        x = X[int(np.argmin(_surrogate_rss(obj, X, scale)))]
     return _polish_surrogate(obj, x, idx, fixed, scale)
 
 
@@ -881,11 +878,7 @@ def _wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[s
     0.01 in the fit coordinates, with direct simulations)."""
     from scipy.stats import norm
 
-    pts = []
-    for i in range(len(names)):
-        xp = x_hat.copy()
-        xp[i] += FD_STEP if xp[i] + FD_STEP <= obj.hi[i] else -FD_STEP
-        pts.append(xp)
+    pts = _fd_points(obj, x_hat)
     J = np.column_stack([S_hat * (c - m_hat) / (p[i] - x_hat[i])
                          for i, (c, p) in enumerate(zip(obj.direct_curves(pts), pts))]) if pts else np.empty((obj.t.size, 0))
     cols = [J]
@@ -933,20 +926,13 @@ def _regime_probability(obj, x_hat, names, sigma2, boundaries, scene, intervals)
             a, b = np.log10(iv["low"]), np.log10(iv["high"])
             lo[j] = max(lo[j], min(x_hat[i], a) - 3 * abs(x_hat[i] - a) - 0.05)
             hi[j] = min(hi[j], max(x_hat[i], b) + 3 * abs(b - x_hat[i]) + 0.05)
-    G = _grid(lo, hi, n)
-    X = np.repeat(x_hat[None, :], G.shape[0], axis=0)
-    X[:, idx] = G
-    rss = np.concatenate([obj.project(obj.surrogate_curves(X[s:s + 2048]))[2] for s in range(0, len(X), 2048)])
+    X = _points_on_grid(x_hat, idx, lo, hi, n)
+    rss = _surrogate_rss(obj, X)
     logw = -(rss - rss.min()) / (2 * sigma2)
     w = np.exp(logw - logw.max())
     w /= w.sum()
     probs: dict[str, float] = {}
-    tv = np.full(len(X), scene.tau_ve)
-    tp = np.full(len(X), scene.tau_pe)
-    for i in idx:
-        (tv if names[i] == "tau_ve" else tp)[:] = 10 ** X[:, i]
-    for a, b, wi in zip(tv, tp, w):
-        lab = boundary_label(a, b, boundaries)
+    for lab, wi in zip(_regime_labels(obj, names, X, boundaries), w):
         probs[lab] = probs.get(lab, 0.0) + float(wi)
     grid = dict(names=[names[i] for i in idx], axes=[np.linspace(a, b, n).tolist() for a, b in zip(lo, hi)],
                 delta=((rss - rss.min()) / sigma2).reshape([n] * len(idx)).tolist())

@@ -176,7 +176,6 @@ class Surrogate:
                 y = res.series[k]
                 out[k][idx] = y if (res.time.size == ref_time.size and np.allclose(res.time, ref_time)) \
                     else PchipInterpolator(res.time, y)(ref_time)
-        curves = out
         E = np.asarray(ds["apparent_modulus"].values, float)
         boundaries = dict(DARCY_BOUNDARIES)
         if "tau_ve" in axes and "tau_pe" in axes and len(axes) == 2:
@@ -184,7 +183,7 @@ class Surrogate:
 
             b = simplified_boundaries(ds)
             boundaries = {k: float(b[k]) for k in ("ve_low", "ve_high", "pe_low", "pe_high")}
-        return cls(base=definition.base, axes=axes, time=ref_time, curves=curves, apparent_modulus=E,
+        return cls(base=definition.base, axes=axes, time=ref_time, curves=out, apparent_modulus=E,
                    boundaries=boundaries, source=str(directory))
 
 
@@ -211,11 +210,12 @@ def surrogate_sweep(base: Scene, n: int = 12, tau_range=(1e-4, 5e3)):
     return Sweep(base=base, axes=(Axis("tau_ve", values), Axis("tau_pe", values)), compile="auto")
 
 
-def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: int | None = None) -> Surrogate:
-    """A surrogate for ``base``'s protocol: the shipped default if it covers it, else one from the cache,
-    else built now (an n × n sweep with a progress bar) and cached."""
+def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: int | None = None,
+                  default: Surrogate | None = None) -> Surrogate:
+    """A surrogate for ``base``'s protocol: the shipped default (``default``, loaded if not given) if it
+    covers it, else one from the cache, else built now (an n × n sweep with a progress bar) and cached."""
     try:
-        default = default_surrogate()
+        default = default or default_surrogate()
         if default.covers(base.displacement, base.hold_time) and _same_model(default.base, base):
             return default
     except ValueError:
