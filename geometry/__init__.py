@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import ngsolve as ngs
+from netgen.meshing import MeshingParameters
 from netgen.occ import Circle, OCCGeometry, Rectangle, X, Y, gp_Pnt2d  # noqa: F401
 
 #: bead surface (prescribed displacement, no-penetration)
@@ -33,6 +34,7 @@ def bead_domain(
     symmetric: bool = True,
     order: int = 1,
     grading: float = 0.3,
+    layer_refinement: float = 0.0,
 ) -> ngs.Mesh:
     """Mesh of the square of side ``domain_size`` with the bead hole at its centre.
 
@@ -44,9 +46,17 @@ def bead_domain(
     symmetric : mesh only the half y >= 0 with a :data:`SYMMETRY` boundary.
     order : geometry order; ``order > 1`` curves the bead boundary.
     grading : Netgen grading factor (how fast elements grow away from the bead).
+    layer_refinement : if > 0, the element size along the lines y = ±a (a the bead radius) is
+        restricted to ``h_bead + layer_refinement * |x|`` (capped at ``h_far``).  Why: the network's
+        shear stiffness (1 − 1/α ≈ 0.012 c at α = 1.012) is two orders below its axial stiffness, so
+        the bead drags a thin shear layer along the filaments tangent to it, far into the domain
+        (README "Mesh convergence"); graded elements away from the bead are too coarse for it and
+        make E_A converge slowly.  0 gives Netgen's plain grading.
     """
     if not (h_bead > 0 and h_far >= h_bead):
         raise ValueError(f"need 0 < h_bead <= h_far, got h_bead={h_bead}, h_far={h_far}")
+    if not (layer_refinement >= 0 and math.isfinite(layer_refinement)):
+        raise ValueError(f"layer_refinement={layer_refinement!r}: allowed range [0, inf)")
     if not domain_size > 4 * BEAD_DIAMETER:
         raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
     half = domain_size / 2
@@ -78,7 +88,17 @@ def bead_domain(
         face = box - disk
     face.faces.name = "cytoplasm"
     geo = OCCGeometry(face, dim=2)
-    mesh = ngs.Mesh(geo.GenerateMesh(maxh=h_far, grading=grading))
+    mp = MeshingParameters(maxh=h_far, grading=grading)
+    if layer_refinement > 0:
+        lines = (r,) if symmetric else (r, -r)
+        x = 0.0
+        while x <= half:
+            h = min(h_far, h_bead + layer_refinement * x)
+            for y in lines:
+                for sx in ((1.0, -1.0) if x > 0 else (1.0,)):
+                    mp.RestrictH(x=sx * x, y=y, z=0.0, h=h)
+            x += 0.5 * h  # two restriction points per element keep the size between them
+    mesh = ngs.Mesh(geo.GenerateMesh(mp=mp))
     if order > 1:
         mesh.Curve(order)
     return mesh

@@ -81,7 +81,8 @@ class BeadPull(Experiment):
 
     def mesh(self, scene):
         order = 2 if scene.discretization == "taylor-hood" else 1
-        return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=order)
+        return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=order,
+                           layer_refinement=scene.layer_refinement)
 
     def boundary_spec(self, scene):
         """Bead: u = (Δx(t), 0); outer: clamped or traction-free; symmetry line: u_y = 0, no flux."""

@@ -6,9 +6,13 @@ tweezers feel; they are positive while the bead is pushed in +x.  In NGSolve
 ``specialcf.normal`` on the bead points into the medium, so the paper's n̂
 (pointing into the bead, the reading that makes F positive) is its negative.
 
-* ``force_skeleton``  Eq. 42:  (1/π) ∮ (1 − φ_b) σ n̂ da
+* ``force_skeleton``  Eq. 42:  (1/π) ∮ (1 − φ_b) σ n̂ da, evaluated as the residual functional
+  weighted by (1 − φ_b) at the bead DOFs (:meth:`Problem.weighted_reaction`);
+  ``force_skeleton_integral`` is the same integral taken on the boundary directly.
 * ``force_pore``      Eq. 43:  −(1/π) ∮ φ_b p_pore n̂ da  (+ the Brinkman viscous part)
-* ``force`` = their sum, the paper's F.
+* ``force`` = F_sk + F_pore, the paper's F; ``force_integral`` = the sum with the boundary-integral
+  F_sk.  Both converge to the same F; the residual form much faster (measured: README
+  "Mesh convergence"), so ``force`` and E_A use it.
 * ``force_traction``: (1/π) ∮ σ n̂ da, the mixture's total traction (no φ weights).
 * ``force_reaction``: the same total force from the discrete residual at the bead
   DOFs (MODEL-NOTES 7); it converges faster than the boundary integral.
@@ -41,7 +45,8 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
     def integral(cf):
         return scale * float(ngs.Integrate(cf, mesh, ngs.BND, definedon=region, order=2 * problem.order_u + 2))
 
-    f_sk = -integral((1 - phi) * Pn[0])
+    f_sk_integral = -integral((1 - phi) * Pn[0])
+    f_sk = scale * problem.weighted_reaction(0, bead, 1 - phi)
     f_pore = integral(phi * p_pore * cof_n[0])
     f_vis = 0.0
     if getattr(problem, "brinkman", False):
@@ -53,7 +58,8 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
     f_tr = -integral(Pn[0])
     f_react = scale * problem.reaction(0, bead)
     return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_traction=f_tr,
-                force_reaction=f_react, force_viscous=f_vis)
+                force_reaction=f_react, force_viscous=f_vis, force_skeleton_integral=f_sk_integral,
+                force_integral=f_sk_integral + f_pore)
 
 
 def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: int, exclude: float = 0.1) -> float:

@@ -233,7 +233,13 @@ class Problem:
                 residual = residual + darcy_residual(q, J_old, F_theta, grad_p_theta, ngs.grad(q), self.p_dt_tau)
         if not th and s.alpha_s > 0:
             mu = stabilization_modulus(s.stabilization_modulus, C, s.alpha, s.isochoric_split)
-            residual = residual + stabilization_residual(F, ngs.grad(p), ngs.grad(q), s.alpha_s, mu)
+            # the increment p − p_old: Eq. 37 perturbs the displacement in the volume constraint
+            # (J(u + u') − 1 = 0 at every time), and the mass balance here is written per step,
+            # (J − J_old) + Δt·flux = 0, so its consistent per-step form stabilizes the pressure increment.
+            # Stabilizing p itself added a pressure Laplacian at *every step*: the solution then depended
+            # on the number of steps (a zero-length step changed it) and adaptive steps could not converge.
+            grad_dp = ngs.grad(p) - ngs.grad(self.gf_old.components[self.ip])
+            residual = residual + stabilization_residual(F, grad_dp, ngs.grad(q), s.alpha_s, mu)
 
         if extra_residual is not None:
             residual = residual + extra_residual(trial, test)
@@ -560,6 +566,21 @@ class Problem:
             scratch.components[component].Set(1.0, ngs.BND, definedon=self.mesh.Boundaries(region))
             cache[key] = scratch.vec.FV().NumPy().copy()
         return float(np.dot(self._reaction_vec, cache[key]))
+
+    def weighted_reaction(self, component: int, region: str, weight: ngs.CoefficientFunction) -> float:
+        """Σ_i w_i R_i over the Dirichlet DOFs of ``region``: the discrete counterpart of
+        ∮ w (P N)·e_component dA, with w interpolated into the trace space of that component.
+
+        Why: a boundary integral of the stress is only as good as the gradient trace of u_h, which
+        is poor where the bead starts a shear layer; the residual functional is the variationally
+        consistent flux and converges like the energy (README "Mesh convergence").
+        """
+        if not hasattr(self, "_weight_gf"):
+            self._weight_gf = ngs.GridFunction(self.fes)
+        g = self._weight_gf
+        g.vec[:] = 0.0
+        g.components[component].Set(weight, ngs.BND, definedon=self.mesh.Boundaries(region))
+        return float(np.dot(self._reaction_vec, g.vec.FV().NumPy()))
 
     def min_jacobian(self) -> float:
         """Smallest J over the quadrature points (artificial compressibility shows up here)."""

@@ -76,6 +76,9 @@ class Scene:
     alpha_s : stabilization parameter α_s of Eq. 37.
     stabilization_modulus : modulus in Eq. 37: ``"filament"`` (c = 1) or ``"eq38"`` (μ_e, floored).
     h_bead, h_far : element size on the bead and at the outer boundary.
+    layer_refinement : growth rate of the element size along the shear layers y = ±a
+        (h = h_bead + layer_refinement·|x|, capped at h_far; 0 = plain Netgen grading).  The default
+        0.1 makes E_A converge under refinement at α = 1.012 (README "Mesh convergence").
     symmetric : mesh the half domain y ≥ 0 with a symmetry line.
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
@@ -120,6 +123,7 @@ class Scene:
     stabilization_modulus: str = "filament"
     h_bead: float = 0.05
     h_far: float = 10.0
+    layer_refinement: float = 0.1
     symmetric: bool = True
     time_integrator: str = "midpoint"
     dt: float | str = "paper"
@@ -177,6 +181,7 @@ class Scene:
         num("alpha_s", 0, 100)
         num("h_bead", 0, 1.0, lo_open=True)
         num("h_far", 0, 1e3, lo_open=True)
+        num("layer_refinement", 0, 10)
         num("alpha_cfl", 0, 10, lo_open=True)
         num("hold_dt_growth", 1.0, 2.0)
         num("newton_rtol", 0, 1e-2, lo_open=True)

@@ -13,9 +13,15 @@
 # t = 0.1 and 0.2 (Fig. 5a–f), E_A with its change under h/2 and Δt/2, the signature metrics and the
 # automatic label of `ngcyto.analysis`.  Both arrangements are run; refinement only for the default.
 #
+# Resolution (full mode): h_bead = 0.025, h_far = 5 with the default shear-layer refinement, fixed
+# Δt = 0.00625 (16 loading steps; regime I keeps its Δt = 1e-3 with the exact-linear weight) and hold
+# steps growing by 5 % — the midpoint rule needs Δt ≲ 0.006 at τ_pe = 1e-4 (at Δt = 0.025, 0.0125 it
+# rings: E_A +2.8 %, +2.4 % per halving; measured in README "Mesh convergence").  The h/2 and Δt/2
+# runs stop at the end of loading: E_A (Eq. 45) is a property of the loading phase only.
+#
 # Run: `python studies/baseline_regimes.py [--quick]` (quick: coarse mesh, short hold, no refinement).
 # Writes `studies/out/baseline/`: `forces_<regime>_<arrangement>.png`, `fields_<regime>.png`,
-# `baseline.csv`, `baseline.nc`.
+# `baseline.csv`, `baseline.nc` (quick mode: `studies/out/quick-baseline/`).
 # %%
 import sys
 from importlib import resources
@@ -31,9 +37,10 @@ import xarray as xr  # noqa: E402
 from ngcyto import Scene, simulate  # noqa: E402
 from ngcyto.analysis import REGIMES, classify  # noqa: E402
 from ngcyto.fields import FieldSnapshots  # noqa: E402
+from ngcyto.observables import apparent_modulus  # noqa: E402
 
 QUICK = "--quick" in sys.argv or "QUICK" in __import__("os").environ
-OUT = Path(__file__).parent / "out" / "baseline"
+OUT = Path(__file__).parent / "out" / ("quick-baseline" if QUICK else "baseline")  # quick runs never overwrite the full one
 OUT.mkdir(parents=True, exist_ok=True)
 ARRANGEMENTS = ("maxwell",) if QUICK else ("maxwell", "sls")
 REGIME_LIST = ("II", "VI") if QUICK else REGIMES
@@ -44,11 +51,17 @@ def baseline(regime: str, arrangement: str) -> Scene:
     s = s.replace(viscoelastic_arrangement=arrangement)
     if QUICK:
         s = s.replace(h_bead=0.2, h_far=10.0, hold_time=0.2, dt=0.02 if regime != "I" else 2e-3)
+    else:
+        s = s.replace(h_bead=0.025, h_far=5.0, hold_dt_growth=1.05, dt=6.25e-3 if regime != "I" else s.dt)
     return s
 
 
 def dt_of(scene: Scene) -> float:
     return scene.time_step(scene.h_bead)
+
+
+def e_a(result, series: str = "force") -> float:
+    return apparent_modulus(result.series["bead_displacement"], result.series[series], result.loading_end)
 
 
 # %% [markdown]
@@ -63,11 +76,15 @@ for arrangement in ARRANGEMENTS:
         label, sig = classify(r)
         row = dict(regime=regime, arrangement=arrangement, label=label, ndof=r.stats["ndof"],
                    nsteps=r.stats["nsteps"], wall_time=r.stats["wall_time"], **sig)
+        # F_sk as the plain boundary integral of Eq. 42 instead of the residual functional
+        row["E_A_integral"] = e_a(r, "force_integral")
         if arrangement == "maxwell" and not QUICK:
-            r_h = simulate(scene.replace(h_bead=scene.h_bead / 2, h_far=scene.h_far / 2), compile="fast")
-            r_t = simulate(scene.replace(dt=dt_of(scene) / 2), compile="fast")
+            loading = scene.replace(hold_time=0.0, hold_dt_growth=1.0, output_times=())
+            r_h = simulate(loading.replace(h_bead=scene.h_bead / 2, h_far=scene.h_far / 2), compile="fast")
+            r_t = simulate(loading.replace(dt=dt_of(scene) / 2), compile="fast")
             row["E_A_change_h2"] = (r_h.apparent_modulus - r.apparent_modulus) / r.apparent_modulus
             row["E_A_change_dt2"] = (r_t.apparent_modulus - r.apparent_modulus) / r.apparent_modulus
+            row["E_A_integral_change_h2"] = (e_a(r_h, "force_integral") - row["E_A_integral"]) / row["E_A_integral"]
         rows.append(row)
         print({k: (round(v, 5) if isinstance(v, float) else v) for k, v in row.items()}, flush=True)
         fig, ax = plt.subplots(figsize=(5, 3.5))

@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 from ngcyto import Scene, simulate  # noqa: E402
 
 QUICK = "--quick" in sys.argv
+TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
 OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 TAU_PES = np.logspace(-4, 3, 4 if QUICK else 11)
@@ -49,7 +50,7 @@ def transitions(E):
     return t34, t46
 
 
-with open(OUT / "brinkman_fig7b.csv", "w") as fh:
+with open(OUT / f"{TAG}brinkman_fig7b.csv", "w") as fh:
     fh.write("tau_pe," + ",".join("darcy" if tv is None else f"tau_vis={tv:g}" for tv in TAU_VIS) + "\n")
     for i, tp in enumerate(TAU_PES):
         fh.write(f"{tp}," + ",".join(str(curves[tv][i]) for tv in TAU_VIS) + "\n")
@@ -64,4 +65,4 @@ ax.set_ylabel("E_A")
 ax.set_title("τ_ve = 200 (Fig. 7b)")
 ax.legend()
 fig.tight_layout()
-fig.savefig(OUT / "brinkman_fig7b.png", dpi=110)
+fig.savefig(OUT / f"{TAG}brinkman_fig7b.png", dpi=110)

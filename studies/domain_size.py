@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from ngcyto import Scene, simulate  # noqa: E402
 
 QUICK = "--quick" in sys.argv
+TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
 OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 SIZES = (10.0, 20.0, 40.0) if QUICK else (10.0, 20.0, 40.0, 100.0, 200.0)
@@ -52,8 +53,8 @@ ax.set_ylabel("F*")
 ax.legend()
 ax.set_title("force–displacement against domain size (Fig. 3)")
 fig.tight_layout()
-fig.savefig(OUT / "domain_size.png", dpi=110)
-with open(OUT / "domain_size.csv", "w") as fh:
+fig.savefig(OUT / f"{TAG}domain_size.png", dpi=110)
+with open(OUT / f"{TAG}domain_size.csv", "w") as fh:
     fh.write("L,E_A,F_end_loading,reaction_end_loading,ndof\n")
     for L, r in results.items():
         fh.write(f"{L},{r.apparent_modulus},{r.force[r.loading_end]},{r.force_reaction[r.loading_end]},{r.stats['ndof']}\n")

@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from ngcyto import Scene, simulate  # noqa: E402
 
 QUICK = "--quick" in sys.argv
+TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
 OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 ALPHAS = (1.0, 1.05, 1.1) if QUICK else (1.0, 1.012, 1.025, 1.05, 1.075, 1.1)
@@ -35,7 +36,7 @@ for tau_pe in TAU_PES:
         rows.append((tau_pe, alpha, r.apparent_modulus, r.apparent_modulus / ref, r.stats["newton_iterations"]))
         print(f"tau_pe={tau_pe:8g} alpha={alpha:6.3f} E_A={r.apparent_modulus:.5f} beta={rows[-1][3]:.4f} "
               f"Newton={rows[-1][4]}", flush=True)
-with open(OUT / "prestretch.csv", "w") as fh:
+with open(OUT / f"{TAG}prestretch.csv", "w") as fh:
     fh.write("tau_pe,alpha,E_A,beta,newton_iterations\n")
     for row in rows:
         fh.write(",".join(str(x) for x in row) + "\n")
@@ -48,4 +49,4 @@ ax.set_ylabel("β = E_A / E_A(α = 1)")
 ax.legend()
 ax.set_title("effect of pre-stretch (Fig. 8), τ_ve = 100")
 fig.tight_layout()
-fig.savefig(OUT / "prestretch.png", dpi=110)
+fig.savefig(OUT / f"{TAG}prestretch.png", dpi=110)

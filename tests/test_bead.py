@@ -62,8 +62,11 @@ def test_p1_stabilized_approaches_taylor_hood():
         diffs.append(abs(p1 - th) / th)
     print("P1 vs TH relative E_A differences", diffs)
     rate = math.log(diffs[0] / diffs[-1]) / math.log(4)
-    # the O(h^2) consistency error of Eq. 37 predicts 2; measured 1.7 on these meshes
-    assert diffs[-1] < diffs[0] and rate > 1.3, (diffs, rate)
+    # Brezzi–Pitkäranta-stabilized P1/P1 converges at first order in the pressure (and in the stress of
+    # P1 u), and F_pore is the pressure on the bead: order 1 expected, measured 1.06 (0.13, 0.063, 0.030).
+    # (Before the stabilization acted on the pressure increment it added a Laplacian per step and
+    # this comparison showed a spurious 1.7.)
+    assert diffs[0] > diffs[1] > diffs[2] and rate > 0.85, (diffs, rate)
 
 
 def test_force_is_positive_resistance_and_relaxes():
@@ -110,3 +113,47 @@ def test_elastic_scenes_build_no_history_and_run(split, arrangement):
     assert np.all(np.isfinite(r.force)) and r.apparent_modulus > 0
     # elastic with τ_pe = 1: the hold relaxes only through the pore fluid
     assert r.force_skeleton[-1] > 0.8 * r.force_skeleton[r.loading_end]
+
+
+def test_layer_refinement_resolves_the_shear_line():
+    """Elements along y = a (the line tangent to the top of the bead) are finer than those
+    beside it, and follow h_bead + rate·|x|; rate 0 is Netgen's plain grading."""
+    from geometry import bead_domain
+    import ngsolve as ngs
+
+    def size_at(mesh, x, y):
+        h = ngs.GridFunction(ngs.L2(mesh, order=0))
+        h.Set(ngs.specialcf.mesh_size)
+        return float(h(mesh(x, y)))
+
+    plain = bead_domain(20.0, 0.1, 5.0, layer_refinement=0.0)
+    layered = bead_domain(20.0, 0.1, 5.0, layer_refinement=0.1)
+    for x in (2.0, 5.0):
+        on_line = size_at(layered, x, 0.5)
+        # specialcf.mesh_size is the element diameter, about 1.3x Netgen's target size here
+        assert on_line < 2.0 * (0.1 + 0.1 * x), (x, on_line)
+        assert on_line < 0.6 * size_at(plain, x, 0.5)
+        assert size_at(layered, x, 3.0) > 2 * on_line
+    with pytest.raises(ValueError, match="layer_refinement"):
+        bead_domain(20.0, 0.1, 5.0, layer_refinement=-1.0)
+
+
+def test_residual_skeleton_force_converges_faster_than_boundary_integral():
+    """Eq. 42's F_sk from the residual functional (``force_skeleton``) and from the boundary
+    integral (``force_skeleton_integral``) are the same quantity: their gap closes under
+    refinement, and the residual form moves much less between meshes (drained scene, where F
+    is all skeleton)."""
+    vals = {"force_skeleton": [], "force_skeleton_integral": []}
+    for h in (0.2, 0.1, 0.05):
+        r = simulate(Scene(tau_ve=200.0, tau_pe=1e-4, h_bead=h, domain_size=10.0, h_far=2.0,
+                           hold_time=0.0, dt=0.02))
+        for k in vals:
+            vals[k].append(getattr(r, k)[r.loading_end])
+    res, bnd = (np.asarray(vals[k]) for k in ("force_skeleton", "force_skeleton_integral"))
+    print("residual", res, "boundary integral", bnd)
+    gaps = np.abs(bnd - res) / np.abs(res)
+    assert gaps[-1] < gaps[0] / 2
+    moves_res = np.abs(np.diff(res)) / np.abs(res[-1])
+    moves_bnd = np.abs(np.diff(bnd)) / np.abs(res[-1])
+    assert moves_res.max() < 0.005
+    assert moves_res.max() < moves_bnd.max() / 3

@@ -15,6 +15,7 @@ BAD = [
     ("discretization", "p2"), ("viscoelastic_arrangement", "kelvin"), ("outer_boundary", "free"),
     ("time_integrator", "rk4"), ("isochoric_split", "none"), ("viscoelastic_weight", "x"),
     ("stabilization_modulus", "mu"), ("symmetric", "yes"), ("tau_ve", "1.0"), ("alpha", True),
+    ("layer_refinement", -0.1), ("layer_refinement", math.inf),
 ]
 
 
