@@ -30,8 +30,9 @@ PREDICTORS = ("tangent", "none")
 # steps far longer than τ_ve (MODEL-NOTES 8); the paper's weight needs Δt ≪ τ_ve.
 QUALITY_PRESETS: dict[str, dict[str, Any]] = {
     "draft": dict(h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3, viscoelastic_weight="exact-linear"),
-    "standard": dict(h_bead=0.05, h_far=10.0, dt="adaptive", dt_tolerance=1e-3, viscoelastic_weight="exact-linear"),
-    "publication": dict(h_bead=0.025, h_far=5.0, dt="adaptive", dt_tolerance=3e-4,
+    "standard": dict(h_bead=0.025, h_far=5.0, layer_refinement=0.1, dt="adaptive", dt_tolerance=1e-3,
+                     viscoelastic_weight="exact-linear"),
+    "publication": dict(h_bead=0.0125, h_far=2.5, layer_refinement=0.1, dt="adaptive", dt_tolerance=3e-4,
                         viscoelastic_weight="exact-linear"),
 }
 
@@ -77,8 +78,9 @@ class Scene:
     stabilization_modulus : modulus in Eq. 37: ``"filament"`` (c = 1) or ``"eq38"`` (μ_e, floored).
     h_bead, h_far : element size on the bead and at the outer boundary.
     layer_refinement : growth rate of the element size along the shear layers y = ±a
-        (h = h_bead + layer_refinement·|x|, capped at h_far; 0 = plain Netgen grading).  The default
-        0.1 makes E_A converge under refinement at α = 1.012 (README "Mesh convergence").
+        (h = h_bead + layer_refinement·|x|, capped at h_far; 0 = plain Netgen grading, the default).
+        0.1 (set by the "standard" and "publication" presets) makes E_A converge under refinement at
+        α = 1.012 (README "Mesh convergence"); at h_bead = 0.05 it costs 1.8× the DOFs for little gain.
     symmetric : mesh the half domain y ≥ 0 with a symmetry line.
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
@@ -123,7 +125,7 @@ class Scene:
     stabilization_modulus: str = "filament"
     h_bead: float = 0.05
     h_far: float = 10.0
-    layer_refinement: float = 0.1
+    layer_refinement: float = 0.0
     symmetric: bool = True
     time_integrator: str = "midpoint"
     dt: float | str = "paper"

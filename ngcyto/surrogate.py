@@ -134,7 +134,11 @@ class Surrogate:
             ds = ds.load()
         if "ngcyto_surrogate" not in ds.attrs:
             raise ValueError(f"{str(path)!r} is not an ngcyto surrogate (pack a sweep with `python -m ngcyto.surrogate pack`)")
-        base = Scene.from_dict(tomllib.loads(ds.attrs["base_scene_toml"])["scene"])
+        base_data = tomllib.loads(ds.attrs["base_scene_toml"])["scene"]
+        # surrogates packed before the field existed were meshed with Netgen's plain grading: say so,
+        # rather than let the missing key read as today's default
+        base_data.setdefault("layer_refinement", 0.0)
+        base = Scene.from_dict(base_data)
         axes = {k: np.asarray(ds[k].values, float) for k in ds["force"].dims if k != "time"}
         return cls(base=base, axes=axes, time=np.asarray(ds["time"].values, float),
                    curves={k: np.asarray(ds[k].values, float) for k in SERIES if k in ds},

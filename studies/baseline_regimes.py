@@ -13,7 +13,7 @@
 # t = 0.1 and 0.2 (Fig. 5a–f), E_A with its change under h/2 and Δt/2, the signature metrics and the
 # automatic label of `ngcyto.analysis`.  Both arrangements are run; refinement only for the default.
 #
-# Resolution (full mode): h_bead = 0.025, h_far = 5 with the default shear-layer refinement, fixed
+# Resolution (full mode): h_bead = 0.025, h_far = 5 with the shear-layer refinement 0.1, fixed
 # Δt = 0.00625 (16 loading steps; regime I keeps its Δt = 1e-3 with the exact-linear weight) and hold
 # steps growing by 5 % — the midpoint rule needs Δt ≲ 0.006 at τ_pe = 1e-4 (at Δt = 0.025, 0.0125 it
 # rings: E_A +2.8 %, +2.4 % per halving; measured in README "Mesh convergence").  The h/2 and Δt/2
@@ -52,7 +52,7 @@ def baseline(regime: str, arrangement: str) -> Scene:
     if QUICK:
         s = s.replace(h_bead=0.2, h_far=10.0, hold_time=0.2, dt=0.02 if regime != "I" else 2e-3)
     else:
-        s = s.replace(h_bead=0.025, h_far=5.0, hold_dt_growth=1.05, dt=6.25e-3 if regime != "I" else s.dt)
+        s = s.replace(h_bead=0.025, h_far=5.0, layer_refinement=0.1, hold_dt_growth=1.05, dt=6.25e-3 if regime != "I" else s.dt)
     return s
 
 

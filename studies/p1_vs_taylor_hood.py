@@ -5,7 +5,7 @@
 # filament stiffness c?  Expected from MODEL-NOTES: μ_e gives artificial compressibility
 # (min J well below 1 even when τ_pe is huge) and a low E_A; unstabilized P1 locks (high E_A).
 #
-# Run: `python studies/p1_vs_taylor_hood.py [--quick]`; writes studies/out/p1_vs_th.csv.
+# Run: `python studies/p1_vs_taylor_hood.py [--quick]`; writes studies/out/p1_vs_th.csv (quick: quick-p1_vs_th.csv).
 # %%
 import sys
 from pathlib import Path
@@ -32,7 +32,7 @@ for tau_pe in TAU_PES:
             rows.append((tau_pe, h, label, r.apparent_modulus, r.stats["min_jacobian"], r.stats["ndof"]))
             print(f"tau_pe={tau_pe:8g} h_bead={h:6.3f} {label:32s} E_A={r.apparent_modulus:9.5f} "
                   f"min J={r.stats['min_jacobian']:.5f} ndof={r.stats['ndof']}", flush=True)
-with open(out / "p1_vs_th.csv", "w") as fh:
+with open(out / ("quick-p1_vs_th.csv" if QUICK else "p1_vs_th.csv"), "w") as fh:  # quick never overwrites
     fh.write("tau_pe,h_bead,variant,E_A,min_J,ndof\n")
     for row in rows:
         fh.write(",".join(str(x) for x in row) + "\n")

@@ -2,9 +2,11 @@
 # # Quality presets: E_A error against a refined reference, and cost (issue 6, items 3–4)
 #
 # **Question.** For the seven Fig. 5 baselines, how far is E_A at `quality = "draft" | "standard" |
-# "publication"` from a reference at h/4 of "standard" (h_bead 0.0125, h_far 2.5) with adaptive steps at
-# a sixteenth of its tolerance (second order in Δt: ≈ Δt/4), and what does each cost?  Also the
-# paper's fixed Eq. 41 step on the standard mesh, for comparison.
+# "publication"` from a reference at h/4 of "standard" (h_bead 0.00625, h_far 1.25) with adaptive steps at
+# a sixteenth of its tolerance (second order in Δt: ≈ Δt/4), and what does each cost?  Also the Pareto
+# axes (issue 6 item 4), each one change from "standard": a coarser mesh (h_bead 0.05), the paper's fixed
+# Eq. 41 step, backward Euler instead of the midpoint rule, P1-stabilized instead of Taylor–Hood (and P1
+# at h/2).
 #
 # Every run is a point in a content-addressed store (`studies/out/presets/`, resumable), computed by
 # two worker processes; the wall times are per point (one process, one NGSolve thread each).
@@ -34,15 +36,23 @@ OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 TAG = "quick-" if QUICK else ""
 HOLD = 1.0
-# the reference: h/4 and tolerance/16 of "standard"
+# the reference: h/4 and tolerance/16 of "standard"; the other settings are the Pareto axes of issue 6
+# item 4 (each one change from "standard": mesh, Eq. 41 steps, backward Euler, P1-stabilized)
 std = QUALITY_PRESETS["standard"]
 SETTINGS = {name: dict(p) for name, p in QUALITY_PRESETS.items()}
-SETTINGS["paper-dt"] = dict(h_bead=std["h_bead"], h_far=std["h_far"], dt="paper")
+SETTINGS["h0.05"] = dict(std, h_bead=0.05, h_far=10.0)
+SETTINGS["no-layers"] = dict(std, layer_refinement=0.0)
+SETTINGS["paper-dt"] = dict(h_bead=std["h_bead"], h_far=std["h_far"], layer_refinement=std["layer_refinement"],
+                            dt="paper")
+SETTINGS["backward-euler"] = dict(std, time_integrator="backward-euler")
+SETTINGS["p1"] = dict(std, discretization="p1-stabilized")
+SETTINGS["p1-h/2"] = dict(std, discretization="p1-stabilized", h_bead=std["h_bead"] / 2, h_far=std["h_far"] / 2)
+# E_A (Eq. 45) is a property of the loading phase alone, so the reference stops at the end of loading
 SETTINGS["reference"] = dict(std, h_bead=std["h_bead"] / 4, h_far=std["h_far"] / 4,
-                             dt_tolerance=std["dt_tolerance"] / 16)
+                             dt_tolerance=std["dt_tolerance"] / 16, hold_time=0.0)
 REGIMES = dict(BASELINE_POINTS)
 if QUICK:  # CI: coarse meshes on a small domain, two regimes, no paper-dt
-    coarse = {"draft": 0.4, "standard": 0.3, "publication": 0.2, "reference": 0.1}
+    coarse = {"draft": 0.4, "standard": 0.3, "publication": 0.2, "p1": 0.3, "reference": 0.1}
     SETTINGS = {k: dict(v, h_bead=coarse[k], h_far=5.0 if k != "reference" else 2.5) for k, v in SETTINGS.items()
                 if k in coarse}
     REGIMES = {k: REGIMES[k] for k in ("V", "VII")}
@@ -51,7 +61,7 @@ base = dict(hold_time=HOLD, output_times=(), domain_size=20.0 if QUICK else 100.
 # %%
 store = Store(OUT / f"{TAG}presets")
 # Eq. 41 at τ_ve = 1e-3 (regime I) is Δt = 1e-5: 110 000 steps; that comparison is studies/bench_adaptive.py's
-points = [(name, regime, Scene(**base, **setting, tau_ve=tv, tau_pe=tp))
+points = [(name, regime, Scene(**{**base, **setting}, tau_ve=tv, tau_pe=tp))
           for name, setting in SETTINGS.items() for regime, (tv, tp) in REGIMES.items()
           if not (name == "paper-dt" and tv < 1e-2)]
 todo = [(n, r, s) for n, r, s in points if not store.is_done(point_key(s))]

@@ -142,11 +142,12 @@ def test_residual_skeleton_force_converges_faster_than_boundary_integral():
     """Eq. 42's F_sk from the residual functional (``force_skeleton``) and from the boundary
     integral (``force_skeleton_integral``) are the same quantity: their gap closes under
     refinement, and the residual form moves much less between meshes (drained scene, where F
-    is all skeleton)."""
+    is all skeleton; layer-refined meshes as in the presets — on the plain grading the residual
+    form still moves 0.6 % from h_bead 0.2 to 0.1)."""
     vals = {"force_skeleton": [], "force_skeleton_integral": []}
     for h in (0.2, 0.1, 0.05):
         r = simulate(Scene(tau_ve=200.0, tau_pe=1e-4, h_bead=h, domain_size=10.0, h_far=2.0,
-                           hold_time=0.0, dt=0.02))
+                           layer_refinement=0.1, hold_time=0.0, dt=0.02))
         for k in vals:
             vals[k].append(getattr(r, k)[r.loading_end])
     res, bnd = (np.asarray(vals[k]) for k in ("force_skeleton", "force_skeleton_integral"))
