@@ -141,15 +141,43 @@ def structure_key(scene: Scene) -> tuple:
     return fixed + extra
 
 
+LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
+
+
+def resolve_linear_solver(name: str) -> str:
+    """``"auto"``: PARDISO when NGSolve finds MKL, else UMFPACK (issue 6 item 2)."""
+    if name not in LINEAR_SOLVERS:
+        raise ValueError(f"linear_solver={name!r}: allowed values {LINEAR_SOLVERS}")
+    if name != "auto":
+        return name
+    global _AUTO_SOLVER
+    if _AUTO_SOLVER is None:
+        from netgen.geom2d import unit_square
+
+        m = ngs.Mesh(unit_square.GenerateMesh(maxh=0.5))
+        fes = ngs.H1(m, order=1, dirichlet=".*")
+        u, v = fes.TnT()
+        a = ngs.BilinearForm(u * v * ngs.dx).Assemble()
+        try:
+            a.mat.Inverse(fes.FreeDofs(), inverse="pardiso")
+            _AUTO_SOLVER = "pardiso"
+        except Exception:  # NGSolve raises when MKL is not loadable
+            _AUTO_SOLVER = "umfpack"
+    return _AUTO_SOLVER
+
+
+_AUTO_SOLVER: str | None = None
+
+
 class Problem:
     """One discretized poroviscoelastic problem on a given mesh (reference configuration)."""
 
     def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, compile: str = "none",
-                 linear_solver: str = "umfpack", extra_residual: Callable | None = None):
+                 linear_solver: str = "auto", extra_residual: Callable | None = None):
         """``extra_residual(trial, test)`` returns a CF added to the residual density
         (body forces, fluid sources: manufactured solutions, user experiments)."""
         self.scene, self.mesh, self.bc = scene, mesh, bc
-        self.linear_solver = linear_solver
+        self.linear_solver = resolve_linear_solver(linear_solver)
         d = self.d = mesh.dim
         th = scene.discretization == "taylor-hood"
         self.order_u = 2 if th else 1
@@ -436,7 +464,7 @@ class Problem:
         rhs = self.res.CreateVector()
         rhs.data = self.res + self.a.mat * dvec
         rhs.FV().NumPy()[~self.free] = 0.0
-        inv = self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver)
+        inv = self._factor()
         du = self.gf.vec.CreateVector()
         du.data = inv * rhs
         self.stats["assembly_time"] += t1_ - t0
@@ -448,6 +476,18 @@ class Problem:
         else:  # a singular tangent: fall back to the plain start
             x[:] = old + delta
         return float(np.linalg.norm(rhs.FV().NumPy()))
+
+    def _factor(self):
+        """The factorization of the Jacobian just assembled.  While ``a.mat`` is the same object
+        (same sparsity pattern: every Newton iteration and step of a run), the solver is refactored
+        in place with ``Update()``, which keeps its symbolic analysis, instead of being rebuilt."""
+        mat = self.a.mat
+        if getattr(self, "_inv_mat", None) is mat:
+            self._inv.Update()
+        else:
+            self._inv = mat.Inverse(self.freedofs, inverse=self.linear_solver)
+            self._inv_mat = mat
+        return self._inv
 
     def newton(self, reference: float | None = None) -> tuple[bool, list[float]]:
         """Newton with backtracking on the residual norm; returns (converged, residual history).
@@ -472,7 +512,7 @@ class Problem:
             t0 = time.perf_counter()
             self.a.AssembleLinearization(self.gf.vec)
             t1 = time.perf_counter()
-            inv = self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver)
+            inv = self._factor()
             du.data = inv * self.res
             t2 = time.perf_counter()
             self.stats["assembly_time"] += t1 - t0

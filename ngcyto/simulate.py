@@ -15,7 +15,7 @@ from .scene import Scene
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
              compile: str = "none", mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
-             linear_solver: str = "umfpack", callback=None, problem: Problem | None = None) -> Result:
+             linear_solver: str = "auto", callback=None, problem: Problem | None = None) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.

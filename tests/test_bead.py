@@ -158,3 +158,21 @@ def test_residual_skeleton_force_converges_faster_than_boundary_integral():
     moves_bnd = np.abs(np.diff(bnd)) / np.abs(res[-1])
     assert moves_res.max() < 0.005
     assert moves_res.max() < moves_bnd.max() / 3
+
+
+def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch):
+    """The Jacobian is refactored with ``Update()`` (symbolic analysis kept) while its pattern is the
+    same; the run must equal one that builds a new factorization every Newton iteration."""
+    from ngcyto.problem import Problem
+
+    scene = Scene(**COARSE)
+    reused = simulate(scene)
+    monkeypatch.setattr(Problem, "_factor", lambda self: self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver))
+    fresh = simulate(scene)
+    assert reused.stats["newton_iterations"] == fresh.stats["newton_iterations"]
+    np.testing.assert_allclose(reused.force, fresh.force, rtol=1e-9, atol=1e-14)
+
+
+def test_unknown_linear_solver_is_a_named_error():
+    with pytest.raises(ValueError, match="linear_solver='mumps'"):
+        simulate(Scene(**COARSE), linear_solver="mumps")
