@@ -109,11 +109,13 @@ for name in SETTINGS:
 
 # %%
 fig, ax = plt.subplots(figsize=(6, 4.5))
-for name, sm in summary.items():
+for i, (name, sm) in enumerate(summary.items()):
     if name == "reference":
         continue
     ax.plot(sm["wall"], max(sm["max_error"], 1e-3), "o", ms=8)
-    ax.annotate(name, (sm["wall"], max(sm["max_error"], 1e-3)), textcoords="offset points", xytext=(5, 5))
+    # alternate the label side: settings with equal cost and error (standard, backward-euler) overlap
+    ax.annotate(name, (sm["wall"], max(sm["max_error"], 1e-3)), textcoords="offset points",
+                xytext=(5, 5) if i % 2 == 0 else (5, -13), fontsize=8)
 ax.set_xscale("log")
 ax.set_yscale("log")
 ax.axhline(1.0, color="0.6", ls="--", lw=0.8)
