@@ -77,6 +77,7 @@ def test_settlement_within_one_percent_and_improving(runs):
     for T in TIMES:
         i = int(np.argmin(abs(r.time - T)))
         assert abs(r.settlement[i] - s_ex[i]) / s_ex[i] < 0.01, (h, T)
+    print("settlement: max error / final settlement per mesh", errs)
     assert errs[-1] < 0.01 and errs[-1] < errs[0], errs
 
 
@@ -89,4 +90,5 @@ def test_pore_pressure_profile_within_one_percent_and_improving(runs):
             p_ex = terzaghi.pore_pressure(ys, T, r.scene)
             worst = max(worst, np.abs(samples[T] - p_ex).max() / r.scene.load)
         errs.append(worst)
+    print("pore pressure: max error / load per mesh", errs)
     assert errs[-1] < 0.01 and errs[-1] < errs[0], errs
