@@ -597,14 +597,23 @@ class Problem:
         np.savez(path, state=self.snapshot(), time=t, scene_toml=self.scene.to_toml(), **extra)
         return path
 
+    def _trace_weights(self, component: int, region: str, weight) -> np.ndarray:
+        """Coefficients of ``weight`` interpolated into the trace of ``component`` on ``region``
+        (zero elsewhere): the test function whose residual is a (weighted) reaction.  A view of one
+        scratch vector, overwritten by the next call."""
+        if not hasattr(self, "_weight_gf"):
+            self._weight_gf = ngs.GridFunction(self.fes)
+        g = self._weight_gf
+        g.vec[:] = 0.0
+        g.components[component].Set(weight, ngs.BND, definedon=self.mesh.Boundaries(region))
+        return g.vec.FV().NumPy()
+
     def reaction(self, component: int, region: str) -> float:
         """Σ of the discrete residual over the Dirichlet DOFs of ``region`` (internal force on them)."""
         key = (component, region)
         cache = self.__dict__.setdefault("_reaction_weights", {})
         if key not in cache:
-            scratch = ngs.GridFunction(self.fes)
-            scratch.components[component].Set(1.0, ngs.BND, definedon=self.mesh.Boundaries(region))
-            cache[key] = scratch.vec.FV().NumPy().copy()
+            cache[key] = self._trace_weights(component, region, 1.0).copy()
         return float(np.dot(self._reaction_vec, cache[key]))
 
     def weighted_reaction(self, component: int, region: str, weight: ngs.CoefficientFunction) -> float:
@@ -615,12 +624,7 @@ class Problem:
         is poor where the bead starts a shear layer; the residual functional is the variationally
         consistent flux and converges like the energy (README "Mesh convergence").
         """
-        if not hasattr(self, "_weight_gf"):
-            self._weight_gf = ngs.GridFunction(self.fes)
-        g = self._weight_gf
-        g.vec[:] = 0.0
-        g.components[component].Set(weight, ngs.BND, definedon=self.mesh.Boundaries(region))
-        return float(np.dot(self._reaction_vec, g.vec.FV().NumPy()))
+        return float(np.dot(self._reaction_vec, self._trace_weights(component, region, weight)))
 
     def min_jacobian(self) -> float:
         """Smallest J over the quadrature points (artificial compressibility shows up here)."""
