@@ -447,7 +447,7 @@ def sweep(definition: "Sweep | str | Path | None" = None, out: str | Path = "ngc
         elif todo:
             nw = max(1, min(workers or ncores, len(todo)))
             threads = threads_per_worker or max(1, ncores // nw)
-            _run_local(todo, out, nw, threads, mode, report, store, retry_failed, max_pool_restarts)
+            _run_local(todo, out, nw, threads, mode, report, store, max_pool_restarts)
     finally:
         if bar is not None:
             bar.close()
@@ -499,12 +499,31 @@ class _main_hidden:
             setattr(self.main, a, v)
 
 
-def _run_local(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts) -> None:
+def run_scenes(scenes, out: str | Path, *, workers: int = 2, threads: int = 1, compile: str = "fast",
+               report=None, retry_failed: bool = False, max_pool_restarts: int = 5) -> Store:
+    """Compute a list of scenes — any set, not a product of axes — into the store ``out`` the way
+    :func:`sweep` computes its points (local worker processes, atomic and resumable, a failing point
+    recorded with its error), in the order given.  ``report(record)`` is called as each point finishes.
+    Returns the :class:`Store`; read a point with ``store.read(point_key(scene))``."""
+    out = Path(out)
+    store = Store(out)
+    todo = {}
+    for scene in scenes:
+        key = point_key(scene)
+        if not (store.is_done(key) or (store.is_failed(key) and not retry_failed)):
+            todo.setdefault(key, scene)
+    if todo:
+        _run_local(list(todo.items()), out, max(1, min(workers, len(todo))), threads, resolve_compile(compile),
+                   report or (lambda rec: None), store, max_pool_restarts)
+    return store
+
+
+def _run_local(todo, out, nworkers, threads, mode, report, store, max_restarts) -> None:
     with _worker_threads(threads), _main_hidden():
-        _run_local_pool(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts)
+        _run_local_pool(todo, out, nworkers, threads, mode, report, store, max_restarts)
 
 
-def _run_local_pool(todo, out, nworkers, threads, mode, report, store, retry_failed, max_restarts) -> None:
+def _run_local_pool(todo, out, nworkers, threads, mode, report, store, max_restarts) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -515,12 +534,16 @@ def _run_local_pool(todo, out, nworkers, threads, mode, report, store, retry_fai
         with ProcessPoolExecutor(max_workers=nworkers, mp_context=mp.get_context("spawn"),
                                  initializer=_die_with_parent) as pool:
             futs = {pool.submit(run_point, s.to_dict(), str(out), threads, mode): k for k, s in todo}
+            answered = set()
             for f in as_completed(futs):
                 try:
                     report(f.result())
+                    answered.add(futs[f])
                 except BrokenProcessPool:
                     broken = True  # a worker died (killed, out of memory): restart the pool below
-        todo = [(k, s) for k, s in todo if not store.is_done(k) and not (store.is_failed(k) and not retry_failed)]
+        # a point is settled once its worker answered (done, or failed with its error recorded); only points
+        # whose worker died are run again — also with retry_failed, whose failures were retried just now
+        todo = [(k, s) for k, s in todo if k not in answered and not store.is_done(k)]
         if broken:
             restarts += 1
             if restarts > max_restarts:

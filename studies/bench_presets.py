@@ -8,14 +8,12 @@ The E_A error of each preset against the h/4 reference is measured by ``studies/
     python studies/bench_presets.py [--quality standard] [--workers 2]
 """
 import argparse
-import multiprocessing as mp
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 from ngcyto import Scene
 from ngcyto.analysis import BASELINE_POINTS
-from ngcyto.sweeps import Store, _die_with_parent, _main_hidden, _worker_threads, point_key, run_point
+from ngcyto.sweeps import point_key, run_scenes
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--quality", default="standard", choices=("draft", "standard", "publication"))
@@ -25,18 +23,16 @@ args = parser.parse_args()
 if __name__ == "__main__":
     scenes = {reg: Scene.preset(args.quality, tau_ve=tv, tau_pe=tp, hold_time=1.0, output_times=())
               for reg, (tv, tp) in BASELINE_POINTS.items()}
+    walls = {}
     with tempfile.TemporaryDirectory() as tmp:
-        store = Store(tmp)
         t0 = time.perf_counter()
-        with _worker_threads(1), _main_hidden():
-            with ProcessPoolExecutor(max_workers=args.workers, mp_context=mp.get_context("spawn"),
-                                     initializer=_die_with_parent) as pool:
-                recs = list(pool.map(run_point, [s.to_dict() for s in scenes.values()], [tmp] * len(scenes),
-                                     [1] * len(scenes), ["fast"] * len(scenes)))
+        store = run_scenes(scenes.values(), tmp, workers=args.workers, threads=1, compile="fast",
+                           report=lambda rec: walls.update({rec["key"]: rec.get("wall_time", 0.0)}))
         wall = time.perf_counter() - t0
-        for (reg, s), rec in zip(scenes.items(), recs):
-            done = store.read(point_key(s)) if rec["status"] == "done" else {}
-            print(f"{reg:<4} {rec['status']:<7} {rec.get('wall_time', 0):7.1f} s  ndof {done.get('ndof', '-')}  "
+        for reg, s in scenes.items():
+            key = point_key(s)
+            done = store.read(key) if store.is_done(key) else {}
+            print(f"{reg:<4} {'done' if done else 'failed':<7} {walls.get(key, 0):7.1f} s  ndof {done.get('ndof', '-')}  "
                   f"steps {done.get('nsteps', '-')}  E_A {done.get('apparent_modulus', float('nan')):.5f}")
     print(f"seven baselines at quality={args.quality!r}: {wall:.1f} s wall on {args.workers} workers "
           f"(target <= 120 s for 'standard')")

@@ -26,10 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from ngcyto import Scene  # noqa: E402
 from ngcyto.analysis import BASELINE_POINTS  # noqa: E402
 from ngcyto.scene import QUALITY_PRESETS  # noqa: E402
-import multiprocessing as mp  # noqa: E402
-from concurrent.futures import ProcessPoolExecutor  # noqa: E402
-
-from ngcyto.sweeps import Store, _die_with_parent, _main_hidden, _worker_threads, point_key, run_point  # noqa: E402
+from ngcyto.sweeps import point_key, run_scenes  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 OUT = Path(__file__).parent / "out"
@@ -59,20 +56,22 @@ if QUICK:  # CI: coarse meshes on a small domain, two regimes, no paper-dt
 base = dict(hold_time=HOLD, output_times=(), domain_size=20.0 if QUICK else 100.0)
 
 # %%
-store = Store(OUT / f"{TAG}presets")
 # Eq. 41 at τ_ve = 1e-3 (regime I) is Δt = 1e-5: 110 000 steps; that comparison is studies/bench_adaptive.py's
 points = [(name, regime, Scene(**{**base, **setting}, tau_ve=tv, tau_pe=tp))
           for name, setting in SETTINGS.items() for regime, (tv, tp) in REGIMES.items()
           if not (name == "paper-dt" and tv < 1e-2)]
-todo = [(n, r, s) for n, r, s in points if not store.is_done(point_key(s))]
-todo.sort(key=lambda p: p[2].h_bead)  # the most expensive first, so the two workers finish together
-# run_point is the sweep worker: each point is stored atomically (resumable), one NGSolve thread each
-with _worker_threads(1), _main_hidden():
-    with ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn"), initializer=_die_with_parent) as pool:
-        for (n, r, s), rec in zip(todo, pool.map(run_point, [p[2].to_dict() for p in todo],
-                                                  [str(store.root)] * len(todo), [1] * len(todo),
-                                                  ["fast"] * len(todo))):
-            print(f"{n:<12} {r:<4} {rec['status']} {rec.get('wall_time', 0):.1f} s {rec.get('error', '')}", flush=True)
+todo = sorted(points, key=lambda p: p[2].h_bead)  # the most expensive first, so the two workers finish together
+names = {point_key(s): (n, r) for n, r, s in points}
+
+
+def report(rec: dict) -> None:
+    n, r = names[rec["key"]]
+    print(f"{n:<12} {r:<4} {rec['status']} {rec.get('wall_time', 0):.1f} s {rec.get('error', '')}", flush=True)
+
+
+# the sweep machinery: each point is stored atomically (resumable), two workers with one NGSolve thread each
+store = run_scenes([s for _, _, s in todo], OUT / f"{TAG}presets", workers=2, threads=1, compile="fast",
+                   report=report)
 
 # %%
 rows = []

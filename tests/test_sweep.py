@@ -164,6 +164,11 @@ def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
     cli = subprocess.run([sys.executable, "-m", "ngcyto.cli", "sweep", "--status", str(tmp_path)],
                          capture_output=True, text=True)
     assert cli.returncode == 0 and "failed" in cli.stdout and "ConvergenceError" in cli.stdout
+    # retrying the failure runs it again; failing again it stays recorded (it used to raise "neither
+    # stored nor failed", the pool loop counting a fresh failure as a lost point)
+    ds = sweep(sw, tmp_path, workers=1, progress=False, retry_failed=True)
+    st = status(tmp_path)
+    assert st["failed"] == 1 and st["done"] == 1 and st["pending"] == 0
 
 
 def _start_cli_sweep(sweep_file, out, workers=2):
