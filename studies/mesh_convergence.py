@@ -4,7 +4,8 @@
 # **Question.** Why did E_A converge slowly under refinement (≈ 2 % per halving of h at the old
 # default mesh), and what fixes it?
 #
-# **Two causes, two fixes** (both defaults now, both switchable, both measured here):
+# **Two causes, two fixes** (both switchable, both measured here; the residual F_sk is the default, the
+# layer refinement is set by the "standard" and "publication" presets):
 #
 # 1. The network's shear stiffness along the filament axes (1 − 1/α ≈ 0.012 c) is two orders below its
 #    axial stiffness, so the moving bead drags a thin shear layer along the filaments tangent to it,
