@@ -32,8 +32,8 @@ def _run(args: argparse.Namespace) -> int:
     print(f"scene          : {args.scene or 'default (regime V)'}  experiment={scene.experiment} "
           f"tau_ve={scene.tau_ve:g} tau_pe={scene.tau_pe:g}")
     print(f"discretization : {scene.discretization}, {st['nelements']} elements, {st['ndof']} DOFs")
-    print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']}, "
-          f"step halvings {st['step_halvings']}")
+    print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']} "
+          f"(+ {st.get('chord_iterations', 0)} with a reused Jacobian), step halvings {st['step_halvings']}")
     if "force" in result.series:
         plot_forces(result, out / "forces.png")
         print(f"E_A (Eq. 45)   : {result.apparent_modulus:.6g}")

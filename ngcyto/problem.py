@@ -55,6 +55,12 @@ def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.Co
     return psi_skel + pore_fluid_energy(J, scene.h_over_r) - p * (J - 1)
 
 
+# a chord step (reused Jacobian) is kept only if it divides the residual norm by at least this: a full
+# Newton iteration costs about 6 chord steps here (studies/bench_newton.py), and Newton's quadratic
+# convergence gains more than one digit per iteration near the solution
+CHORD_CONTRACTION = 10.0
+
+
 class ConvergenceError(RuntimeError):
     """Newton failed even after the allowed step halvings.
 
@@ -173,11 +179,14 @@ class Problem:
     """One discretized poroviscoelastic problem on a given mesh (reference configuration)."""
 
     def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, compile: str = "none",
-                 linear_solver: str = "auto", extra_residual: Callable | None = None):
+                 linear_solver: str = "auto", extra_residual: Callable | None = None,
+                 jacobian_reuse: bool = True):
         """``extra_residual(trial, test)`` returns a CF added to the residual density
         (body forces, fluid sources: manufactured solutions, user experiments)."""
         self.scene, self.mesh, self.bc = scene, mesh, bc
         self.linear_solver = resolve_linear_solver(linear_solver)
+        self.jacobian_reuse = bool(jacobian_reuse)
+        self._jacobian_valid = False  # the factorization belongs to the current step (its Δt, near its state)
         d = self.d = mesh.dim
         th = scene.discretization == "taylor-hood"
         self.order_u = 2 if th else 1
@@ -420,6 +429,7 @@ class Problem:
 
     def set_step(self, dt: float) -> None:
         s = self.scene
+        self._jacobian_valid = False  # Δt enters the Jacobian (Eq. 40 weights, the Darcy term)
         w = increment_weight(dt, s.tau_ve, s.viscoelastic_weight)
         self.p_decay.Set(decay_factor(dt, s.tau_ve))
         self.p_wtheta.Set(w * s.theta_ve)
@@ -465,6 +475,7 @@ class Problem:
         rhs.data = self.res + self.a.mat * dvec
         rhs.FV().NumPy()[~self.free] = 0.0
         inv = self._factor()
+        self._jacobian_valid = True
         du = self.gf.vec.CreateVector()
         du.data = inv * rhs
         self.stats["assembly_time"] += t1_ - t0
@@ -497,6 +508,14 @@ class Problem:
         the tolerance).  A full step is accepted when the residual stays finite and grows less
         than 2× (Newton on saddle-point problems is not monotone); otherwise the step is halved
         up to 6 times.
+
+        With ``jacobian_reuse`` (default) an iteration first tries the factorization already at hand
+        (the predictor's, or the last Newton iteration's, of this step): a chord step costs one
+        solve and one residual instead of a linearization, a factorization, a solve and a residual
+        (the linearization — NGSolve's automatic Hessian of Ψ — is 3× the factorization here,
+        ``studies/bench_newton.py``).  It is kept only if it cuts the residual at least
+        ``CHORD_CONTRACTION``-fold; otherwise it is undone and a full Newton iteration follows.  The
+        converged state meets the same tolerance either way.
         """
         s = self.scene
         hist: list[float] = [self._residual_norm()]
@@ -509,16 +528,35 @@ class Problem:
                 return False, hist
             if nrm <= max(s.newton_atol, s.newton_rtol * scale):
                 return True, hist
+            x_old = x.copy()
+            if self.jacobian_reuse and self._jacobian_valid:
+                res_old, react_old = self.res.FV().NumPy().copy(), self._reaction_vec
+                t1 = time.perf_counter()
+                du.data = self._inv * self.res
+                self.stats["solve_time"] += time.perf_counter() - t1
+                self.stats["chord_iterations"] = self.stats.get("chord_iterations", 0) + 1
+                x[:] = x_old - du.FV().NumPy()
+                new = self._residual_norm() if np.all(np.isfinite(x)) else math.inf
+                if math.isfinite(new) and new <= nrm / CHORD_CONTRACTION:
+                    hist.append(new)
+                    continue
+                # too slow a contraction: back to x_old, and linearize there
+                x[:] = x_old
+                self.res.FV().NumPy()[:] = res_old
+                self._reaction_vec = react_old
+                self._jacobian_valid = False
+                self.stats["chord_rejections"] = self.stats.get("chord_rejections", 0) + 1
             t0 = time.perf_counter()
             self.a.AssembleLinearization(self.gf.vec)
             t1 = time.perf_counter()
             inv = self._factor()
+            self._jacobian_valid = True
             du.data = inv * self.res
             t2 = time.perf_counter()
             self.stats["assembly_time"] += t1 - t0
+            self.stats["linearization_time"] = self.stats.get("linearization_time", 0.0) + t1 - t0
             self.stats["solve_time"] += t2 - t1
             self.stats["newton_iterations"] += 1
-            x_old = x.copy()
             step = du.FV().NumPy().copy()
             lam = 1.0
             while True:
@@ -555,6 +593,7 @@ class Problem:
     def initialize(self) -> None:
         """Reference state (u = 0, p_pore = 0, S_ve = 0) and fresh statistics."""
         self.stats = dict(newton_iterations=0, assembly_time=0.0, solve_time=0.0, step_halvings=0)
+        self._jacobian_valid = False
         self.gf.vec[:] = 0
         self._reaction_vec = np.zeros(self.ndof)  # reactions of the unloaded reference state
         self.gf_old.vec[:] = 0

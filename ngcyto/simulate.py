@@ -15,7 +15,8 @@ from .scene import Scene
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
              compile: str = "none", mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
-             linear_solver: str = "auto", callback=None, problem: Problem | None = None) -> Result:
+             linear_solver: str = "auto", callback=None, problem: Problem | None = None,
+             jacobian_reuse: bool = True) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.
@@ -25,6 +26,8 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     callback : ``callback(problem, t)`` after every converged step (sampling fields, custom output).
     problem : reuse a built :class:`Problem` (same :func:`~ngcyto.problem.structure_key`); its mesh,
         forms and compiled code are kept and only the runtime fields (τ's, steps, Newton) change.
+    jacobian_reuse : try the factorization at hand (chord step) before linearizing again
+        (:meth:`Problem.newton`); same tolerance, fewer linearizations.  ``False``: plain Newton.
     """
     scene = scene or Scene()
     experiment = experiment or EXPERIMENTS[scene.experiment]
@@ -48,7 +51,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     with ngs.TaskManager():
         if problem is None:
             problem = Problem(scene, mesh, experiment.boundary_spec(scene), compile=compile,
-                              linear_solver=linear_solver)
+                              linear_solver=linear_solver, jacobian_reuse=jacobian_reuse)
         problem.initialize()
 
         def observe(t: float, its: int) -> dict[str, float]:

@@ -53,8 +53,8 @@ from .scene import Scene, load_scene
 METRICS = ("apparent_modulus", "force_end_loading", "force_end_hold", "force_skeleton_end_loading",
            "force_pore_end_loading", "fraction_relaxed", "skeleton_relaxed", "pore_relaxed", "relaxation_time",
            "loading_linearity", "stiffness_fraction", "pore_force_fraction", "pore_pressure_ratio",
-           "fluid_pressure_ratio", "newton_iterations", "nsteps", "step_halvings", "ndof", "min_jacobian",
-           "wall_time")
+           "fluid_pressure_ratio", "newton_iterations", "chord_iterations", "nsteps", "step_halvings", "ndof",
+           "min_jacobian", "wall_time")
 COMPILE_MODES = ("none", "fast", "real", "auto")
 
 
@@ -291,6 +291,7 @@ def point_record(result, scene: Scene) -> dict:
     st = result.stats
     rec: dict[str, Any] = {k: st.get(k) for k in ("newton_iterations", "nsteps", "step_halvings", "ndof",
                                                   "min_jacobian", "wall_time")}
+    rec["chord_iterations"] = st.get("chord_iterations", 0)
     rec["apparent_modulus"] = result.apparent_modulus
     if "force" in result.series:
         from .analysis import classify

@@ -5,7 +5,10 @@ Runs the seven scenes (hold 1) as two worker processes with one NGSolve thread e
 batch (process start-up and form compilation included) with the per-point wall times and E_A.
 The E_A error of each preset against the h/4 reference is measured by ``studies/presets.py``.
 
-    python studies/bench_presets.py [--quality standard] [--workers 2]
+    python studies/bench_presets.py [--quality standard] [--workers 2] [--compile auto|fast|real|none]
+
+``--compile auto`` (default) compiles the forms to C++ where ngscxx exists (once per worker, included
+in the wall time) — the way ``ngcyto sweep`` runs; ``fast`` is NGSolve's interpreted Compile.
 """
 import argparse
 import tempfile
@@ -18,6 +21,7 @@ from ngcyto.sweeps import point_key, run_scenes
 parser = argparse.ArgumentParser()
 parser.add_argument("--quality", default="standard", choices=("draft", "standard", "publication"))
 parser.add_argument("--workers", type=int, default=2)
+parser.add_argument("--compile", default="auto", choices=("auto", "fast", "real", "none"))
 args = parser.parse_args()
 
 if __name__ == "__main__":
@@ -26,7 +30,7 @@ if __name__ == "__main__":
     walls = {}
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        store = run_scenes(scenes.values(), tmp, workers=args.workers, threads=1, compile="fast",
+        store = run_scenes(scenes.values(), tmp, workers=args.workers, threads=1, compile=args.compile,
                            report=lambda rec: walls.update({rec["key"]: rec.get("wall_time", 0.0)}))
         wall = time.perf_counter() - t0
         for reg, s in scenes.items():
@@ -34,5 +38,5 @@ if __name__ == "__main__":
             done = store.read(key) if store.is_done(key) else {}
             print(f"{reg:<4} {'done' if done else 'failed':<7} {walls.get(key, 0):7.1f} s  ndof {done.get('ndof', '-')}  "
                   f"steps {done.get('nsteps', '-')}  E_A {done.get('apparent_modulus', float('nan')):.5f}")
-    print(f"seven baselines at quality={args.quality!r}: {wall:.1f} s wall on {args.workers} workers "
+    print(f"seven baselines at quality={args.quality!r}, compile={args.compile!r}: {wall:.1f} s wall on {args.workers} workers "
           f"(target <= 120 s for 'standard')")

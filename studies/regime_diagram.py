@@ -5,14 +5,18 @@
 # where do the straight-line boundaries of Section 5.1.3 (|gE| = 10⁻³ of Eq. 46) fall, do the baseline
 # points of Fig. 5 land in their regions, and how do the boundaries move with Brinkman flow?
 #
+# **Resolution.** By default the converged definitions (`studies/sweeps/*-diagram-converged.toml`: the
+# "standard" mesh h_bead 0.025, h_far 5, layer refinement 0.1, and 16 loading steps, dt 0.00625);
+# `--default-mesh` runs the fast exploratory ones (`*-diagram.toml`: h_bead 0.05, h_far 10, dt 0.01).
 # **Resolution evidence.** A 3 × 3 subset (τ_ve ∈ {1e-2, 1, 200} × τ_pe ∈ {1e-4, 1, 5e3}) is rerun at
-# h/2 (h_bead 0.025, h_far 5) and at Δt/2 (dt 0.005) and the relative change of E_A is tabulated.
+# h/2 (h_bead and h_far halved) and at Δt/2 and the relative change of E_A is tabulated.
 #
-# Run: `python studies/regime_diagram.py [--quick]` (the full run takes ~20 min for Darcy and ~35 min for
-# Brinkman on 2 cores; re-running resumes from the stores).  The sweeps are also plain CLI calls:
-# `ngcyto sweep studies/sweeps/darcy-diagram.toml --out studies/out/darcy-diagram` then
-# `ngcyto plot studies/out/darcy-diagram`.  Writes `studies/out/regime_diagram_*.{csv,json}` and the
-# figures in `studies/out/{darcy,brinkman}-diagram/figures/`.
+# Run: `python studies/regime_diagram.py [--quick] [--default-mesh]` (converged: ~50 min for Darcy and
+# ~40 min for Brinkman with its Darcy comparison on 2 cores; default mesh: ~13 + 20 min; re-running
+# resumes from the stores).  The sweeps are also plain CLI calls:
+# `ngcyto sweep studies/sweeps/darcy-diagram-converged.toml --out studies/out/darcy-diagram-converged` then
+# `ngcyto plot studies/out/darcy-diagram-converged`.  Writes `studies/out/regime_diagram*.{csv,json}` and
+# the figures in `studies/out/{darcy,brinkman}-diagram[-converged]/figures/`.
 # %%
 import json
 import sys
@@ -26,6 +30,7 @@ from ngcyto.diagram import diagram_summary, plot_sweep
 from ngcyto.sweeps import Axis, Sweep, sweep
 
 QUICK = "--quick" in sys.argv
+SUFFIX = "" if "--default-mesh" in sys.argv else "-converged"
 HERE = Path(__file__).parent
 OUT = HERE / "out"
 OUT.mkdir(parents=True, exist_ok=True)
@@ -33,10 +38,11 @@ TAG = "quick-" if QUICK else ""
 
 
 def definition(name: str) -> Sweep:
-    sw = Sweep.from_toml(HERE / "sweeps" / f"{name}.toml")
+    sw = Sweep.from_toml(HERE / "sweeps" / f"{name}{SUFFIX}.toml")
     if QUICK:  # CI: a coarse 4 x 4 (3 x 3 Brinkman) version on a small domain
         n = 4 if name.startswith("darcy") else 3
-        base = sw.base.replace(domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=0.3, dt=0.02)
+        base = sw.base.replace(domain_size=20.0, h_bead=0.25, h_far=5.0, layer_refinement=0.0, hold_time=0.3,
+                               dt=0.02)
         sw = Sweep(base=base, axes=tuple(Axis.parse(a.field, {"log": [1e-4, 5e3], "n": n}) for a in sw.axes),
                    compile="fast")
     return sw
@@ -48,16 +54,16 @@ def definition(name: str) -> Sweep:
 walls = {}
 for name in ("darcy-diagram", "brinkman-diagram"):
     t0 = time.perf_counter()
-    sweep(definition(name), OUT / f"{TAG}{name}", progress=not QUICK)
+    sweep(definition(name), OUT / f"{TAG}{name}{SUFFIX}", progress=not QUICK)
     walls[name] = time.perf_counter() - t0
     print(f"{name}: {walls[name]:.0f} s this run (0 if it was already complete)")
 
-darcy_dir, brinkman_dir = OUT / f"{TAG}darcy-diagram", OUT / f"{TAG}brinkman-diagram"
+darcy_dir, brinkman_dir = OUT / f"{TAG}darcy-diagram{SUFFIX}", OUT / f"{TAG}brinkman-diagram{SUFFIX}"
 # the boundaries depend on the grid through the finite differences of Eq. 46: compare Brinkman with
 # Darcy on the Brinkman grid (same points, tau_vis omitted)
 bsw = definition("brinkman-diagram")
 darcy_on_bgrid = Sweep(base=bsw.base.replace(tau_vis=None), axes=bsw.axes, compile=bsw.compile)
-darcy_b_dir = OUT / f"{TAG}darcy-diagram-brinkman-grid"
+darcy_b_dir = OUT / f"{TAG}darcy-diagram-brinkman-grid{SUFFIX}"
 sweep(darcy_on_bgrid, darcy_b_dir, progress=not QUICK)
 plot_sweep(darcy_dir)
 plot_sweep(darcy_b_dir)
@@ -81,7 +87,7 @@ for name, d in (("darcy", darcy_dir), ("darcy (Brinkman grid)", darcy_b_dir), ("
     print(f"{name}: boundaries τ_ve {b['ve_low']:.3g} | {b['ve_high']:.3g}, τ_pe {b['pe_low']:.3g} | {b['pe_high']:.3g}; "
           f"force-curve labels agree with the boundary regions at {summ['label_agreement']:.0%} of points")
     print("   baselines fall in: " + ", ".join(f"{k}->{v}" for k, v in base_check.items()))
-(OUT / f"{TAG}regime_diagram_summary.json").write_text(json.dumps(report, indent=2, default=float))
+(OUT / f"{TAG}regime_diagram_summary{SUFFIX}.json").write_text(json.dumps(report, indent=2, default=float))
 
 # %% [markdown]
 # ## Resolution evidence: h/2 and Δt/2 on a 3 × 3 subset
@@ -95,7 +101,7 @@ variants = {"reference": base, "h/2": base.replace(h_bead=base.h_bead / 2, h_far
 E = {}
 for label, b in variants.items():
     ds = sweep(Sweep(base=b, axes=sub_axes, compile=definition("darcy-diagram").compile),
-               OUT / f"{TAG}regime_diagram_refinement", progress=False)
+               OUT / f"{TAG}regime_diagram_refinement{SUFFIX}", progress=False)
     E[label] = ds["apparent_modulus"].values
 rows = ["tau_ve,tau_pe,E_A,change_h2_percent,change_dt2_percent"]
 for i, v in enumerate(sub_axes[0].values):
@@ -105,4 +111,4 @@ for i, v in enumerate(sub_axes[0].values):
         dd = 100 * (E["dt/2"][i, k] / e0 - 1)
         rows.append(f"{v},{p},{e0:.6g},{dh:.3f},{dd:.3f}")
         print(f"τ_ve={v:8.3g} τ_pe={p:8.3g}  E_A={e0:.5f}  h/2: {dh:+6.2f} %  Δt/2: {dd:+6.2f} %")
-(OUT / f"{TAG}regime_diagram_refinement.csv").write_text("\n".join(rows) + "\n")
+(OUT / f"{TAG}regime_diagram_refinement{SUFFIX}.csv").write_text("\n".join(rows) + "\n")

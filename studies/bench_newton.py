@@ -1,0 +1,77 @@
+"""Benchmark (issue 6 items 2 and 6): the cost of one Newton iteration against the bare factorization
++ solve of its Jacobian, over mesh sizes.
+
+For each mesh (the draft, standard and publication presets and the h/4 reference of
+``studies/presets.py``), regime V (τ_ve = τ_pe = 1) is loaded in 4 fixed steps and the Newton
+iterations are timed in three parts: the linearization (``AssembleLinearization`` of the energy —
+NGSolve's automatic Hessian of Ψ — and of the Darcy residual), the residual evaluations (``Apply``:
+one per iteration plus line-search trials), and the factorization (UMFPACK/PARDISO refactorized in
+place) + solve.  Target: iteration / (factorization + solve) ≤ 1.5.
+
+The last column, the *floor*, is the linearization of a quadratic energy ½|∇u|² + ½p² on the same
+spaces and quadrature — NGSolve's element loop with the cheapest possible integrand: no constitutive
+law can be linearized faster than that by ``Variation``.
+
+    python studies/bench_newton.py [--compile real|fast|none] [--quick]
+
+One process, one NGSolve thread (as a sweep worker runs), meshes side by side in one run.
+"""
+import argparse
+import time
+
+import ngsolve as ngs
+
+from ngcyto import Scene, simulate
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--compile", default="real", choices=("none", "fast", "real"))
+parser.add_argument("--quick", action="store_true", help="draft and standard meshes only")
+args = parser.parse_args()
+
+MESHES = {
+    "draft": Scene.preset("draft"),
+    "standard": Scene.preset("standard"),
+    "publication": Scene.preset("publication"),
+}
+std = MESHES["standard"]
+MESHES["reference (h/4)"] = std.replace(h_bead=std.h_bead / 4, h_far=std.h_far / 4)
+if args.quick:
+    MESHES = {k: MESHES[k] for k in ("draft", "standard")}
+
+
+def floor_linearization(problem, repeats: int = 5) -> float:
+    """Seconds per linearization of ½|∇u|² + ½p² on the problem's spaces and quadrature."""
+    tr = problem.fes.TrialFunction()
+    d = problem.d
+    quad = 0.5 * sum(ngs.InnerProduct(ngs.grad(tr[i]), ngs.grad(tr[i])) for i in range(d)) + 0.5 * tr[d] ** 2
+    if args.compile != "none":
+        quad = quad.Compile(realcompile=args.compile == "real", wait=True)
+    a = ngs.BilinearForm(problem.fes, symmetric=False)
+    a += ngs.Variation(quad * problem.dxq)
+    a.AssembleLinearization(problem.gf.vec)
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        a.AssembleLinearization(problem.gf.vec)
+    return (time.perf_counter() - t0) / repeats
+
+
+if __name__ == "__main__":
+    ngs.SetNumThreads(1)
+    print(f"compile={args.compile!r}, regime V, loading in 4 steps, 1 thread; times in ms per Newton iteration")
+    print(f"{'mesh':16s} {'DOFs':>6s} {'its':>4s} {'linearize':>9s} {'residuals':>9s} {'fact+solve':>10s} "
+          f"{'iteration':>9s} {'ratio':>6s} {'floor':>6s}")
+    for name, scene in MESHES.items():
+        scene = scene.replace(dt=0.025, hold_time=0.0, output_times=(), tau_ve=1.0, tau_pe=1.0)
+        kept = {}
+        r = simulate(scene, compile=args.compile, callback=lambda pb, t: kept.setdefault("pb", pb))
+        st = r.stats
+        it = max(st["newton_iterations"], 1)
+        lin = st["linearization_time"] / it
+        res = (st["assembly_time"] - st["linearization_time"]) / it
+        fs = st["solve_time"] / it
+        total = lin + res + fs
+        with ngs.TaskManager():
+            fl = floor_linearization(kept["pb"])
+        print(f"{name:16s} {st['ndof']:6d} {it:4d} {1e3 * lin:9.1f} {1e3 * res:9.1f} {1e3 * fs:10.1f} "
+              f"{1e3 * total:9.1f} {total / fs:6.2f} {1e3 * fl:6.1f}", flush=True)
+    print("ratio = iteration / (factorization + solve); target <= 1.5")
