@@ -6,7 +6,7 @@
 # Netgen geometry, the boundary conditions and the observable; `simulate` does the rest.
 # Expected: the shear force rises during the ramp and relaxes in the hold (regime V behaviour).
 #
-# Run: `python studies/custom_experiment.py [--quick]`; writes `studies/out/custom_shear.png`.
+# Run: `python studies/custom_experiment.py [--quick]`; writes `studies/out/custom_shear.png` (`quick-custom_shear.png` with `--quick`).
 # %%
 import sys
 from pathlib import Path
@@ -52,4 +52,4 @@ ax.plot(r.time, r.shear_force)
 ax.set_xlabel("t*")
 ax.set_ylabel("shear force on the top edge")
 fig.tight_layout()
-fig.savefig(out / "custom_shear.png", dpi=110)
+fig.savefig(out / f"{'quick-' if QUICK else ''}custom_shear.png", dpi=110)

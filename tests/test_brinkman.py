@@ -5,7 +5,7 @@ import math
 import numpy as np
 import ngsolve as ngs
 import pytest
-from netgen.occ import OCCGeometry, Rectangle, X, Y
+from netgen.occ import OCCGeometry, Rectangle, X
 
 from conftest import fitted_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene, simulate

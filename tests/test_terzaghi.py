@@ -12,7 +12,7 @@ import pytest
 
 from ngcyto import Scene, simulate, terzaghi
 from ngcyto.experiments import ConfinedCompression
-from ngcyto.kinematics import deformation_gradient, jacobian
+from ngcyto.kinematics import jacobian
 from ngcyto.materials import network_energy, pore_fluid_energy
 
 TIMES = (0.05, 0.2, 0.5)
