@@ -475,7 +475,7 @@ class Problem:
         rhs.data = self.res + self.a.mat * dvec
         rhs.FV().NumPy()[~self.free] = 0.0
         inv = self._factor()
-        self._jacobian_valid = True
+        self._jacobian_inverse, self._jacobian_valid = inv, True
         du = self.gf.vec.CreateVector()
         du.data = inv * rhs
         self.stats["assembly_time"] += t1_ - t0
@@ -532,7 +532,7 @@ class Problem:
             if self.jacobian_reuse and self._jacobian_valid:
                 res_old, react_old = self.res.FV().NumPy().copy(), self._reaction_vec
                 t1 = time.perf_counter()
-                du.data = self._inv * self.res
+                du.data = self._jacobian_inverse * self.res
                 self.stats["solve_time"] += time.perf_counter() - t1
                 self.stats["chord_iterations"] = self.stats.get("chord_iterations", 0) + 1
                 x[:] = x_old - du.FV().NumPy()
@@ -550,7 +550,7 @@ class Problem:
             self.a.AssembleLinearization(self.gf.vec)
             t1 = time.perf_counter()
             inv = self._factor()
-            self._jacobian_valid = True
+            self._jacobian_inverse, self._jacobian_valid = inv, True
             du.data = inv * self.res
             t2 = time.perf_counter()
             self.stats["assembly_time"] += t1 - t0
