@@ -467,6 +467,7 @@ class Problem:
         x[:] = old
         t0 = time.perf_counter()
         self.a.AssembleLinearization(self.gf.vec)
+        self.stats["linearization_time"] = self.stats.get("linearization_time", 0.0) + time.perf_counter() - t0
         self.a.Apply(self.gf.vec, self.res)
         t1_ = time.perf_counter()
         dvec = self.gf.vec.CreateVector()

@@ -34,6 +34,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     wall0 = _time.perf_counter()
     if problem is not None:
         problem.retarget(scene)
+        problem.jacobian_reuse = bool(jacobian_reuse)
         mesh = problem.mesh
     mesh = mesh or experiment.mesh(scene)
     adaptive = scene.dt == "adaptive"

@@ -2,11 +2,14 @@
 + solve of its Jacobian, over mesh sizes.
 
 For each mesh (the draft, standard and publication presets and the h/4 reference of
-``studies/presets.py``), regime V (τ_ve = τ_pe = 1) is loaded in 4 fixed steps and the Newton
-iterations are timed in three parts: the linearization (``AssembleLinearization`` of the energy —
-NGSolve's automatic Hessian of Ψ — and of the Darcy residual), the residual evaluations (``Apply``:
-one per iteration plus line-search trials), and the factorization (UMFPACK/PARDISO refactorized in
-place) + solve.  Target: iteration / (factorization + solve) ≤ 1.5.
+``studies/presets.py``), regime V (τ_ve = τ_pe = 1) is loaded with the preset's adaptive steps by plain
+Newton (``jacobian_reuse=False``), and each linearized iteration (the Newton iterations and the tangent
+predictor's linearize-and-solve) is timed in three parts: the linearization (``AssembleLinearization`` of the
+energy — NGSolve's automatic Hessian of Ψ — and of the Darcy residual), the residual evaluations (``Apply``:
+at each step's start, the predictor's, and one per iteration plus line-search trials), and the factorization
+(UMFPACK/PARDISO refactorized in place) + solve.  Target: iteration / (factorization + solve) ≤ 1.5.
+The same loading is then rerun with chord steps (``jacobian_reuse=True``, the default) and the nonlinear
+solve time per step of the two is compared, with the difference of their E_A.
 
 The last column, the *floor*, is the linearization of a quadratic energy ½|∇u|² + ½p² on the same
 spaces and quadrature — NGSolve's element loop with the cheapest possible integrand: no constitutive
@@ -57,21 +60,31 @@ def floor_linearization(problem, repeats: int = 5) -> float:
 
 if __name__ == "__main__":
     ngs.SetNumThreads(1)
-    print(f"compile={args.compile!r}, regime V, loading in 4 steps, 1 thread; times in ms per Newton iteration")
-    print(f"{'mesh':16s} {'DOFs':>6s} {'its':>4s} {'linearize':>9s} {'residuals':>9s} {'fact+solve':>10s} "
-          f"{'iteration':>9s} {'ratio':>6s} {'floor':>6s}")
+    print(f"compile={args.compile!r}, regime V, loading with the preset's adaptive steps, 1 thread; ms per Newton iteration (plain Newton), "
+          "then ms of nonlinear solving per step, plain Newton against chord steps (jacobian_reuse)")
+    print(f"{'mesh':16s} {'DOFs':>6s} {'lins':>4s} {'linearize':>9s} {'residuals':>9s} {'fact+solve':>10s} "
+          f"{'iteration':>9s} {'ratio':>6s} {'floor':>6s} | {'step plain':>10s} {'step chord':>10s} {'speed-up':>8s} "
+          f"{'E_A diff':>8s}")
     for name, scene in MESHES.items():
-        scene = scene.replace(dt=0.025, hold_time=0.0, output_times=(), tau_ve=1.0, tau_pe=1.0)
+        scene = scene.replace(hold_time=0.0, output_times=(), tau_ve=1.0, tau_pe=1.0)
         kept = {}
-        r = simulate(scene, compile=args.compile, callback=lambda pb, t: kept.setdefault("pb", pb))
+        r = simulate(scene, compile=args.compile, jacobian_reuse=False,
+                     callback=lambda pb, t: kept.setdefault("pb", pb))
         st = r.stats
-        it = max(st["newton_iterations"], 1)
+        # per linearized iteration: the Newton iterations and the predictor's linearization + solve
+        it = max(st["newton_iterations"] + st.get("predictor_solves", 0), 1)
         lin = st["linearization_time"] / it
         res = (st["assembly_time"] - st["linearization_time"]) / it
         fs = st["solve_time"] / it
         total = lin + res + fs
         with ngs.TaskManager():
             fl = floor_linearization(kept["pb"])
+        rc = simulate(scene, compile=args.compile, jacobian_reuse=True, problem=kept["pb"])
+        step_plain = (st["assembly_time"] + st["solve_time"]) / st["nsteps"]
+        step_chord = (rc.stats["assembly_time"] + rc.stats["solve_time"]) / rc.stats["nsteps"]
+        dE = rc.apparent_modulus / r.apparent_modulus - 1
         print(f"{name:16s} {st['ndof']:6d} {it:4d} {1e3 * lin:9.1f} {1e3 * res:9.1f} {1e3 * fs:10.1f} "
-              f"{1e3 * total:9.1f} {total / fs:6.2f} {1e3 * fl:6.1f}", flush=True)
-    print("ratio = iteration / (factorization + solve); target <= 1.5")
+              f"{1e3 * total:9.1f} {total / fs:6.2f} {1e3 * fl:6.1f} | {1e3 * step_plain:10.1f} {1e3 * step_chord:10.1f} "
+              f"{step_plain / step_chord:8.2f} {dE:8.1e}", flush=True)
+    print("ratio = iteration / (factorization + solve), target <= 1.5; floor = linearization of a quadratic energy; "
+          "a step includes the tangent predictor (one linearization + factorization)")
