@@ -4,7 +4,7 @@
 # For τ_ve ≤ 1e-2 Eq. 41 gives Δt = 0.01 τ_ve: 1000 loading steps at τ_ve = 1e-2, 10⁴ at 1e-3.
 # Side by side in one run, on the same mesh: the paper's rule (paper weight, as published),
 # `dt = "adaptive"` (tolerance 1e-3, exact-linear weight), and in the first case the paper's rule
-# with the exact-linear weight.  Printed: steps, Newton iterations, wall time, E_A and F at the end
+# with the exact-linear weight.  Printed: steps, Newton iterations (linearized + chord), wall time, E_A and F at the end
 # of the hold, the E_A difference against the paper's rule, and the speed-up.  Target (issue 6): ≥ 10× faster at the
 # same E_A (≤ 1 %).
 #
@@ -33,5 +33,5 @@ for tv, tp in cases:
         if ref is None:
             ref = (r, wall)
         dE = 100 * (r.apparent_modulus / ref[0].apparent_modulus - 1)
-        print(f"{tv:7.0e} {tp:7.0e} {name:>22} {r.stats['nsteps']:6d} {r.stats['newton_iterations']:6d} {wall:7.1f} "
+        print(f"{tv:7.0e} {tp:7.0e} {name:>22} {r.stats['nsteps']:6d} {r.stats['newton_iterations'] + r.stats.get('chord_iterations', 0):6d} {wall:7.1f} "
               f"{r.apparent_modulus:11.4e} {r.force[-1]:11.4e} {dE:+7.2f} {ref[1] / wall:7.1f}x", flush=True)

@@ -25,7 +25,7 @@ print(f"{'discretization':15s} {'DOFs':>6s} {'steps':>5s} {'Newton':>6s} {'wall 
 for disc in ("taylor-hood", "p1-stabilized"):
     fields = dict(discretization=disc, hold_time=0.0 if args.quick else 1.0, output_times=())
     scene = Scene.preset(args.quality, **fields) if args.quality else Scene(**fields)
-    r = simulate(scene, compile=args.compile)
+    r = simulate(scene, compile=args.compile, jacobian_reuse=False)  # plain Newton: every iteration linearized
     st = r.stats
     it = max(st["newton_iterations"], 1)
     print(f"{disc:15s} {st['ndof']:6d} {st['nsteps']:5d} {st['newton_iterations']:6d} {st['wall_time']:7.1f} "
