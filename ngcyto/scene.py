@@ -30,7 +30,8 @@ PREDICTORS = ("tangent", "none")
 # steps far longer than τ_ve (MODEL-NOTES 8); the paper's weight needs Δt ≪ τ_ve.
 QUALITY_PRESETS: dict[str, dict[str, Any]] = {
     "draft": dict(h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3, viscoelastic_weight="exact-linear"),
-    "standard": dict(h_bead=0.025, h_far=5.0, layer_refinement=0.1, dt="adaptive", dt_tolerance=1e-3,
+    # h_bead 0.015: the seven baselines within 1 % of the reference (0.88 %; 1.13 % at h_bead 0.025)
+    "standard": dict(h_bead=0.015, h_far=5.0, layer_refinement=0.1, dt="adaptive", dt_tolerance=1e-3,
                      viscoelastic_weight="exact-linear"),
     "publication": dict(h_bead=0.0125, h_far=2.5, layer_refinement=0.1, dt="adaptive", dt_tolerance=3e-4,
                         viscoelastic_weight="exact-linear"),

@@ -34,12 +34,13 @@ args = parser.parse_args()
 MESHES = {
     "draft": Scene.preset("draft"),
     "standard": Scene.preset("standard"),
+    "h_bead 0.025": Scene.preset("standard", h_bead=0.025),
     "publication": Scene.preset("publication"),
 }
-std = MESHES["standard"]
+std = MESHES["h_bead 0.025"]
 MESHES["reference (h/4)"] = std.replace(h_bead=std.h_bead / 4, h_far=std.h_far / 4)
 if args.quick:
-    MESHES = {k: MESHES[k] for k in ("draft", "standard")}
+    MESHES = {k: MESHES[k] for k in ("draft", "h_bead 0.025")}
 
 
 def floor_linearization(problem, repeats: int = 5) -> float:

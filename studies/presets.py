@@ -33,10 +33,13 @@ OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 TAG = "quick-" if QUICK else ""
 HOLD = 1.0
-# the reference: h/4 and tolerance/16 of "standard"; the other settings are the Pareto axes of issue 6
+# the reference: h/4 and tolerance/16 of the h_bead 0.025 mesh; the other settings are the Pareto axes of issue 6
 # item 4 (each one change from "standard": mesh, Eq. 41 steps, backward Euler, P1-stabilized)
-std = QUALITY_PRESETS["standard"]
+# the Pareto axes and the reference are built around the h_bead 0.025 mesh ("standard" until the h_bead 0.015
+# row below met the 1 % target and became "standard"), so that their stored points stay valid
+std = dict(QUALITY_PRESETS["standard"], h_bead=0.025)
 SETTINGS = {name: dict(p) for name, p in QUALITY_PRESETS.items()}
+SETTINGS["h_bead0.025"] = dict(std)
 SETTINGS["h0.05"] = dict(std, h_bead=0.05, h_far=10.0)
 SETTINGS["no-layers"] = dict(std, layer_refinement=0.0)
 SETTINGS["paper-dt"] = dict(h_bead=std["h_bead"], h_far=std["h_far"], layer_refinement=std["layer_refinement"],

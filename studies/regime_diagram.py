@@ -6,7 +6,7 @@
 # points of Fig. 5 land in their regions, and how do the boundaries move with Brinkman flow?
 #
 # **Resolution.** By default the converged definitions (`studies/sweeps/*-diagram-converged.toml`: the
-# "standard" mesh h_bead 0.025, h_far 5, layer refinement 0.1, and 16 loading steps, dt 0.00625);
+# h_bead 0.025 mesh ("standard" when they ran), h_far 5, layer refinement 0.1, and 16 loading steps, dt 0.00625);
 # `--default-mesh` runs the fast exploratory ones (`*-diagram.toml`: h_bead 0.05, h_far 10, dt 0.01).
 # **Resolution evidence.** A 3 × 3 subset (τ_ve ∈ {1e-2, 1, 200} × τ_pe ∈ {1e-4, 1, 5e3}) is rerun at
 # h/2 (h_bead and h_far halved) and at Δt/2 and the relative change of E_A is tabulated.
