@@ -130,8 +130,10 @@ def log_gradients(ds, variable: str = "apparent_modulus", log_base: float = 10.0
     return res
 
 
-def _crossings(logx: np.ndarray, g: np.ndarray, threshold: float) -> tuple[float, float]:
-    """log-positions where |g| first rises above and last falls below ``threshold`` (NaN if never)."""
+def threshold_crossings(logx: np.ndarray, g: np.ndarray,
+                        threshold: float = GRADIENT_THRESHOLD) -> tuple[float, float]:
+    """log-positions where |g| first rises above and last falls below ``threshold`` along one row of
+    :func:`log_gradients` (linear interpolation; NaN where the effect reaches the edge or never appears)."""
     above = np.abs(g) > threshold
     ok = np.isfinite(g)
     if not np.any(above & ok):
@@ -175,10 +177,10 @@ def simplified_boundaries(ds, threshold: float = GRADIENT_THRESHOLD, log_base: f
             return float(10 ** np.median(vals))
         return float(10 ** (vals.min() if low else vals.max()))
 
-    ve = [_crossings(lve, gve[:, k], threshold) for k in range(len(lpe))]
+    ve = [threshold_crossings(lve, gve[:, k], threshold) for k in range(len(lpe))]
     ve_low, ve_high = agg([c[0] for c in ve], True), agg([c[1] for c in ve], False)
     cols = [i for i in range(len(lve)) if not np.isfinite(ve_low) or lve[i] >= math.log10(ve_low)]
-    pe = [_crossings(lpe, gpe[i, :], threshold) for i in cols]
+    pe = [threshold_crossings(lpe, gpe[i, :], threshold) for i in cols]
     pe_low, pe_high = agg([c[0] for c in pe], True), agg([c[1] for c in pe], False)
     return dict(ve_low=ve_low, ve_high=ve_high, pe_low=pe_low, pe_high=pe_high, threshold=threshold,
                 log_base=log_base, aggregate=aggregate)

@@ -61,6 +61,18 @@ def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.Co
 CHORD_CONTRACTION = 10.0
 
 
+def fresh_stats() -> dict:
+    """The counters and timers of a :class:`Problem` run (copied into ``Result.stats``).
+
+    ``newton_iterations`` counts linearized iterations, ``chord_iterations`` those with a reused
+    factorization (``chord_rejections`` of them undone); ``assembly_time`` includes
+    ``linearization_time`` (``AssembleLinearization``) and the residual evaluations; ``solve_time`` is
+    factorization + solve; ``predictor_solves`` counts tangent predictors.
+    """
+    return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0,
+                line_search_cuts=0, step_halvings=0, assembly_time=0.0, linearization_time=0.0, solve_time=0.0)
+
+
 class ConvergenceError(RuntimeError):
     """Newton failed even after the allowed step halvings.
 
@@ -314,7 +326,7 @@ class Problem:
             mask[start:start + len(local)] = np.array(list(local), dtype=bool)
             self._prescribed.append((pr, mask, scratch.vec.FV().NumPy()[mask].copy()))
         self.res = self.gf.vec.CreateVector()
-        self.stats = dict(newton_iterations=0, assembly_time=0.0, solve_time=0.0, step_halvings=0)
+        self.stats = fresh_stats()
 
         # --- quantities of the current state (for output) ------------------
         self._build_state_cfs()
@@ -467,7 +479,7 @@ class Problem:
         x[:] = old
         t0 = time.perf_counter()
         self.a.AssembleLinearization(self.gf.vec)
-        self.stats["linearization_time"] = self.stats.get("linearization_time", 0.0) + time.perf_counter() - t0
+        self.stats["linearization_time"] += time.perf_counter() - t0
         self.a.Apply(self.gf.vec, self.res)
         t1_ = time.perf_counter()
         dvec = self.gf.vec.CreateVector()
@@ -481,7 +493,7 @@ class Problem:
         du.data = inv * rhs
         self.stats["assembly_time"] += t1_ - t0
         self.stats["solve_time"] += time.perf_counter() - t1_
-        self.stats["predictor_solves"] = self.stats.get("predictor_solves", 0) + 1
+        self.stats["predictor_solves"] += 1
         step = du.FV().NumPy() * self.free
         if np.all(np.isfinite(step)):
             x[:] = old + delta - step
@@ -535,7 +547,7 @@ class Problem:
                 t1 = time.perf_counter()
                 du.data = self._jacobian_inverse * self.res
                 self.stats["solve_time"] += time.perf_counter() - t1
-                self.stats["chord_iterations"] = self.stats.get("chord_iterations", 0) + 1
+                self.stats["chord_iterations"] += 1
                 x[:] = x_old - du.FV().NumPy()
                 new = self._residual_norm() if np.all(np.isfinite(x)) else math.inf
                 if math.isfinite(new) and new <= nrm / CHORD_CONTRACTION:
@@ -546,7 +558,7 @@ class Problem:
                 self.res.FV().NumPy()[:] = res_old
                 self._reaction_vec = react_old
                 self._jacobian_valid = False
-                self.stats["chord_rejections"] = self.stats.get("chord_rejections", 0) + 1
+                self.stats["chord_rejections"] += 1
             t0 = time.perf_counter()
             self.a.AssembleLinearization(self.gf.vec)
             t1 = time.perf_counter()
@@ -555,7 +567,7 @@ class Problem:
             du.data = inv * self.res
             t2 = time.perf_counter()
             self.stats["assembly_time"] += t1 - t0
-            self.stats["linearization_time"] = self.stats.get("linearization_time", 0.0) + t1 - t0
+            self.stats["linearization_time"] += t1 - t0
             self.stats["solve_time"] += t2 - t1
             self.stats["newton_iterations"] += 1
             step = du.FV().NumPy().copy()
@@ -570,7 +582,7 @@ class Problem:
                     x[:] = x_old
                     return False, hist
                 lam *= 0.5
-                self.stats["line_search_cuts"] = self.stats.get("line_search_cuts", 0) + 1
+                self.stats["line_search_cuts"] += 1
             hist.append(new)
         return hist[-1] <= max(s.newton_atol, s.newton_rtol * scale), hist
 
@@ -593,7 +605,7 @@ class Problem:
 
     def initialize(self) -> None:
         """Reference state (u = 0, p_pore = 0, S_ve = 0) and fresh statistics."""
-        self.stats = dict(newton_iterations=0, assembly_time=0.0, solve_time=0.0, step_halvings=0)
+        self.stats = fresh_stats()
         self._jacobian_valid = False
         self.gf.vec[:] = 0
         self._reaction_vec = np.zeros(self.ndof)  # reactions of the unloaded reference state

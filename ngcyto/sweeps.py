@@ -289,9 +289,8 @@ def resolve_compile(mode: str) -> str:
 def point_record(result, scene: Scene) -> dict:
     """The scalars of one finished point (``METRICS`` and ``label``)."""
     st = result.stats
-    rec: dict[str, Any] = {k: st.get(k) for k in ("newton_iterations", "nsteps", "step_halvings", "ndof",
-                                                  "min_jacobian", "wall_time")}
-    rec["chord_iterations"] = st.get("chord_iterations", 0)
+    rec: dict[str, Any] = {k: st.get(k) for k in ("newton_iterations", "chord_iterations", "nsteps", "step_halvings",
+                                                  "ndof", "min_jacobian", "wall_time")}
     rec["apparent_modulus"] = result.apparent_modulus
     if "force" in result.series:
         from .analysis import classify

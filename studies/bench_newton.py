@@ -73,7 +73,7 @@ if __name__ == "__main__":
                      callback=lambda pb, t: kept.setdefault("pb", pb))
         st = r.stats
         # per linearized iteration: the Newton iterations and the predictor's linearization + solve
-        it = max(st["newton_iterations"] + st.get("predictor_solves", 0), 1)
+        it = max(st["newton_iterations"] + st["predictor_solves"], 1)
         lin = st["linearization_time"] / it
         res = (st["assembly_time"] - st["linearization_time"]) / it
         fs = st["solve_time"] / it

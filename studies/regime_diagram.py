@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ngcyto.analysis import BASELINE_POINTS, boundary_label
+from ngcyto.analysis import BASELINE_POINTS, boundary_label, log_gradients, threshold_crossings
 from ngcyto.diagram import diagram_summary, plot_sweep
 from ngcyto.sweeps import Axis, Sweep, sweep
 
@@ -121,22 +121,13 @@ for i, v in enumerate(sub_axes[0].values):
 # %%
 col_tv = list(definition("darcy-diagram").axes[0].values[:3 if QUICK else 9])
 col_axes = (Axis.parse("tau_ve", col_tv), Axis.parse("tau_pe", [5e3]))
-col = {}
+col, col_lo = {}, {}
 for label, b in (("reference", base), ("h/2", variants["h/2"])):
     ds = sweep(Sweep(base=b, axes=col_axes, compile=definition("darcy-diagram").compile),
                OUT / f"{TAG}regime_diagram_column{SUFFIX}", progress=False)
     col[label] = ds["apparent_modulus"].values[:, 0]
-
-
-def crossing(values, taus, threshold=1e-3):
-    """First τ where the log10 gradient of E_A rises through ``threshold`` (log-linear interpolation)."""
-    lt = np.log10(taus)
-    g = np.gradient(values, lt)
-    up = np.nonzero((g[:-1] < threshold) & (g[1:] >= threshold))[0]
-    if not len(up):
-        return float("nan")
-    i = up[0]
-    return float(10 ** (lt[i] + (threshold - g[i]) * (lt[i + 1] - lt[i]) / (g[i + 1] - g[i])))
+    gve = log_gradients(ds)["gE_ve"].transpose("tau_ve", "tau_pe").values[:, 0]
+    col_lo[label] = 10 ** threshold_crossings(np.log10(col_tv), gve)[0]
 
 
 rows = ["tau_ve,E_A,E_A_h2,change_percent,change_of_max_percent"]
@@ -144,7 +135,7 @@ emax = float(np.nanmax(np.abs(load_sweep(darcy_dir)["apparent_modulus"].values))
 for v, e0, e1 in zip(col_tv, col["reference"], col["h/2"]):
     rows.append(f"{v},{e0:.6g},{e1:.6g},{100 * (e1 / e0 - 1):.3f},{100 * (e1 - e0) / emax:.3f}")
     print(f"τ_ve={v:9.3g}  E_A={e0:.5f}  h/2: {e1:.5f} ({100 * (e1 / e0 - 1):+7.2f} %, {100 * (e1 - e0) / emax:+.3f} % of max E_A)")
-x0, x1 = crossing(col["reference"], col_tv), crossing(col["h/2"], col_tv)
+x0, x1 = col_lo["reference"], col_lo["h/2"]
 rows.append(f"# gE_ve = 1e-3 crossing: {x0:.4g} (reference), {x1:.4g} (h/2)")
 print(f"I | II crossing at τ_pe = 5e3: τ_ve = {x0:.4g} (reference), {x1:.4g} (h/2)")
 (OUT / f"{TAG}regime_diagram_column{SUFFIX}.csv").write_text("\n".join(rows) + "\n")
