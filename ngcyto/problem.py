@@ -40,19 +40,31 @@ from .stabilization import stabilization_modulus, stabilization_residual
 from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff, step_energy
 
 
-def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:
-    """Energy density of one step: Ψ_skel,step(C) + Ψ_fl(J − 1) − p_pore (J − 1).
+def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:
+    """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
 
-    Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40), Ψ_fl is Eq. 19 with
-    ΔV_f = J − 1 (Eq. 26) and the last term is Eq. 18 with p = p_pore − p_fl (Eq. 28).
-    Its derivative with respect to F is the mixture stress of Eq. 25.
+    Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) and Ψ_fl is Eq. 19 with
+    ΔV_f = J − 1 (Eq. 26).
     """
     wtheta = scene.theta_ve if wtheta is None else wtheta
     C = right_cauchy_green(F)
-    J = jacobian(F)
     psi_hyp = network_energy(C, scene.alpha, scene.isochoric_split)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
-    return psi_skel + pore_fluid_energy(J, scene.h_over_r) - p * (J - 1)
+    return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r)
+
+
+def constraint_energy(F, p) -> ngs.CoefficientFunction:
+    """−p_pore (J − 1): Eq. 18 with p = p_pore − p_fl (Eq. 28); its p-derivative is the volume constraint."""
+    return -p * (jacobian(F) - 1)
+
+
+def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:
+    """Energy density of one step: Ψ_skel,step(C) + Ψ_fl(J − 1) − p_pore (J − 1).
+
+    The sum of :func:`skeleton_step_energy` and :func:`constraint_energy`.
+    Its derivative with respect to F is the mixture stress of Eq. 25.
+    """
+    return skeleton_step_energy(F, scene, history, wtheta) + constraint_energy(F, p)
 
 
 # a chord step (reused Jacobian) is kept only if it divides the residual norm by at least this: a full
@@ -224,8 +236,13 @@ class Problem:
         self.gf = ngs.GridFunction(fes)
         self.gf_old = ngs.GridFunction(fes)
 
-        # quadrature shared by every volume form and by the history
-        self.irs = IntegrationRuleSpace(mesh, order=2 * self.order_u)
+        # quadrature shared by every volume form and by the history.  IntegrationRuleSpace(order=k)
+        # carries the rule of degree 2k; degree 2·order_u is the least on which the history's L2
+        # projection is regular (a 3-point rule cannot carry a P2 field).  Until 2026-12-16 this was
+        # order=2·order_u, i.e. degree 8 (25 points) for Taylor–Hood: 3.4× the linearization cost for
+        # E_A changes ≤ 1e-6 relative (README "Quadrature").
+        self.quadrature_degree = s.quadrature_degree or 2 * self.order_u
+        self.irs = IntegrationRuleSpace(mesh, order=self.quadrature_degree // 2)
         self.dxq = ngs.dx(intrules=self.irs.GetIntegrationRules())
 
         # step parameters
@@ -254,9 +271,14 @@ class Problem:
             H = -s.theta_ve * self._reference_stress()
         else:
             H = None
-        energy = mixture_step_energy(F, p, s, H, self.p_wtheta)
+        # Π's density as two Variation terms, not one: NGSolve linearizes an energy by evaluating it
+        # with second-order dual numbers once per pair of the proxy components it depends on, so the
+        # costly skeleton energy (Köry network, history, pore shell) should see only the d² components
+        # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.7× cheaper
+        # (README "Cost of a Newton iteration").
+        energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
         if bc.mean_zero_pressure:
-            energy = energy + trial[-1] * p
+            energies[1] = energies[1] + trial[-1] * p
         residual = ngs.CF(0)
         self.p_dt = ngs.Parameter(0.0)
         if s.has_fluid_flow:
@@ -298,10 +320,11 @@ class Problem:
         has_residual = s.has_fluid_flow or (not th and s.alpha_s > 0) or extra_residual is not None
         realc = compile == "real"
         if compile != "none":
-            energy = energy.Compile(realcompile=realc, wait=True)
+            energies = [e.Compile(realcompile=realc, wait=True) for e in energies]
             residual = residual.Compile(realcompile=realc, wait=True)
         self.a = a = ngs.BilinearForm(fes, symmetric=False)
-        a += ngs.Variation(energy * self.dxq)
+        for e in energies:
+            a += ngs.Variation(e * self.dxq)
         if has_residual:
             a += residual * self.dxq
         for tr, par in self._tractions:

@@ -83,6 +83,11 @@ class Scene:
         0.1 (set by the "standard" and "publication" presets) makes E_A converge under refinement at
         α = 1.012 (README "Mesh convergence"); at h_bead = 0.05 it costs 1.8× the DOFs for little gain.
     symmetric : mesh the half domain y ≥ 0 with a symmetry line.
+    quadrature_degree : degree of the volume quadrature (even; default ``None`` = 2 × the displacement
+        order: 4 for Taylor–Hood, 6 points per triangle; 2 for P1-stabilized, 3 points).  The
+        history S_ve lives at these points.  The least allowed value, 2 × the displacement order, is
+        NGSolve's default for a stiffness and the least rule on which the history's elementwise L2
+        projection (bead traction force) is not singular; higher degrees only cost (README "Quadrature").
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
         :mod:`ngcyto.stepping`) or a positive number.
@@ -128,6 +133,7 @@ class Scene:
     h_far: float = 10.0
     layer_refinement: float = 0.0
     symmetric: bool = True
+    quadrature_degree: int | None = None
     time_integrator: str = "midpoint"
     dt: float | str = "paper"
     alpha_cfl: float = 0.5
@@ -202,6 +208,16 @@ class Scene:
         choice("newton_predictor", PREDICTORS)
         if not isinstance(self.symmetric, bool):
             raise ValueError(f"symmetric={self.symmetric!r}: expected true or false")
+        if self.quadrature_degree is not None:
+            lo = 2 * (2 if self.discretization == "taylor-hood" else 1)
+            v = self.quadrature_degree
+            allowed = f"allowed even degrees {lo}, {lo + 2}, …, 12 for discretization={self.discretization!r}"
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not float(v).is_integer():
+                raise ValueError(f"quadrature_degree={v!r}: {allowed}, or omit it for {lo}")
+            if not (lo <= v <= 12) or int(v) % 2:
+                why = " (a lower degree cannot carry the history's L2 projection)" if v < lo else ""
+                raise ValueError(f"quadrature_degree={v!r}: {allowed}{why}")
+            object.__setattr__(self, "quadrature_degree", int(v))
         if self.h_bead > self.h_far:
             raise ValueError(f"h_bead={self.h_bead!r}: must not exceed h_far={self.h_far!r}")
         if self.h_far > self.domain_size / 4:

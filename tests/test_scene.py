@@ -16,6 +16,8 @@ BAD = [
     ("time_integrator", "rk4"), ("isochoric_split", "none"), ("viscoelastic_weight", "x"),
     ("stabilization_modulus", "mu"), ("symmetric", "yes"), ("tau_ve", "1.0"), ("alpha", True),
     ("layer_refinement", -0.1), ("layer_refinement", math.inf),
+    ("quadrature_degree", 2), ("quadrature_degree", 5), ("quadrature_degree", 14), ("quadrature_degree", "4"),
+    ("quadrature_degree", 4.5),
 ]
 
 
@@ -100,3 +102,11 @@ def test_quality_presets_expand_and_explicit_fields_win():
     assert s.dt == "adaptive" and Scene.preset("draft").h_bead > Scene.preset("standard").h_bead
     with pytest.raises(ValueError, match="quality='best'"):
         Scene.from_dict({"quality": "best"})
+
+
+def test_quadrature_degree_range_depends_on_the_discretization():
+    """Degree 2 cannot carry a P2 history projection (Taylor–Hood) but can a P1 one."""
+    with pytest.raises(ValueError, match="history"):
+        Scene(quadrature_degree=2)
+    assert Scene(quadrature_degree=2, discretization="p1-stabilized").quadrature_degree == 2
+    assert Scene(quadrature_degree=8.0).quadrature_degree == 8

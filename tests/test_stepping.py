@@ -1,6 +1,7 @@
 """Adaptive time steps (dt = "adaptive"): must-points, growth through the hold, accuracy against a
 fine fixed-step reference, tolerance response, and E_A with non-uniform steps."""
 import numpy as np
+import ngsolve as ngs
 import pytest
 
 from ngcyto import Scene, simulate
@@ -110,3 +111,21 @@ def test_reused_jacobian_same_answer_fewer_linearizations(monkeypatch):
     assert strict.stats["chord_rejections"] == strict.stats["chord_iterations"] > 0
     assert strict.stats["newton_iterations"] == plain.stats["newton_iterations"]
     np.testing.assert_allclose(strict.force, plain.force, rtol=1e-9, atol=1e-14)
+
+
+@pytest.mark.parametrize("discretization,default,points", [("taylor-hood", 4, 6), ("p1-stabilized", 2, 3)])
+def test_quadrature_degree_sets_the_rule_and_barely_moves_E_A(discretization, default, points):
+    """The default volume quadrature is degree 2·order_u; the old one (4·order_u, 25 / 6 points) gives the
+    same bead forces to far below the discretization error (README "Quadrature")."""
+    from ngcyto.problem import Problem
+
+    kept = {}
+    sc = Scene(tau_ve=1.0, tau_pe=1.0, dt=0.01, discretization=discretization, **dict(TINY, hold_time=0.05))
+    new = simulate(sc, compile="fast", callback=lambda pb, t: kept.setdefault("pb", pb))
+    pb = kept["pb"]
+    assert isinstance(pb, Problem) and pb.quadrature_degree == default
+    rules = pb.irs.GetIntegrationRules()
+    assert len(rules[ngs.TRIG].points) == points
+    old = simulate(sc.replace(quadrature_degree=2 * default), compile="fast")
+    np.testing.assert_allclose(new.force, old.force, rtol=1e-4, atol=1e-9)
+    assert new.apparent_modulus == pytest.approx(old.apparent_modulus, rel=1e-4)
