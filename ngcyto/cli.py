@@ -2,11 +2,22 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
 
 from .scene import Scene
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {v}")
+    return v
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -23,7 +34,8 @@ def _run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     try:
-        result = simulate(scene, progress=not args.quiet, compile=args.compile, vtk_dir=str(out / "fields"))
+        result = simulate(scene, progress=not args.quiet, compile=args.compile, vtk_dir=str(out / "fields"),
+                          threads=args.threads)
     except (ConvergenceError, StepSizeError) as exc:
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
@@ -154,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--compile", choices=("none", "fast", "real"), default="fast",
                      help="compile the forms (real needs ngscxx on PATH; default: fast)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--threads", type=_positive_int, default=os.cpu_count() or 1,
+                     help="NGSolve threads (TaskManager; default: the number of cores)")
     run.set_defaults(func=_run)
 
     sw = sub.add_parser("sweep", help="run a parameter sweep (regime diagram), resumable",

@@ -42,7 +42,9 @@ def isochoric_cauchy_green(C: ngs.CoefficientFunction, split: str = "j-2/d") -> 
     d = C.dims[0]
     detC = ngs.Det(C)  # = J^2
     if split == "j-2/d":
-        return detC ** (-1.0 / d) * C
+        # 1/sqrt rather than a power in 2D: the same number, and the linearization evaluates this
+        # with second-order dual numbers at every quadrature point, where pow (exp/log) is dear
+        return (1.0 / ngs.sqrt(detC) if d == 2 else detC ** (-1.0 / d)) * C
     if split == "j-2":
         return (1.0 / detC) * C
     raise ValueError(f"isochoric_split={split!r}; allowed: 'j-2/d', 'j-2'")

@@ -20,8 +20,12 @@ def filament_directions(d: int) -> list[tuple[float, ...]]:
 
 
 def _family_stretch(Cbar: ngs.CoefficientFunction, a0: tuple[float, ...]) -> ngs.CoefficientFunction:
-    a = ngs.CF(a0)
-    return ngs.sqrt(ngs.InnerProduct(a, Cbar * a))
+    # a0·C̄a0 written out over the non-zero products only: for the coordinate-axis families it is a
+    # diagonal entry, where a matrix–vector product with a constant CF would carry the zeros through
+    # every dual-number evaluation of the linearization
+    d = len(a0)
+    i4 = sum(a0[i] * a0[j] * Cbar[i, j] for i in range(d) for j in range(d) if a0[i] * a0[j] != 0)
+    return ngs.sqrt(i4)
 
 
 def network_energy(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d") -> ngs.CoefficientFunction:
@@ -48,7 +52,8 @@ def pore_fluid_energy(J: ngs.CoefficientFunction, h_over_r: float) -> ngs.Coeffi
     of the mixture (the network energy is isochoric and has none).
     """
     k = 2.0 * h_over_r / 3.0
-    return k * (1.5 * J ** (2.0 / 3.0) + 0.75 * J ** (-4.0 / 3.0) - 2.25)
+    t = J ** (2.0 / 3.0)  # J^(-4/3) = 1/t²: one power instead of two
+    return k * (1.5 * t + 0.75 / (t * t) - 2.25)
 
 
 def pore_fluid_pressure(J: ngs.CoefficientFunction, h_over_r: float) -> ngs.CoefficientFunction:

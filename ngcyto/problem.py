@@ -5,7 +5,7 @@ The unknowns a scene builds ("model only what a scene requires"):
 ==========================  ==========================================================
 scene                       unknowns
 ==========================  ==========================================================
-finite τ_pe (Darcy)         u, p_pore  (+ one mean-pressure multiplier if clamped)
+finite τ_pe (Darcy)         u, p_pore  (one p_pore DOF pinned, then shifted, if clamped)
 τ_pe = ∞ (impermeable)      u, p       (incompressible; no fluid equation)
 finite τ_ve and θ_ve > 0    + history S_ve^n, S_hyp^n at integration points (not unknowns)
 τ_ve = ∞ or θ_ve = 0        no history
@@ -204,10 +204,24 @@ class Problem:
 
     def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, compile: str = "none",
                  linear_solver: str = "auto", extra_residual: Callable | None = None,
-                 jacobian_reuse: bool = True):
+                 jacobian_reuse: bool = True, pressure_level: str = "shift"):
         """``extra_residual(trial, test)`` returns a CF added to the residual density
-        (body forces, fluid sources: manufactured solutions, user experiments)."""
+        (body forces, fluid sources: manufactured solutions, user experiments).
+
+        ``pressure_level`` — how ``bc.mean_zero_pressure`` (∫ p_pore dX = 0, MODEL-NOTES 13) is imposed:
+        ``"shift"`` (default) pins one pore-pressure DOF during Newton and shifts p_pore by its mean
+        after each converged step; ``"multiplier"`` adds a Lagrange multiplier (a NumberSpace).  A
+        constant pressure is an exact null mode of the clamped, no-flux problem (the Piola identity:
+        ∫ cof F : ∇v dX = 0 for every v that vanishes on the clamped boundary), so both give the same
+        state; the multiplier couples one DOF to every element, which makes the assembly 2.7× dearer
+        and NGSolve's parallel residual evaluation 10× slower (README "Cost of a Newton iteration").
+        """
+        if pressure_level not in ("shift", "multiplier"):
+            raise ValueError(f"pressure_level={pressure_level!r}: allowed values ('shift', 'multiplier')")
         self.scene, self.mesh, self.bc = scene, mesh, bc
+        self.pressure_level = pressure_level
+        self._multiplier = bc.mean_zero_pressure and pressure_level == "multiplier"
+        self._shift_pressure = bc.mean_zero_pressure and pressure_level == "shift"
         self.linear_solver = resolve_linear_solver(linear_solver)
         self.jacobian_reuse = bool(jacobian_reuse)
         self._jacobian_valid = False  # the factorization belongs to the current step (its Δt, near its state)
@@ -229,7 +243,7 @@ class Problem:
                     Wi.Update()
                 spaces.append(Wi)
         self.iw = d + 1
-        if bc.mean_zero_pressure:
+        if self._multiplier:
             spaces.append(ngs.NumberSpace(mesh))
         self.fes = fes = ngs.FESpace(spaces)
         self.ip = d  # index of the pressure component
@@ -277,7 +291,7 @@ class Problem:
         # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.7× cheaper
         # (README "Cost of a Newton iteration").
         energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
-        if bc.mean_zero_pressure:
+        if self._multiplier:
             energies[1] = energies[1] + trial[-1] * p
         residual = ngs.CF(0)
         self.p_dt = ngs.Parameter(0.0)
@@ -336,6 +350,16 @@ class Problem:
             for i in range(d):
                 for k in fes.Range(i):
                     self.freedofs[k] = False
+        if self._shift_pressure:
+            # pin the pore pressure at the vertex farthest from the bead (the P1 DOFs are the vertices)
+            pdofs = fes.Range(self.ip)
+            pts = np.array([v.point for v in mesh.vertices])
+            far = int(np.argmax(np.einsum("ij,ij->i", pts, pts)))
+            self._pinned_pressure_dof = pdofs.start + far
+            self.freedofs[self._pinned_pressure_dof] = False
+            self._pressure_mass = ngs.LinearForm(fes.TestFunction()[self.ip] * ngs.dx).Assemble().vec.FV().NumPy()[
+                pdofs.start:pdofs.stop].copy()
+            self._pressure_slice = slice(pdofs.start, pdofs.stop)
         self.free = np.array(list(self.freedofs), dtype=bool)
         self._prescribed = []
         scratch = ngs.GridFunction(fes)
@@ -615,7 +639,16 @@ class Problem:
         S_hyp is evaluated once per step at the integration points (compiled, like the forms);
         the update S_ve ← e^(−Δt/τ) S_ve + wθ (S_hyp − S_hyp^old) is then plain vector
         arithmetic, because the DOFs of an IntegrationRuleSpace are point values.
+
+        With ``pressure_level="shift"`` the pore pressure is first shifted to zero mean (MODEL-NOTES
+        13) and the residual re-evaluated, so that the reactions (the residual-functional forces) belong
+        to the mean-zero level: a constant pressure leaves the free equations unchanged but not the
+        reaction weighted by 1 − φ_b (Eq. 42).
         """
+        if self._shift_pressure:
+            p = self.gf.vec.FV().NumPy()[self._pressure_slice]
+            p -= float(np.dot(self._pressure_mass, p) / np.sum(self._pressure_mass))
+            self._residual_norm()
         if self.has_history:
             self._tmp.Interpolate(self._S_hyp_flat)
             sve = self.Sve_old.vec.FV().NumPy()

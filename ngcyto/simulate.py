@@ -16,7 +16,7 @@ from .scene import Scene
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
              compile: str = "none", mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
              linear_solver: str = "auto", callback=None, problem: Problem | None = None,
-             jacobian_reuse: bool = True) -> Result:
+             jacobian_reuse: bool = True, threads: int | None = None) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.
@@ -28,7 +28,30 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         forms and compiled code are kept and only the runtime fields (τ's, steps, Newton) change.
     jacobian_reuse : try the factorization at hand (chord step) before linearizing again
         (:meth:`Problem.newton`); same tolerance, fewer linearizations.  ``False``: plain Newton.
+    threads : NGSolve threads for this run (``TaskManager``; parallel assembly and residuals); ``None``
+        keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS is held to one
+        thread during the run either way: its pool spins between calls and takes the cores the
+        TaskManager needs — 2 NGSolve threads ran the default scene in 16.7 s with it, 4.6 s without
+        (README "Cost of a Newton iteration").
     """
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        raise ValueError(f"threads={threads!r}: expected a positive integer (or None for NGSolve's setting)")
+    from threadpoolctl import threadpool_limits
+
+    saved = ngs.GetNumThreads()
+    if threads is not None:
+        ngs.SetNumThreads(threads)
+    try:
+        with threadpool_limits(1, user_api="blas"):
+            return _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver, callback, problem,
+                             jacobian_reuse)
+    finally:
+        if threads is not None:
+            ngs.SetNumThreads(saved)
+
+
+def _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver, callback, problem,
+              jacobian_reuse) -> Result:
     scene = scene or Scene()
     experiment = experiment or EXPERIMENTS[scene.experiment]
     wall0 = _time.perf_counter()

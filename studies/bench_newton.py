@@ -15,9 +15,11 @@ The last column, the *floor*, is the linearization of a quadratic energy ½|∇u
 spaces and quadrature — NGSolve's element loop with the cheapest possible integrand: no constitutive
 law can be linearized faster than that by ``Variation``.
 
-    python studies/bench_newton.py [--compile real|fast|none] [--quick]
+    python studies/bench_newton.py [--compile real|fast|none] [--quick] [--threads 1]
 
-One process, one NGSolve thread (as a sweep worker runs), meshes side by side in one run.
+One process, one NGSolve thread by default (as a sweep worker runs; ``--threads 2`` as a single run
+on this machine's two cores: the assembly is parallel, UMFPACK's factorization is not), meshes side
+by side in one run.
 """
 import argparse
 import time
@@ -29,6 +31,7 @@ from ngcyto import Scene, simulate
 parser = argparse.ArgumentParser()
 parser.add_argument("--compile", default="real", choices=("none", "fast", "real"))
 parser.add_argument("--quick", action="store_true", help="draft and standard meshes only")
+parser.add_argument("--threads", type=int, default=1, help="NGSolve threads (TaskManager)")
 args = parser.parse_args()
 
 MESHES = {
@@ -60,8 +63,8 @@ def floor_linearization(problem, repeats: int = 5) -> float:
 
 
 if __name__ == "__main__":
-    ngs.SetNumThreads(1)
-    print(f"compile={args.compile!r}, regime V, loading with the preset's adaptive steps, 1 thread; ms per Newton iteration (plain Newton), "
+    ngs.SetNumThreads(args.threads)
+    print(f"compile={args.compile!r}, regime V, loading with the preset's adaptive steps, {args.threads} thread(s); ms per Newton iteration (plain Newton), "
           "then ms of nonlinear solving per step, plain Newton against chord steps (jacobian_reuse)")
     print(f"{'mesh':16s} {'DOFs':>6s} {'lins':>4s} {'linearize':>9s} {'residuals':>9s} {'fact+solve':>10s} "
           f"{'iteration':>9s} {'ratio':>6s} {'floor':>6s} | {'step plain':>10s} {'step chord':>10s} {'speed-up':>8s} "

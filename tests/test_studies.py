@@ -13,7 +13,7 @@ def test_every_study_is_registered():
     assert set(SCRIPTS) == {"baseline_regimes.py", "brinkman_fig7b.py", "custom_experiment.py", "domain_size.py",
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
-                            "mesh_convergence.py"}
+                            "mesh_convergence.py", "quadrature.py"}
 
 
 @pytest.mark.parametrize("script", SCRIPTS)
