@@ -68,8 +68,8 @@ def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.Co
 
 
 # a chord step (reused Jacobian) is kept only if it divides the residual norm by at least this: a full
-# Newton iteration costs about 6 chord steps here (studies/bench_newton.py), and Newton's quadratic
-# convergence gains more than one digit per iteration near the solution
+# Newton iteration costs about 8 chord steps here (a linearization ≈ a factorization; studies/bench_newton.py),
+# and Newton's quadratic convergence gains more than one digit per iteration near the solution
 CHORD_CONTRACTION = 10.0
 
 
@@ -209,8 +209,8 @@ class Problem:
         (body forces, fluid sources: manufactured solutions, user experiments).
 
         ``pressure_level`` — how ``bc.mean_zero_pressure`` (∫ p_pore dX = 0, MODEL-NOTES 13) is imposed:
-        ``"shift"`` (default) pins one pore-pressure DOF during Newton and shifts p_pore by its mean
-        after each converged step; ``"multiplier"`` adds a Lagrange multiplier (a NumberSpace).  A
+        ``"shift"`` (default) pins one pore-pressure DOF in the Newton updates and shifts p_pore to zero
+        mean before every residual evaluation (a dot product); ``"multiplier"`` adds a Lagrange multiplier (a NumberSpace).  A
         constant pressure is an exact null mode of the clamped, no-flux problem (the Piola identity:
         ∫ cof F : ∇v dX = 0 for every v that vanishes on the clamped boundary), so both give the same
         state; the multiplier couples one DOF to every element, which makes the assembly 2.7× dearer
@@ -499,7 +499,15 @@ class Problem:
             self.p_tau_vis.Set(s.tau_vis)
 
     def _residual_norm(self) -> float:
-        """Assemble the residual at the current iterate; keep the unmasked copy for reactions."""
+        """Assemble the residual at the current iterate; keep the unmasked copy for reactions.
+
+        With ``pressure_level="shift"`` the pore pressure is first shifted to zero mean (MODEL-NOTES 13):
+        the free equations do not see a constant pressure, but the reactions weighted by 1 − φ_b (Eq. 42)
+        do, and the last residual of a Newton solve is the one its reactions are read from.
+        """
+        if self._shift_pressure:
+            p = self.gf.vec.FV().NumPy()[self._pressure_slice]
+            p -= float(np.dot(self._pressure_mass, p) / np.sum(self._pressure_mass))
         t0 = time.perf_counter()
         self.a.Apply(self.gf.vec, self.res)
         self.stats["assembly_time"] += time.perf_counter() - t0
@@ -572,7 +580,7 @@ class Problem:
         With ``jacobian_reuse`` (default) an iteration first tries the factorization already at hand
         (the predictor's, or the last Newton iteration's, of this step): a chord step costs one
         solve and one residual instead of a linearization, a factorization, a solve and a residual
-        (the linearization — NGSolve's automatic Hessian of Ψ — is 3× the factorization here,
+        (the linearization — NGSolve's automatic Hessian of Ψ — costs about one factorization here,
         ``studies/bench_newton.py``).  It is kept only if it cuts the residual at least
         ``CHORD_CONTRACTION``-fold; otherwise it is undone and a full Newton iteration follows.  The
         converged state meets the same tolerance either way.
@@ -639,16 +647,7 @@ class Problem:
         S_hyp is evaluated once per step at the integration points (compiled, like the forms);
         the update S_ve ← e^(−Δt/τ) S_ve + wθ (S_hyp − S_hyp^old) is then plain vector
         arithmetic, because the DOFs of an IntegrationRuleSpace are point values.
-
-        With ``pressure_level="shift"`` the pore pressure is first shifted to zero mean (MODEL-NOTES
-        13) and the residual re-evaluated, so that the reactions (the residual-functional forces) belong
-        to the mean-zero level: a constant pressure leaves the free equations unchanged but not the
-        reaction weighted by 1 − φ_b (Eq. 42).
         """
-        if self._shift_pressure:
-            p = self.gf.vec.FV().NumPy()[self._pressure_slice]
-            p -= float(np.dot(self._pressure_mass, p) / np.sum(self._pressure_mass))
-            self._residual_norm()
         if self.has_history:
             self._tmp.Interpolate(self._S_hyp_flat)
             sve = self.Sve_old.vec.FV().NumPy()
