@@ -37,6 +37,26 @@ def test_cli_rejects_bad_scene(tmp_path):
     assert proc.returncode == 2 and "phi0" in proc.stderr
 
 
+def test_cli_rejects_bad_thread_count(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "ngcyto.cli", "run", "--threads", "0", "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "--threads" in proc.stderr and not (tmp_path / "o").exists()
+
+
+def test_simulate_threads_is_validated_and_restored():
+    import ngsolve as ngs
+    import pytest
+
+    from ngcyto import simulate
+
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="threads"):
+            simulate(Scene(), threads=bad)
+    before = ngs.GetNumThreads()
+    simulate(Scene(domain_size=10.0, h_bead=0.25, h_far=2.0, hold_time=0.0, dt=0.05, output_times=()), threads=2)
+    assert ngs.GetNumThreads() == before
+
+
 def test_cli_help_documents_run():
     proc = subprocess.run([sys.executable, "-m", "ngcyto.cli", "run", "--help"], capture_output=True, text=True)
     assert proc.returncode == 0 and "--out" in proc.stdout
