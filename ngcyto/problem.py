@@ -210,11 +210,11 @@ class Problem:
 
         ``pressure_level`` — how ``bc.mean_zero_pressure`` (∫ p_pore dX = 0, MODEL-NOTES 13) is imposed:
         ``"shift"`` (default) pins one pore-pressure DOF in the Newton updates and shifts p_pore to zero
-        mean before every residual evaluation (a dot product); ``"multiplier"`` adds a Lagrange multiplier (a NumberSpace).  A
-        constant pressure is an exact null mode of the clamped, no-flux problem (the Piola identity:
-        ∫ cof F : ∇v dX = 0 for every v that vanishes on the clamped boundary), so both give the same
-        state; the multiplier couples one DOF to every element, which makes the assembly 2.7× dearer
-        and NGSolve's parallel residual evaluation 10× slower (README "Cost of a Newton iteration").
+        mean before every residual evaluation (a dot product); ``"multiplier"`` adds a Lagrange
+        multiplier (a NumberSpace).  A constant pressure is an exact null mode of the clamped, no-flux
+        problem (the Piola identity: ∫ cof F : ∇v dX = 0 for every v that vanishes on the clamped
+        boundary), so both give the same state; the multiplier couples one DOF to every element, which
+        made the assembly on the same space 2.7× dearer (README "Cost of a Newton iteration").
         """
         if pressure_level not in ("shift", "multiplier"):
             raise ValueError(f"pressure_level={pressure_level!r}: allowed values ('shift', 'multiplier')")
@@ -253,8 +253,8 @@ class Problem:
         # quadrature shared by every volume form and by the history.  IntegrationRuleSpace(order=k)
         # carries the rule of degree 2k; degree 2·order_u is the least on which the history's L2
         # projection is regular (a 3-point rule cannot carry a P2 field).  Until 2026-12-16 this was
-        # order=2·order_u, i.e. degree 8 (25 points) for Taylor–Hood: 3.4× the linearization cost for
-        # E_A changes ≤ 1e-6 relative (README "Quadrature").
+        # order=2·order_u, i.e. degree 8 (25 points) for Taylor–Hood: 1.9× the linearization cost for
+        # E_A changes ≤ 3e-9 relative on the seven baselines (README "Quadrature").
         self.quadrature_degree = s.quadrature_degree or 2 * self.order_u
         self.irs = IntegrationRuleSpace(mesh, order=self.quadrature_degree // 2)
         self.dxq = ngs.dx(intrules=self.irs.GetIntegrationRules())
@@ -351,7 +351,7 @@ class Problem:
                 for k in fes.Range(i):
                     self.freedofs[k] = False
         if self._shift_pressure:
-            # pin the pore pressure at the vertex farthest from the bead (the P1 DOFs are the vertices)
+            # pin the pore pressure at the vertex farthest from the origin, the bead centre (P1 DOFs = vertices)
             pdofs = fes.Range(self.ip)
             pts = np.array([v.point for v in mesh.vertices])
             far = int(np.argmax(np.einsum("ij,ij->i", pts, pts)))
