@@ -204,24 +204,24 @@ class Problem:
 
     def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, compile: str = "none",
                  linear_solver: str = "auto", extra_residual: Callable | None = None,
-                 jacobian_reuse: bool = True, pressure_level: str = "shift"):
+                 jacobian_reuse: bool = True, pressure_level: str = "auto"):
         """``extra_residual(trial, test)`` returns a CF added to the residual density
         (body forces, fluid sources: manufactured solutions, user experiments).
 
         ``pressure_level`` — how ``bc.mean_zero_pressure`` (∫ p_pore dX = 0, MODEL-NOTES 13) is imposed:
-        ``"shift"`` (default) pins one pore-pressure DOF in the Newton updates and shifts p_pore to zero
-        mean before every residual evaluation (a dot product); ``"multiplier"`` adds a Lagrange
-        multiplier (a NumberSpace).  A constant pressure is an exact null mode of the clamped, no-flux
-        problem (the Piola identity: ∫ cof F : ∇v dX = 0 for every v that vanishes on the clamped
-        boundary), so both give the same state; the multiplier couples one DOF to every element, which
-        made the assembly on the same space 2.7× dearer (README "Cost of a Newton iteration").
+        ``"shift"`` pins one pore-pressure DOF in the Newton updates and shifts p_pore to zero mean
+        before every residual evaluation (a dot product); ``"multiplier"`` adds a Lagrange multiplier
+        (a NumberSpace); ``"auto"`` (default) shifts when a constant pressure is a null mode of the
+        problem and uses the multiplier otherwise.  It is a null mode when the displacement is held on
+        every boundary that is not a symmetry line (the Piola identity: ∫ cof F : ∇v dX = 0 for every
+        v that vanishes there) — the clamped bead pull; a user experiment with a free edge (where
+        ∫ p = 0 is then a real constraint) gets the multiplier.  Where both apply they give the same
+        state; the multiplier couples one DOF to every element, which made the assembly on the same
+        space 2.7× dearer (README "Cost of a Newton iteration").
         """
-        if pressure_level not in ("shift", "multiplier"):
-            raise ValueError(f"pressure_level={pressure_level!r}: allowed values ('shift', 'multiplier')")
+        if pressure_level not in ("auto", "shift", "multiplier"):
+            raise ValueError(f"pressure_level={pressure_level!r}: allowed values ('auto', 'shift', 'multiplier')")
         self.scene, self.mesh, self.bc = scene, mesh, bc
-        self.pressure_level = pressure_level
-        self._multiplier = bc.mean_zero_pressure and pressure_level == "multiplier"
-        self._shift_pressure = bc.mean_zero_pressure and pressure_level == "shift"
         self.linear_solver = resolve_linear_solver(linear_solver)
         self.jacobian_reuse = bool(jacobian_reuse)
         self._jacobian_valid = False  # the factorization belongs to the current step (its Δt, near its state)
@@ -231,6 +231,17 @@ class Problem:
         s = scene
 
         comps = [ngs.H1(mesh, order=self.order_u, dirichlet=bc.displacement_dirichlet[i]) for i in range(d)]
+        if bc.mean_zero_pressure:
+            null_mode = self._constant_pressure_is_null_mode(comps)
+            if pressure_level == "shift" and not null_mode:
+                raise ValueError("pressure_level='shift': a constant pore pressure is not a null mode of this problem "
+                                 "(the displacement is free on part of the boundary), so ∫ p_pore dX = 0 is a real "
+                                 "constraint; use 'multiplier' or 'auto'")
+            if pressure_level == "auto":
+                pressure_level = "shift" if null_mode else "multiplier"
+        self.pressure_level = pressure_level if bc.mean_zero_pressure else None
+        self._multiplier = bc.mean_zero_pressure and pressure_level == "multiplier"
+        self._shift_pressure = bc.mean_zero_pressure and pressure_level == "shift"
         spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
         self.brinkman = s.has_brinkman
         if self.brinkman:
@@ -394,6 +405,21 @@ class Problem:
         self.scene = scene
 
     # ------------------------------------------------------------------ helpers
+    def _constant_pressure_is_null_mode(self, comps) -> bool:
+        """Whether p_pore + const leaves every free equation unchanged: the pressure enters them only
+        through ∇p and −p (J − 1), whose u-derivative tested with a free v is −∫ cof F : ∇v = −∮ cof F N·v,
+        zero for every state if it is zero at the reference, ∫ div v dX (measured: ≤ 2e-15 of the
+        largest entry for the bead pull, 0.99 with a free edge)."""
+        if self.bc.fixed_skeleton:
+            return True
+        d = self.mesh.dim
+        fes_u = ngs.FESpace(comps)
+        v = fes_u.TestFunction()
+        g = ngs.LinearForm(sum(ngs.grad(v[i])[i] for i in range(d)) * ngs.dx(bonus_intorder=2)).Assemble()
+        g = np.abs(g.vec.FV().NumPy())
+        free = np.array(list(fes_u.FreeDofs()), dtype=bool)
+        return not free.any() or float(np.max(g[free])) <= 1e-8 * float(np.max(g))
+
     def _as_matrix(self, gf_hist: ngs.GridFunction) -> ngs.CoefficientFunction:
         d = self.d
         return ngs.CF(tuple(gf_hist.components), dims=(d, d))

@@ -72,3 +72,21 @@ def test_pinned_and_shifted_pressure_level_equals_the_multiplier(tau_pe, tau_vis
         np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-6, atol=1e-10)
     with pytest.raises(ValueError, match="pressure_level"):
         Problem(sc, mesh, exp.boundary_spec(sc), pressure_level="pin")
+
+
+def test_pressure_level_auto_uses_the_multiplier_where_a_constant_pressure_is_not_a_null_mode():
+    """With a free edge, ∫ p_pore dX = 0 is a real constraint: 'auto' must keep the multiplier and
+    'shift' (which would stall Newton) is refused; clamped all round, 'auto' shifts."""
+    from netgen.geom2d import unit_square
+
+    from ngcyto.problem import BoundarySpec, Problem
+
+    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=0.3))
+    sc = Scene(tau_ve=1.0, tau_pe=1.0)
+    free_sides = BoundarySpec(displacement_dirichlet=("bottom|top", "bottom|top"), mean_zero_pressure=True)
+    clamped = BoundarySpec(displacement_dirichlet=("bottom|right|top|left",) * 2, mean_zero_pressure=True)
+    assert Problem(sc, mesh, free_sides).pressure_level == "multiplier"
+    assert Problem(sc, mesh, clamped).pressure_level == "shift"
+    assert Problem(sc, mesh, clamped, pressure_level="multiplier").pressure_level == "multiplier"
+    with pytest.raises(ValueError, match="null mode"):
+        Problem(sc, mesh, free_sides, pressure_level="shift")
