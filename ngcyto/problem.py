@@ -216,8 +216,8 @@ class Problem:
         every boundary that is not a symmetry line (the Piola identity: ∫ cof F : ∇v dX = 0 for every
         v that vanishes there) — the clamped bead pull; a user experiment with a free edge (where
         ∫ p = 0 is then a real constraint) gets the multiplier.  Where both apply they give the same
-        state; the multiplier couples one DOF to every element, which made the assembly on the same
-        space 2.7× dearer (README "Cost of a Newton iteration").
+        state; the multiplier couples one DOF to every element, which made the linearization 1.2×
+        dearer (``studies/bench_forms.py``).
         """
         if pressure_level not in ("auto", "shift", "multiplier"):
             raise ValueError(f"pressure_level={pressure_level!r}: allowed values ('auto', 'shift', 'multiplier')")
@@ -264,7 +264,7 @@ class Problem:
         # quadrature shared by every volume form and by the history.  IntegrationRuleSpace(order=k)
         # carries the rule of degree 2k; degree 2·order_u is the least on which the history's L2
         # projection is regular (a 3-point rule cannot carry a P2 field).  Until 2026-12-16 this was
-        # order=2·order_u, i.e. degree 8 (25 points) for Taylor–Hood: 1.9× the linearization cost for
+        # order=2·order_u, i.e. degree 8 (25 points) for Taylor–Hood: 2× the linearization cost for
         # E_A changes ≤ 3e-9 relative on the seven baselines (README "Quadrature").
         self.quadrature_degree = s.quadrature_degree or 2 * self.order_u
         self.irs = IntegrationRuleSpace(mesh, order=self.quadrature_degree // 2)
@@ -299,8 +299,8 @@ class Problem:
         # Π's density as two Variation terms, not one: NGSolve linearizes an energy by evaluating it
         # with second-order dual numbers once per pair of the proxy components it depends on, so the
         # costly skeleton energy (Köry network, history, pore shell) should see only the d² components
-        # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.7× cheaper
-        # (README "Cost of a Newton iteration").
+        # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.2× cheaper for the
+        # energy part (studies/bench_forms.py; README "Cost of a Newton iteration").
         energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
         if self._multiplier:
             energies[1] = energies[1] + trial[-1] * p

@@ -31,7 +31,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     threads : NGSolve threads for this run (``TaskManager``; parallel assembly and residuals); ``None``
         keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS is held to one
         thread during the run either way: its pool spins between calls and takes the cores the
-        TaskManager needs — 2 NGSolve threads ran the default scene in 16.7 s with it, 4.6 s without
+        TaskManager needs — 2 NGSolve threads ran the default scene in 15.8 s with it, 3.6 s without
         (README "Cost of a Newton iteration").
     """
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
