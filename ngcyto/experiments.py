@@ -80,8 +80,7 @@ class BeadPull(Experiment):
     name = "bead-pull"
 
     def mesh(self, scene):
-        order = 2 if scene.discretization == "taylor-hood" else 1
-        return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=order,
+        return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=scene.displacement_order,
                            layer_refinement=scene.layer_refinement)
 
     def boundary_spec(self, scene):
@@ -114,8 +113,7 @@ class ConfinedCompression(Experiment):
     name = "confined-compression"
 
     def mesh(self, scene):
-        order = 2 if scene.discretization == "taylor-hood" else 1
-        return column(scene.column_height, h=scene.h_bead, order=order)
+        return column(scene.column_height, h=scene.h_bead, order=scene.displacement_order)
 
     def boundary_spec(self, scene):
         load = scene.load

@@ -227,21 +227,19 @@ class Problem:
         self._jacobian_valid = False  # the factorization belongs to the current step (its Δt, near its state)
         d = self.d = mesh.dim
         th = scene.discretization == "taylor-hood"
-        self.order_u = 2 if th else 1
+        self.order_u = scene.displacement_order
         s = scene
 
         comps = [ngs.H1(mesh, order=self.order_u, dirichlet=bc.displacement_dirichlet[i]) for i in range(d)]
+        # the resolved level: None (the level is set by the boundary), "shift" or "multiplier"
+        self.pressure_level = None
         if bc.mean_zero_pressure:
-            null_mode = self._constant_pressure_is_null_mode(comps)
+            null_mode = pressure_level != "multiplier" and self._constant_pressure_is_null_mode(comps)
             if pressure_level == "shift" and not null_mode:
                 raise ValueError("pressure_level='shift': a constant pore pressure is not a null mode of this problem "
                                  "(the displacement is free on part of the boundary), so ∫ p_pore dX = 0 is a real "
                                  "constraint; use 'multiplier' or 'auto'")
-            if pressure_level == "auto":
-                pressure_level = "shift" if null_mode else "multiplier"
-        self.pressure_level = pressure_level if bc.mean_zero_pressure else None
-        self._multiplier = bc.mean_zero_pressure and pressure_level == "multiplier"
-        self._shift_pressure = bc.mean_zero_pressure and pressure_level == "shift"
+            self.pressure_level = "shift" if null_mode else "multiplier"
         spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
         self.brinkman = s.has_brinkman
         if self.brinkman:
@@ -254,7 +252,7 @@ class Problem:
                     Wi.Update()
                 spaces.append(Wi)
         self.iw = d + 1
-        if self._multiplier:
+        if self.pressure_level == "multiplier":
             spaces.append(ngs.NumberSpace(mesh))
         self.fes = fes = ngs.FESpace(spaces)
         self.ip = d  # index of the pressure component
@@ -302,7 +300,7 @@ class Problem:
         # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.2× cheaper for the
         # energy part (studies/bench_forms.py; README "Cost of a Newton iteration").
         energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
-        if self._multiplier:
+        if self.pressure_level == "multiplier":
             energies[1] = energies[1] + trial[-1] * p
         residual = ngs.CF(0)
         self.p_dt = ngs.Parameter(0.0)
@@ -361,16 +359,15 @@ class Problem:
             for i in range(d):
                 for k in fes.Range(i):
                     self.freedofs[k] = False
-        if self._shift_pressure:
+        if self.pressure_level == "shift":
             # pin the pore pressure at the vertex farthest from the origin, the bead centre (P1 DOFs = vertices)
             pdofs = fes.Range(self.ip)
             pts = np.array([v.point for v in mesh.vertices])
-            far = int(np.argmax(np.einsum("ij,ij->i", pts, pts)))
-            self._pinned_pressure_dof = pdofs.start + far
-            self.freedofs[self._pinned_pressure_dof] = False
-            self._pressure_mass = ngs.LinearForm(fes.TestFunction()[self.ip] * ngs.dx).Assemble().vec.FV().NumPy()[
-                pdofs.start:pdofs.stop].copy()
+            self.freedofs[pdofs.start + int(np.argmax(np.einsum("ij,ij->i", pts, pts)))] = False
+            # mean(p) = w · p with w_i = ∫ φ_i dX / |Ω| (the P1 basis is a partition of unity)
+            mass = ngs.LinearForm(fes.TestFunction()[self.ip] * ngs.dx).Assemble().vec.FV().NumPy()
             self._pressure_slice = slice(pdofs.start, pdofs.stop)
+            self._pressure_mean_weights = mass[self._pressure_slice] / np.sum(mass[self._pressure_slice])
         self.free = np.array(list(self.freedofs), dtype=bool)
         self._prescribed = []
         scratch = ngs.GridFunction(fes)
@@ -531,9 +528,9 @@ class Problem:
         the free equations do not see a constant pressure, but the reactions weighted by 1 − φ_b (Eq. 42)
         do, and the last residual of a Newton solve is the one its reactions are read from.
         """
-        if self._shift_pressure:
+        if self.pressure_level == "shift":
             p = self.gf.vec.FV().NumPy()[self._pressure_slice]
-            p -= float(np.dot(self._pressure_mass, p) / np.sum(self._pressure_mass))
+            p -= float(np.dot(self._pressure_mean_weights, p))
         t0 = time.perf_counter()
         self.a.Apply(self.gf.vec, self.res)
         self.stats["assembly_time"] += time.perf_counter() - t0

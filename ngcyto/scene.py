@@ -209,7 +209,7 @@ class Scene:
         if not isinstance(self.symmetric, bool):
             raise ValueError(f"symmetric={self.symmetric!r}: expected true or false")
         if self.quadrature_degree is not None:
-            lo = 2 * (2 if self.discretization == "taylor-hood" else 1)
+            lo = 2 * self.displacement_order
             v = self.quadrature_degree
             allowed = f"allowed even degrees {lo}, {lo + 2}, …, 12 for discretization={self.discretization!r}"
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not float(v).is_integer():
@@ -245,6 +245,11 @@ class Scene:
         object.__setattr__(self, "output_times", times)
 
     # ------------------------------------------------------------------ derived
+    @property
+    def displacement_order(self) -> int:
+        """Polynomial order of the displacement (and of the geometry): 2 for Taylor–Hood, 1 for P1."""
+        return 2 if self.discretization == "taylor-hood" else 1
+
     @property
     def has_fluid_flow(self) -> bool:
         """True when the pore fluid moves (finite τ_pe): a pore-pressure diffusion equation is built."""

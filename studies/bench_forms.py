@@ -92,7 +92,7 @@ if __name__ == "__main__":
             if limited:
                 r = simulate(Scene(output_times=()), compile="fast")
             else:  # OpenBLAS with its default pool (what simulate() ran before it held it to one thread)
-                r = _simulate(Scene(output_times=()), EXPERIMENTS["bead-pull"], False, "fast", None, None, "auto",
-                              None, None, True)
+                r = _simulate(scene=Scene(output_times=()), experiment=None, progress=False, compile="fast", mesh=None,
+                              vtk_dir=None, linear_solver="auto", callback=None, problem=None, jacobian_reuse=True)
             print(f"  {n} NGSolve thread(s), OpenBLAS {'1 thread ' if limited else 'default  '}: "
                   f"{time.perf_counter() - t0:5.1f} s  E_A {r.apparent_modulus:.7f}", flush=True)
