@@ -184,7 +184,9 @@ def resolve_linear_solver(name: str) -> str:
     if _AUTO_SOLVER is None:
         from netgen.geom2d import unit_square
 
-        m = ngs.Mesh(unit_square.GenerateMesh(maxh=0.5))
+        # maxh 0.2: 17 interior DOFs.  The probe used maxh 0.5 until 2026-12-16, which has no free DOF:
+        # PARDISO rejects an empty matrix ("phase 12: -1"), so "auto" never chose it even with MKL installed
+        m = ngs.Mesh(unit_square.GenerateMesh(maxh=0.2))
         fes = ngs.H1(m, order=1, dirichlet=".*")
         u, v = fes.TnT()
         a = ngs.BilinearForm(u * v * ngs.dx).Assemble()
@@ -286,9 +288,13 @@ class Problem:
         if self.has_history:
             hs = self.irs ** (d * d)
             self.Sve_old, self.Shyp_old, self._tmp = (ngs.GridFunction(hs) for _ in range(3))
-            Sve = self._as_matrix(self.Sve_old)
-            Shyp = self._as_matrix(self.Shyp_old)
-            H = self.p_decay * Sve - self.p_wtheta * Shyp
+            # H = e^(−Δt/τ) S_ve^n − wθ S_hyp^n (Eq. 40) held as point values in one GridFunction, set by
+            # _update_history_tensor whenever Δt or the history changes, rather than as the expression
+            # p_decay·S_ve − p_wtheta·S_hyp: the Variation linearization evaluates every GridFunction of
+            # the energy once per pair of proxy components, and reading 4 components instead of 8 made
+            # the skeleton energy's linearization 1.5× cheaper (studies/bench_forms.py)
+            self.history_tensor = ngs.GridFunction(hs)
+            H = self._as_matrix(self.history_tensor)
         elif s.isochoric_split == "j-2" and s.theta_ve > 0:
             # no relaxation: S_ve = θ (S_hyp − S_hyp(I)); S_hyp(I) ≠ 0 for the literal split
             H = -s.theta_ve * self._reference_stress()
@@ -502,6 +508,7 @@ class Problem:
         if self.has_history:
             self.Sve_old.vec.FV().NumPy()[:] = cp[2]
             self.Shyp_old.vec.FV().NumPy()[:] = cp[3]
+            self._update_history_tensor()
 
     def snapshot(self) -> np.ndarray:
         return self.gf.vec.FV().NumPy().copy()
@@ -520,6 +527,19 @@ class Problem:
         if self.brinkman:
             self.p_tau_pe.Set(s.tau_pe)
             self.p_tau_vis.Set(s.tau_vis)
+        self._update_history_tensor()
+
+    def _update_history_tensor(self) -> None:
+        """H = e^(−Δt/τ_ve) S_ve^n − wθ S_hyp^n (Eq. 40), the history frozen during a step.
+
+        Point values at the integration points, so plain vector arithmetic; called whenever the
+        step weights (:meth:`set_step`) or the history (:meth:`commit`, :meth:`rollback`,
+        :meth:`initialize`) change.
+        """
+        if self.has_history:
+            h = self.history_tensor.vec.FV().NumPy()
+            h[:] = self.p_decay.Get() * self.Sve_old.vec.FV().NumPy()
+            h -= self.p_wtheta.Get() * self.Shyp_old.vec.FV().NumPy()
 
     def _residual_norm(self) -> float:
         """Assemble the residual at the current iterate; keep the unmasked copy for reactions.
@@ -679,6 +699,7 @@ class Problem:
             sve *= self.p_decay.Get()
             sve += self.p_wtheta.Get() * (snew - shyp_old)
             shyp_old[:] = snew
+            self._update_history_tensor()
         self.gf_old.vec.data = self.gf.vec
 
     def initialize(self) -> None:
@@ -691,6 +712,7 @@ class Problem:
         if self.has_history:
             self.Sve_old.vec[:] = 0
             self.Shyp_old.Interpolate(self._S_hyp_flat)
+            self._update_history_tensor()
 
     def advance(self, t0: float, t1: float, depth: int = 0, failure_dir: str | None = None) -> None:
         """Step from t0 to t1, halving the step (recursively, bounded) when Newton fails."""

@@ -7,6 +7,8 @@ time of ``AssembleLinearization`` and of one residual evaluation (``Apply``) for
   default degree 4 (6 points);
 * the pressure level: the Lagrange multiplier (``pressure_level="multiplier"``) against the pinned-and-shifted level;
 * the step energy written as one ``Variation`` term against the two terms the Problem builds (same Jacobian, checked);
+* the skeleton energy's history tensor H read from two GridFunctions (S_ve^n, S_hyp^n, combined in the expression)
+  against the one GridFunction the Problem keeps (same Jacobian, checked);
 
 and then the default scene run with 1 and 2 NGSolve threads, with OpenBLAS held to one thread (as ``simulate`` runs)
 and left to its default pool (``ngcyto.simulate._simulate``, the unwrapped run).
@@ -23,7 +25,7 @@ from threadpoolctl import threadpool_limits
 from ngcyto import Scene, simulate
 from ngcyto.experiments import EXPERIMENTS
 from ngcyto.kinematics import deformation_gradient
-from ngcyto.problem import Problem, mixture_step_energy
+from ngcyto.problem import Problem, mixture_step_energy, skeleton_step_energy
 
 THREADS = int(sys.argv[sys.argv.index("--threads") + 1]) if "--threads" in sys.argv else 1
 
@@ -81,6 +83,23 @@ if __name__ == "__main__":
         print(f"{name:44s} {pb.ndof:6d} {lin:9.1f} {res:8.1f}", flush=True)
     m1, m2 = whole.mat.AsVector().FV().NumPy(), split.mat.AsVector().FV().NumPy()
     print(f"  one term vs two terms: max |Jacobian difference| {np.max(np.abs(m1 - m2)):.1e} of {np.max(np.abs(m1)):.1e}")
+    # the skeleton energy with the history tensor H read from two GridFunctions (the expression
+    # p_decay·S_ve − p_wtheta·S_hyp, until 2026-12-16) against the one GridFunction the Problem keeps
+    pb = rows["quadrature degree 4 (6 points, default)"]
+    trial = pb.fes.TrialFunction()
+    F = deformation_gradient(ngs.CF(tuple(ngs.grad(trial[i]) for i in range(d)), dims=(d, d)))
+    H_two = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
+    hist = {}
+    for name, H in (("history from two GridFunctions", H_two), ("history from one GridFunction (default)",
+                                                                 pb._as_matrix(pb.history_tensor))):
+        hist[name] = ngs.BilinearForm(pb.fes, symmetric=False)
+        hist[name] += ngs.Variation(skeleton_step_energy(F, pb.scene, H, pb.p_wtheta).Compile(realcompile=True,
+                                                                                              wait=True) * pb.dxq)
+    for name, a in hist.items():  # skeleton energy term alone
+        lin, res = timing(pb, a)
+        print(f"{name:44s} {pb.ndof:6d} {lin:9.1f} {res:8.1f}", flush=True)
+    m1, m2 = (a.mat.AsVector().FV().NumPy() for a in hist.values())
+    print(f"  two vs one GridFunction: max |Jacobian difference| {np.max(np.abs(m1 - m2)):.1e} of {np.max(np.abs(m1)):.1e}")
 
     from ngcyto.simulate import _simulate
 

@@ -28,11 +28,14 @@ import ngsolve as ngs
 from threadpoolctl import threadpool_limits
 
 from ngcyto import Scene, simulate
+from ngcyto.problem import resolve_linear_solver
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--compile", default="real", choices=("none", "fast", "real"))
 parser.add_argument("--quick", action="store_true", help="draft and standard meshes only")
 parser.add_argument("--threads", type=int, default=1, help="NGSolve threads (TaskManager)")
+parser.add_argument("--linear-solver", default="auto", choices=("auto", "umfpack", "pardiso"),
+                    help="'auto': PARDISO when NGSolve finds MKL (pip install mkl), else UMFPACK")
 args = parser.parse_args()
 
 MESHES = {
@@ -65,7 +68,7 @@ def floor_linearization(problem, repeats: int = 5) -> float:
 
 if __name__ == "__main__":
     ngs.SetNumThreads(args.threads)
-    print(f"compile={args.compile!r}, regime V, loading with the preset's adaptive steps, {args.threads} thread(s); ms per Newton iteration (plain Newton), "
+    print(f"linear solver {resolve_linear_solver(args.linear_solver)}, compile={args.compile!r}, regime V, loading with the preset's adaptive steps, {args.threads} thread(s); ms per Newton iteration (plain Newton), "
           "then ms of nonlinear solving per step, plain Newton against chord steps (jacobian_reuse)")
     print(f"{'mesh':16s} {'DOFs':>6s} {'lins':>4s} {'linearize':>9s} {'residuals':>9s} {'fact+solve':>10s} "
           f"{'iteration':>9s} {'ratio':>6s} {'floor':>6s} | {'step plain':>10s} {'step chord':>10s} {'speed-up':>8s} "
@@ -73,7 +76,7 @@ if __name__ == "__main__":
     for name, scene in MESHES.items():
         scene = scene.replace(hold_time=0.0, output_times=(), tau_ve=1.0, tau_pe=1.0)
         kept = {}
-        r = simulate(scene, compile=args.compile, jacobian_reuse=False,
+        r = simulate(scene, compile=args.compile, jacobian_reuse=False, linear_solver=args.linear_solver,
                      callback=lambda pb, t: kept.setdefault("pb", pb))
         st = r.stats
         # per linearized iteration: the Newton iterations and the predictor's linearization + solve
