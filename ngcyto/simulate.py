@@ -29,8 +29,8 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     jacobian_reuse : try the factorization at hand (chord step) before linearizing again
         (:meth:`Problem.newton`); same tolerance, fewer linearizations.  ``False``: plain Newton.
     threads : NGSolve threads for this run (``TaskManager``; parallel assembly and residuals); ``None``
-        keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS is held to one
-        thread during the run either way: its pool spins between calls and takes the cores the
+        keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS (and MKL, when
+        PARDISO is used) is held to one thread during the run either way: its pool spins between calls and takes the cores the
         TaskManager needs — 2 NGSolve threads ran the default scene in 15.8 s with it, 3.6 s without
         (README "Cost of a Newton iteration").
     """
@@ -38,6 +38,11 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         raise ValueError(f"threads={threads!r}: expected a positive integer (or None for NGSolve's setting)")
     from threadpoolctl import threadpool_limits
 
+    from .problem import resolve_linear_solver
+
+    # resolved before the BLAS limit is entered: the PARDISO probe is what loads MKL, and threadpoolctl
+    # limits only the libraries loaded when its context opens
+    linear_solver = resolve_linear_solver(linear_solver)
     saved = ngs.GetNumThreads()
     if threads is not None:
         ngs.SetNumThreads(threads)

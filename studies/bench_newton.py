@@ -11,11 +11,13 @@ at each step's start, the predictor's, and one per iteration plus line-search tr
 The same loading is then rerun with chord steps (``jacobian_reuse=True``, the default) and the nonlinear
 solve time per step of the two is compared, with the difference of their E_A.
 
-The last column, the *floor*, is the linearization of a quadratic energy ½|∇u|² + ½p² on the same
-spaces and quadrature — NGSolve's element loop with the cheapest possible integrand: no constitutive
-law can be linearized faster than that by ``Variation``.
+The *floor* is the linearization of a quadratic energy ½|∇u|² + ½p² on the same spaces and
+quadrature — NGSolve's element loop with the cheapest possible integrand: no constitutive law can be
+linearized faster than that by ``Variation``; *fl.ratio* is the ratio an iteration would reach with the
+floor in place of the real linearization.  With MKL installed (``pip install mkl``) every mesh is run
+with UMFPACK and PARDISO side by side.
 
-    python studies/bench_newton.py [--compile real|fast|none] [--quick] [--threads 1]
+    python studies/bench_newton.py [--compile real|fast|none] [--quick] [--threads 1] [--linear-solver auto]
 
 One process, one NGSolve thread by default (as a sweep worker runs; ``--threads 2`` as a single run
 on this machine's two cores: the assembly is parallel, UMFPACK's factorization is not), meshes side
@@ -35,7 +37,7 @@ parser.add_argument("--compile", default="real", choices=("none", "fast", "real"
 parser.add_argument("--quick", action="store_true", help="draft and standard meshes only")
 parser.add_argument("--threads", type=int, default=1, help="NGSolve threads (TaskManager)")
 parser.add_argument("--linear-solver", default="auto", choices=("auto", "umfpack", "pardiso"),
-                    help="'auto': PARDISO when NGSolve finds MKL (pip install mkl), else UMFPACK")
+                    help="'auto' (default): UMFPACK and PARDISO side by side when MKL is installed, else UMFPACK")
 args = parser.parse_args()
 
 MESHES = {
@@ -66,33 +68,44 @@ def floor_linearization(problem, repeats: int = 5) -> float:
     return (time.perf_counter() - t0) / repeats
 
 
+def solvers() -> list[str]:
+    if args.linear_solver != "auto":
+        return [args.linear_solver]
+    # both direct solvers side by side when MKL is installed (PARDISO), else UMFPACK alone
+    return ["umfpack", "pardiso"] if resolve_linear_solver("auto") == "pardiso" else ["umfpack"]
+
+
 if __name__ == "__main__":
     ngs.SetNumThreads(args.threads)
-    print(f"linear solver {resolve_linear_solver(args.linear_solver)}, compile={args.compile!r}, regime V, loading with the preset's adaptive steps, {args.threads} thread(s); ms per Newton iteration (plain Newton), "
-          "then ms of nonlinear solving per step, plain Newton against chord steps (jacobian_reuse)")
-    print(f"{'mesh':16s} {'DOFs':>6s} {'lins':>4s} {'linearize':>9s} {'residuals':>9s} {'fact+solve':>10s} "
-          f"{'iteration':>9s} {'ratio':>6s} {'floor':>6s} | {'step plain':>10s} {'step chord':>10s} {'speed-up':>8s} "
-          f"{'E_A diff':>8s}")
+    print(f"compile={args.compile!r}, regime V, loading with the preset's adaptive steps, {args.threads} thread(s); "
+          "ms per Newton iteration (plain Newton), then ms of nonlinear solving per step, plain Newton against chord "
+          "steps (jacobian_reuse)")
+    print(f"{'mesh':16s} {'solver':8s} {'DOFs':>6s} {'lins':>4s} {'linearize':>9s} {'residuals':>9s} "
+          f"{'fact+solve':>10s} {'iteration':>9s} {'ratio':>6s} {'floor':>6s} {'fl.ratio':>8s} | {'step plain':>10s} "
+          f"{'step chord':>10s} {'speed-up':>8s} {'E_A diff':>8s}")
     for name, scene in MESHES.items():
         scene = scene.replace(hold_time=0.0, output_times=(), tau_ve=1.0, tau_pe=1.0)
-        kept = {}
-        r = simulate(scene, compile=args.compile, jacobian_reuse=False, linear_solver=args.linear_solver,
-                     callback=lambda pb, t: kept.setdefault("pb", pb))
-        st = r.stats
-        # per linearized iteration: the Newton iterations and the predictor's linearization + solve
-        it = max(st["newton_iterations"] + st["predictor_solves"], 1)
-        lin = st["linearization_time"] / it
-        res = (st["assembly_time"] - st["linearization_time"]) / it
-        fs = st["solve_time"] / it
-        total = lin + res + fs
-        with ngs.TaskManager(), threadpool_limits(1, user_api="blas"):  # as simulate() runs its forms
-            fl = floor_linearization(kept["pb"])
-        rc = simulate(scene, compile=args.compile, jacobian_reuse=True, problem=kept["pb"])
-        step_plain = (st["assembly_time"] + st["solve_time"]) / st["nsteps"]
-        step_chord = (rc.stats["assembly_time"] + rc.stats["solve_time"]) / rc.stats["nsteps"]
-        dE = rc.apparent_modulus / r.apparent_modulus - 1
-        print(f"{name:16s} {st['ndof']:6d} {it:4d} {1e3 * lin:9.1f} {1e3 * res:9.1f} {1e3 * fs:10.1f} "
-              f"{1e3 * total:9.1f} {total / fs:6.2f} {1e3 * fl:6.1f} | {1e3 * step_plain:10.1f} {1e3 * step_chord:10.1f} "
-              f"{step_plain / step_chord:8.2f} {dE:8.1e}", flush=True)
+        for solver in solvers():
+            kept = {}
+            r = simulate(scene, compile=args.compile, jacobian_reuse=False, linear_solver=solver,
+                         callback=lambda pb, t: kept.setdefault("pb", pb))
+            st = r.stats
+            # per linearized iteration: the Newton iterations and the predictor's linearization + solve
+            it = max(st["newton_iterations"] + st["predictor_solves"], 1)
+            lin = st["linearization_time"] / it
+            res = (st["assembly_time"] - st["linearization_time"]) / it
+            fs = st["solve_time"] / it
+            total = lin + res + fs
+            with ngs.TaskManager(), threadpool_limits(1, user_api="blas"):  # as simulate() runs its forms
+                fl = floor_linearization(kept["pb"])
+            rc = simulate(scene, compile=args.compile, jacobian_reuse=True, problem=kept["pb"], linear_solver=solver)
+            step_plain = (st["assembly_time"] + st["solve_time"]) / st["nsteps"]
+            step_chord = (rc.stats["assembly_time"] + rc.stats["solve_time"]) / rc.stats["nsteps"]
+            dE = rc.apparent_modulus / r.apparent_modulus - 1
+            print(f"{name:16s} {solver:8s} {st['ndof']:6d} {it:4d} {1e3 * lin:9.1f} {1e3 * res:9.1f} {1e3 * fs:10.1f} "
+                  f"{1e3 * total:9.1f} {total / fs:6.2f} {1e3 * fl:6.1f} {(fl + res + fs) / fs:8.2f} | "
+                  f"{1e3 * step_plain:10.1f} {1e3 * step_chord:10.1f} {step_plain / step_chord:8.2f} {dE:8.1e}",
+                  flush=True)
     print("ratio = iteration / (factorization + solve), target <= 1.5; floor = linearization of a quadratic energy; "
+          "fl.ratio = the ratio with the floor in place of the linearization (a constitutive law that cost nothing); "
           "a step includes the tangent predictor (one linearization + factorization)")

@@ -160,17 +160,50 @@ def test_residual_skeleton_force_converges_faster_than_boundary_integral():
     assert moves_res.max() < moves_bnd.max() / 3
 
 
-def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch):
+def _pardiso_installed() -> bool:
+    import importlib.metadata
+
+    try:
+        importlib.metadata.distribution("mkl")
+        return True
+    except importlib.metadata.PackageNotFoundError:
+        return False
+
+
+SOLVERS = ["umfpack", pytest.param("pardiso", marks=pytest.mark.skipif(not _pardiso_installed(),
+                                                                         reason="MKL not installed (pip install mkl)"))]
+
+
+@pytest.mark.parametrize("linear_solver", SOLVERS)
+def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch, linear_solver):
     """The Jacobian is refactored with ``Update()`` (symbolic analysis kept) while its pattern is the
     same; the run must equal one that builds a new factorization every Newton iteration."""
     from ngcyto.problem import Problem
 
     scene = Scene(**COARSE)
-    reused = simulate(scene)
+    reused = simulate(scene, linear_solver=linear_solver)
     monkeypatch.setattr(Problem, "_factor", lambda self: self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver))
-    fresh = simulate(scene)
+    fresh = simulate(scene, linear_solver=linear_solver)
     assert reused.stats["newton_iterations"] == fresh.stats["newton_iterations"]
     np.testing.assert_allclose(reused.force, fresh.force, rtol=1e-9, atol=1e-14)
+
+
+def test_auto_picks_pardiso_exactly_when_mkl_is_installed():
+    """``linear_solver="auto"``: PARDISO when NGSolve can load MKL (the ``mkl`` wheel), else UMFPACK.
+    (Until 2026-12-16 the probe factorized a matrix with no free DOF, which PARDISO rejects, so "auto"
+    never chose it.)"""
+    from ngcyto.problem import resolve_linear_solver
+
+    assert resolve_linear_solver("auto") == ("pardiso" if _pardiso_installed() else "umfpack")
+
+
+@pytest.mark.skipif(not _pardiso_installed(), reason="MKL not installed (pip install mkl)")
+def test_pardiso_and_umfpack_give_the_same_run():
+    scene = Scene(**COARSE)
+    a, b = (simulate(scene, linear_solver=ls) for ls in ("umfpack", "pardiso"))
+    assert a.stats["newton_iterations"] == b.stats["newton_iterations"]
+    np.testing.assert_allclose(a.force, b.force, rtol=1e-8, atol=1e-13)
+    assert b.apparent_modulus == pytest.approx(a.apparent_modulus, rel=1e-8)
 
 
 def test_unknown_linear_solver_is_a_named_error():
