@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from .problem import LINEAR_SOLVERS
 from .scene import Scene
 
 
@@ -35,7 +36,7 @@ def _run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     try:
         result = simulate(scene, progress=not args.quiet, compile=args.compile, vtk_dir=str(out / "fields"),
-                          threads=args.threads)
+                          threads=args.threads, linear_solver=args.linear_solver)
     except (ConvergenceError, StepSizeError) as exc:
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
@@ -168,6 +169,9 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--threads", type=_positive_int, default=os.cpu_count() or 1,
                      help="NGSolve threads (TaskManager; default: the number of cores)")
+    run.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default="auto",
+                     help="direct solver of the Newton systems (default auto: PARDISO when MKL is installed, "
+                          "pip install 'ngcyto[pardiso]', else UMFPACK)")
     run.set_defaults(func=_run)
 
     sw = sub.add_parser("sweep", help="run a parameter sweep (regime diagram), resumable",

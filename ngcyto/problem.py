@@ -23,6 +23,7 @@ P1 stabilization (:mod:`ngcyto.stabilization`) are residual terms.
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -30,6 +31,12 @@ from typing import Callable
 import numpy as np
 import ngsolve as ngs
 from ngsolve.comp import IntegrationRuleSpace
+
+# MKL (PARDISO) reads its threading layer when NGSolve first loads it.  A run holds MKL to one thread
+# (simulate), and with the default Intel layer the idle OpenMP pool of libiomp5 slowed NGSolve's
+# multithreaded assembly; the sequential layer loads no OpenMP runtime (studies/bench_solvers.py).
+# setdefault: a user's own choice stands.
+os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
 
 from .brinkman import brinkman_flux_residual, brinkman_residual
 from .darcy import darcy_residual

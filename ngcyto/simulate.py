@@ -47,7 +47,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     if threads is not None:
         ngs.SetNumThreads(threads)
     try:
-        with threadpool_limits(1, user_api="blas"):
+        with threadpool_limits(1):  # BLAS (OpenBLAS, MKL) and OpenMP (MKL's libiomp5) pools
             return _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver, callback, problem,
                              jacobian_reuse)
     finally:
