@@ -43,6 +43,13 @@ def test_cli_rejects_bad_thread_count(tmp_path):
     assert proc.returncode == 2 and "--threads" in proc.stderr and not (tmp_path / "o").exists()
 
 
+def test_cli_rejects_unknown_linear_solver(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "ngcyto.cli", "run", "--linear-solver", "mumps", "--out",
+                           str(tmp_path / "o")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "--linear-solver" in proc.stderr and "umfpack" in proc.stderr
+    assert not (tmp_path / "o").exists()
+
+
 def test_simulate_threads_is_validated_and_restored():
     import ngsolve as ngs
     import pytest
