@@ -30,8 +30,8 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         (:meth:`Problem.newton`); same tolerance, fewer linearizations.  ``False``: plain Newton.
     threads : NGSolve threads for this run (``TaskManager``; parallel assembly and residuals); ``None``
         keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS (and MKL, when
-        PARDISO is used) is held to one thread during the run either way: its pool spins between calls and takes the cores the
-        TaskManager needs — 2 NGSolve threads ran the default scene in 15.8 s with it, 3.6 s without
+        PARDISO is used) is held to one thread during the run either way: its pool spins between calls
+        and takes the cores the TaskManager needs — 2 NGSolve threads ran the default scene in 15.8 s with it, 3.6 s without
         (README "Cost of a Newton iteration").
     """
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
@@ -47,7 +47,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     if threads is not None:
         ngs.SetNumThreads(threads)
     try:
-        with threadpool_limits(1):  # BLAS (OpenBLAS, MKL) and OpenMP (MKL's libiomp5) pools
+        with threadpool_limits(1):  # every BLAS pool (OpenBLAS, MKL) and an OpenMP runtime if one is loaded
             return _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver, callback, problem,
                              jacobian_reuse)
     finally:
