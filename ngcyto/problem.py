@@ -32,12 +32,6 @@ import numpy as np
 import ngsolve as ngs
 from ngsolve.comp import IntegrationRuleSpace
 
-# MKL (PARDISO) reads its threading layer when NGSolve first loads it.  A run holds MKL to one thread
-# (simulate), and with the default Intel layer the idle OpenMP pool of libiomp5 slowed NGSolve's
-# multithreaded assembly; the sequential layer loads no OpenMP runtime (studies/bench_solvers.py).
-# setdefault: a user's own choice stands.
-os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
-
 from .brinkman import brinkman_flux_residual, brinkman_residual
 from .darcy import darcy_residual
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
@@ -45,6 +39,12 @@ from .materials import network_energy, pore_fluid_energy, pore_fluid_pressure
 from .scene import Scene
 from .stabilization import stabilization_modulus, stabilization_residual
 from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff, step_energy
+
+# MKL (PARDISO) reads its threading layer when NGSolve first loads it.  A run holds MKL to one thread
+# (simulate), and with the default Intel layer the idle OpenMP pool of libiomp5 slowed NGSolve's
+# multithreaded assembly; the sequential layer loads no OpenMP runtime (studies/bench_solvers.py).
+# setdefault: a user's own choice stands.
+os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
 
 
 def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:

@@ -50,7 +50,7 @@ def loaded(scene, **kw):
 
 def timing(pb, a=None):
     a = a or pb.a
-    with ngs.TaskManager(), threadpool_limits(1, user_api="blas"):
+    with ngs.TaskManager(), threadpool_limits(1):
         return median_ms(lambda: a.AssembleLinearization(pb.gf.vec)), median_ms(lambda: a.Apply(pb.gf.vec, pb.res))
 
 

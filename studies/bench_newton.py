@@ -96,7 +96,7 @@ if __name__ == "__main__":
             res = (st["assembly_time"] - st["linearization_time"]) / it
             fs = st["solve_time"] / it
             total = lin + res + fs
-            with ngs.TaskManager(), threadpool_limits(1, user_api="blas"):  # as simulate() runs its forms
+            with ngs.TaskManager(), threadpool_limits(1):  # as simulate() runs its forms
                 fl = floor_linearization(kept["pb"])
             rc = simulate(scene, compile=args.compile, jacobian_reuse=True, problem=kept["pb"], linear_solver=solver)
             step_plain = (st["assembly_time"] + st["solve_time"]) / st["nsteps"]
