@@ -37,6 +37,7 @@ from .darcy import darcy_residual
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
 from .materials import network_energy, pore_fluid_energy, pore_fluid_pressure
 from .scene import Scene
+from .seven_field import drained_boundary_flux, seven_field_residual
 from .stabilization import stabilization_modulus, stabilization_residual
 from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff, step_energy
 
@@ -47,17 +48,18 @@ from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff
 os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
 
 
-def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:
+def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell: bool = True) -> ngs.CoefficientFunction:
     """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
 
     Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) and Ψ_fl is Eq. 19 with
-    ΔV_f = J − 1 (Eq. 26).
+    ΔV_f = J − 1 (Eq. 26).  ``pore_shell=False`` leaves Ψ_fl out: the seven-field system
+    (:mod:`ngcyto.seven_field`) carries ΔV_f as an unknown and p_fl through Eq. 36d instead.
     """
     wtheta = scene.theta_ve if wtheta is None else wtheta
     C = right_cauchy_green(F)
     psi_hyp = network_energy(C, scene.alpha, scene.isochoric_split)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
-    return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r)
+    return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r) if pore_shell else psi_skel
 
 
 def constraint_energy(F, p) -> ngs.CoefficientFunction:
@@ -240,16 +242,27 @@ class Problem:
         s = scene
 
         comps = [ngs.H1(mesh, order=self.order_u, dirichlet=bc.displacement_dirichlet[i]) for i in range(d)]
+        self.seven_field = s.formulation == "seven-field"
+        if self.seven_field and pressure_level == "shift":
+            raise ValueError("pressure_level='shift' with formulation='seven-field': pinning a pore-pressure DOF "
+                             "removes one row of the L2 projection Eq. 36d and leaves a spurious pressure mode "
+                             "(Newton stalls); use 'multiplier' or 'auto'")
         # the resolved level: None (the level is set by the boundary), "shift" or "multiplier"
         self.pressure_level = None
         if bc.mean_zero_pressure:
-            null_mode = pressure_level != "multiplier" and self._constant_pressure_is_null_mode(comps)
+            # seven-field: the multiplier (see the error above; measured: a singular value 1e-7 of the largest)
+            null_mode = pressure_level != "multiplier" and not self.seven_field \
+                and self._constant_pressure_is_null_mode(comps)
             if pressure_level == "shift" and not null_mode:
                 raise ValueError("pressure_level='shift': a constant pore pressure is not a null mode of this problem "
                                  "(the displacement is free on part of the boundary), so ∫ p_pore dX = 0 is a real "
                                  "constraint; use 'multiplier' or 'auto'")
             self.pressure_level = "shift" if null_mode else "multiplier"
         spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
+        # the paper's system (Scene.formulation): p, ΔV_f and w as unknowns after p_pore, all P1
+        if self.seven_field:
+            self.i_p, self.i_dvf, self.i_w = d + 1, d + 2, d + 3
+            spaces += [ngs.H1(mesh, order=1) for _ in range(2 + d)]
         self.brinkman = s.has_brinkman
         if self.brinkman:
             # Taylor–Hood: P2 w / P1 p (Stokes-stable); P1-stabilized: MINI (P1 + cubic bubble) for w
@@ -312,16 +325,37 @@ class Problem:
         # costly skeleton energy (Köry network, history, pore shell) should see only the d² components
         # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.2× cheaper for the
         # energy part (studies/bench_forms.py; README "Cost of a Newton iteration").
-        energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
+        if self.seven_field:  # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it)
+            energies = [skeleton_step_energy(F, s, H, self.p_wtheta, pore_shell=False),
+                        constraint_energy(F, trial[self.i_p])]
+        else:
+            energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
         if self.pressure_level == "multiplier":
             energies[1] = energies[1] + trial[-1] * p
         residual = ngs.CF(0)
+        boundary_residual = None
         self.p_dt = ngs.Parameter(0.0)
         if s.has_fluid_flow:
             u_old_grad = ngs.CF(tuple(ngs.grad(self.gf_old.components[i]) for i in range(d)), dims=(d, d))
             F_theta = deformation_gradient(self.theta * grad_u + (1 - self.theta) * u_old_grad)
             J_old = jacobian(deformation_gradient(u_old_grad))
-            if self.brinkman:
+            if self.seven_field:
+                old = self.gf_old.components
+                w = ngs.CF(tuple(trial[self.i_w + i] for i in range(d)))
+                w_old = ngs.CF(tuple(old[self.i_w + i] for i in range(d)))
+                fields = dict(p=trial[self.i_p], dvf=trial[self.i_dvf], p_pore=p, w=w, grad_p_pore=ngs.grad(p),
+                              w_theta=self.theta * w + (1 - self.theta) * w_old, dvf_old=old[self.i_dvf])
+                tests = dict(p=test[self.i_p], dvf=test[self.i_dvf], grad_dvf=ngs.grad(test[self.i_dvf]), p_pore=q,
+                             w=ngs.CF(tuple(test[self.i_w + i] for i in range(d))))
+                self.p_inv_tau_pe = ngs.Parameter(1 / s.tau_pe)
+                residual = residual + seven_field_residual(F, F_theta, fields, tests, s.h_over_r, self.p_dt,
+                                                           self.p_inv_tau_pe)
+                if bc.pressure_dirichlet:
+                    drained = ngs.GridFunction(ngs.FacetFESpace(mesh, order=0))
+                    drained.Set(1.0, definedon=mesh.Boundaries(bc.pressure_dirichlet))
+                    boundary_residual = drained_boundary_flux(F_theta, fields["w_theta"], tests["dvf"], drained,
+                                                              self.p_dt)
+            elif self.brinkman:
                 iw = self.iw
                 w = ngs.CF(tuple(trial[iw + i] for i in range(d)))
                 wt = ngs.CF(tuple(test[iw + i] for i in range(d)))
@@ -345,8 +379,11 @@ class Problem:
             # (J − J_old) + Δt·flux = 0, so its consistent per-step form stabilizes the pressure increment.
             # Stabilizing p itself added a pressure Laplacian at *every step*: the solution then depended
             # on the number of steps (a zero-length step changed it) and adaptive steps could not converge.
-            grad_dp = ngs.grad(p) - ngs.grad(self.gf_old.components[self.ip])
-            residual = residual + stabilization_residual(F, grad_dp, ngs.grad(q), s.alpha_s, mu)
+            # Eq. 37 stabilizes the equation of the hydrostatic pressure: p_pore in the reduced form
+            # (p = p_pore − p_fl(J) with J elementwise constant for P1, so ∇p = ∇p_pore), p itself here
+            ic = self.i_p if self.seven_field else self.ip
+            grad_dp = ngs.grad(trial[ic]) - ngs.grad(self.gf_old.components[ic])
+            residual = residual + stabilization_residual(F, grad_dp, ngs.grad(test[ic]), s.alpha_s, mu)
 
         if extra_residual is not None:
             residual = residual + extra_residual(trial, test)
@@ -358,11 +395,15 @@ class Problem:
         if compile != "none":
             energies = [e.Compile(realcompile=realc, wait=True) for e in energies]
             residual = residual.Compile(realcompile=realc, wait=True)
+            if boundary_residual is not None:
+                boundary_residual = boundary_residual.Compile(realcompile=realc, wait=True)
         self.a = a = ngs.BilinearForm(fes, symmetric=False)
         for e in energies:
             a += ngs.Variation(e * self.dxq)
         if has_residual:
             a += residual * self.dxq
+        if boundary_residual is not None:
+            a += boundary_residual * ngs.dx(element_boundary=True)
         for tr, par in self._tractions:
             a += -par * ngs.InnerProduct(ngs.CF(tuple(tr.vector)), v_test) * ngs.ds(definedon=mesh.Boundaries(tr.region))
 
@@ -445,8 +486,14 @@ class Problem:
         self.J_cf = J = jacobian(F)
         self.u_cf = ngs.CF(tuple(gf.components[i] for i in range(d)))
         self.p_pore_cf = gf.components[self.ip]
-        self.p_fl_cf = pore_fluid_pressure(J, s.h_over_r)
-        self.p_cf = self.p_pore_cf - self.p_fl_cf  # skeleton pressure (Eq. 28)
+        if self.seven_field:  # the unknowns themselves: p, and p_fl of ΔV_f (Eq. 36d)
+            self.volume_change_cf = gf.components[self.i_dvf]
+            self.p_fl_cf = pore_fluid_pressure(1 + self.volume_change_cf, s.h_over_r)
+            self.p_cf = gf.components[self.i_p]
+        else:
+            self.volume_change_cf = J - 1  # ΔV_f (Eq. 26)
+            self.p_fl_cf = pore_fluid_pressure(J, s.h_over_r)
+            self.p_cf = self.p_pore_cf - self.p_fl_cf  # skeleton pressure (Eq. 28)
         self.phi_cf = porosity(J, s.phi0)
         self.S_hyp_cf = second_piola_kirchhoff(self.psi_hyp, C)
         if self.brinkman:
@@ -531,6 +578,8 @@ class Problem:
         self.p_wtheta.Set(w * s.theta_ve)
         self.p_dt_tau.Set(dt / s.tau_pe if s.has_fluid_flow else 0.0)
         self.p_dt.Set(dt)
+        if self.seven_field:
+            self.p_inv_tau_pe.Set(1 / s.tau_pe)
         if self.brinkman:
             self.p_tau_pe.Set(s.tau_pe)
             self.p_tau_vis.Set(s.tau_vis)
