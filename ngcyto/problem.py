@@ -330,9 +330,14 @@ class Problem:
                         constraint_energy(F, trial[self.i_p])]
         else:
             energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
-        if self.pressure_level == "multiplier":
-            energies[1] = energies[1] + trial[-1] * p
         residual = ngs.CF(0)
+        if self.pressure_level == "multiplier" and self.seven_field:
+            # ∫ p_pore = 0 with the multiplier in the rows of Eq. 36b: a bordered system is regular only if the
+            # multiplier's column is not in the range of the Jacobian, whose left null vector is 1 on the 36b and
+            # 36c rows; in the 36d rows (what λ p_pore in the energy gives) it is, and p came out garbage
+            residual = residual + trial[-1] * test[self.i_p] + test[-1] * p
+        elif self.pressure_level == "multiplier":
+            energies[1] = energies[1] + trial[-1] * p
         boundary_residual = None
         self.p_dt = ngs.Parameter(0.0)
         if s.has_fluid_flow:
@@ -379,11 +384,16 @@ class Problem:
             # (J − J_old) + Δt·flux = 0, so its consistent per-step form stabilizes the pressure increment.
             # Stabilizing p itself added a pressure Laplacian at *every step*: the solution then depended
             # on the number of steps (a zero-length step changed it) and adaptive steps could not converge.
-            # Eq. 37 stabilizes the equation of the hydrostatic pressure: p_pore in the reduced form
-            # (p = p_pore − p_fl(J) with J elementwise constant for P1, so ∇p = ∇p_pore), p itself here
-            ic = self.i_p if self.seven_field else self.ip
-            grad_dp = ngs.grad(trial[ic]) - ngs.grad(self.gf_old.components[ic])
-            residual = residual + stabilization_residual(F, grad_dp, ngs.grad(test[ic]), s.alpha_s, mu)
+            if self.seven_field:
+                # Eq. 37 literally: the seven-field volume constraint (Eq. 36b) holds at each time, not per
+                # step, so the perturbation acts on p itself.  On the increment (as in the reduced form) nothing
+                # holds p's checkerboard mode, which then alternates from step to step: adaptive steps stopped
+                # at the first step of regimes II, V and VII on the draft mesh (error estimate 0.06–0.15)
+                grad_dp = ngs.grad(trial[self.i_p])
+                residual = residual + stabilization_residual(F, grad_dp, ngs.grad(test[self.i_p]), s.alpha_s, mu)
+            else:
+                grad_dp = ngs.grad(p) - ngs.grad(self.gf_old.components[self.ip])
+                residual = residual + stabilization_residual(F, grad_dp, ngs.grad(q), s.alpha_s, mu)
 
         if extra_residual is not None:
             residual = residual + extra_residual(trial, test)

@@ -91,9 +91,9 @@ class Scene:
         projection (bead traction force) is not singular; higher degrees only cost (README "Quadrature").
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
     formulation : ``"reduced"`` (default: u and p_pore, the other fields eliminated exactly) or
-        ``"seven-field"``, the paper's monolithic system of Eqs. 36a–e / 37 (u, p, ΔV_f, p_pore, w, all
-        P1: Darcy scenes with ``discretization="p1-stabilized"`` only); kept to measure what the reduction
-        buys (README "Unknowns each scene builds").
+        ``"seven-field"``, the paper's monolithic system of Eqs. 36a–e / 37 (u, p, ΔV_f, p_pore, w; P1 for
+        all but u — all P1 with ``"p1-stabilized"``, the paper's elements; Darcy scenes only); kept to
+        measure what the reduction buys (README "Unknowns each scene builds").
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
         :mod:`ngcyto.stepping`) or a positive number.
     dt_tolerance : adaptive steps: allowed local error of the observables (bead forces), relative
@@ -218,12 +218,6 @@ class Scene:
                 got = "tau_pe=inf (no pore flow)" if not self.has_fluid_flow else f"tau_vis={self.tau_vis!r} (Brinkman)"
                 raise ValueError(f"formulation='seven-field': the paper's seven-field system is built for Darcy flow "
                                  f"only (finite tau_pe, tau_vis omitted), got {got}; use formulation='reduced'")
-            if self.discretization != "p1-stabilized":
-                # the projected volume constraint (Eq. 36b, p̃ ∈ P1) leaves the part of J − 1 orthogonal to P1
-                # without bulk stiffness (Ψ_fl sees ΔV_f, the network is isochoric): with P2 u that part is a
-                # zero-energy mode (measured: E_A −0.16 at h_bead 0.025, README "Unknowns each scene builds")
-                raise ValueError(f"formulation='seven-field' needs discretization='p1-stabilized' (the paper's P1 "
-                                 f"elements for all seven fields), got discretization={self.discretization!r}")
         if not isinstance(self.symmetric, bool):
             raise ValueError(f"symmetric={self.symmetric!r}: expected true or false")
         if self.quadrature_degree is not None:

@@ -1,7 +1,7 @@
 """The paper's seven-field system (Eqs. 36a–e, 37), kept to measure what the reduction buys.
 
 Unknowns u, p (skeleton pressure), ΔV_f, p_pore, w (d components): d + 3 + d scalar fields, 7 in 2D,
-all P1 (the paper's discretization; :class:`ngcyto.Scene` explains why not Taylor–Hood).  Eq. 36a is the
+P1 except u (P2 for Taylor–Hood; all P1 with P1-stabilized, the paper's discretization).  Eq. 36a is the
 u-derivative of the step energy Ψ_skel,step(C) − p (J − 1) (the pore-shell energy Ψ_fl is *not* in it:
 the fluid pressure enters through Eq. 36d), differentiated by ``Variation`` like the reduced form's; its p-derivative
 −(J − 1) p̃ is completed to Eq. 36b by the ΔV_f p̃ term here.  The remaining equations, one step of
