@@ -6,7 +6,7 @@
 # a sixteenth of its tolerance (second order in Δt: ≈ Δt/4), and what does each cost?  Also the Pareto
 # axes (issue 6 item 4), each one change from "standard": a coarser mesh (h_bead 0.05), the paper's fixed
 # Eq. 41 step, backward Euler instead of the midpoint rule, P1-stabilized instead of Taylor–Hood (and P1
-# at h/2).
+# at h/2), the paper's seven-field system instead of the reduced one (Taylor–Hood and all-P1).
 #
 # Every run is a point in a content-addressed store (`studies/out/presets/`, resumable), computed by
 # two worker processes; the wall times are per point (one process, one NGSolve thread each).
@@ -47,12 +47,16 @@ SETTINGS["paper-dt"] = dict(h_bead=std["h_bead"], h_far=std["h_far"], layer_refi
 SETTINGS["backward-euler"] = dict(std, time_integrator="backward-euler")
 SETTINGS["p1"] = dict(std, discretization="p1-stabilized")
 SETTINGS["p1-h/2"] = dict(std, discretization="p1-stabilized", h_bead=std["h_bead"] / 2, h_far=std["h_far"] / 2)
+# the paper's seven-field system (Eqs. 36a–e, 37) instead of the reduced (u, p_pore): with Taylor–Hood u, and
+# all-P1 as the paper ran it (against the "p1" row)
+SETTINGS["seven-field"] = dict(std, formulation="seven-field")
+SETTINGS["seven-field-p1"] = dict(std, discretization="p1-stabilized", formulation="seven-field")
 # E_A (Eq. 45) is a property of the loading phase alone, so the reference stops at the end of loading
 SETTINGS["reference"] = dict(std, h_bead=std["h_bead"] / 4, h_far=std["h_far"] / 4,
                              dt_tolerance=std["dt_tolerance"] / 16, hold_time=0.0)
 REGIMES = dict(BASELINE_POINTS)
 if QUICK:  # CI: coarse meshes on a small domain, two regimes, no paper-dt
-    coarse = {"draft": 0.4, "standard": 0.3, "publication": 0.2, "p1": 0.3, "reference": 0.1}
+    coarse = {"draft": 0.4, "standard": 0.3, "publication": 0.2, "p1": 0.3, "seven-field": 0.3, "reference": 0.1}
     SETTINGS = {k: dict(v, h_bead=coarse[k], h_far=5.0 if k != "reference" else 2.5) for k, v in SETTINGS.items()
                 if k in coarse}
     REGIMES = {k: REGIMES[k] for k in ("V", "VII")}

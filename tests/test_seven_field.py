@@ -1,0 +1,129 @@
+"""The paper's seven-field system (``formulation="seven-field"``, Eqs. 36a–e, 37) against the reduced one.
+
+It is a second discretization of the same model, kept to measure what the reduction buys: it must linearize
+to the derivative of its residual, converge to Terzaghi's solution, approach the reduced form under
+refinement on the bead pull, and build exactly the extra unknowns it claims.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from ngcyto import Scene, simulate, terzaghi
+from ngcyto.experiments import EXPERIMENTS
+from ngcyto.problem import Problem
+
+from test_terzaghi import TIMES, base_scene, pressure_profile
+
+BEAD = dict(domain_size=10.0, h_far=1.0, hold_time=0.0, output_times=(), dt=0.02)
+
+
+def test_scene_rejects_the_seven_field_system_without_darcy_flow():
+    with pytest.raises(ValueError, match="formulation='seven-field'.*tau_pe=inf"):
+        Scene(formulation="seven-field", tau_pe=math.inf)
+    with pytest.raises(ValueError, match="formulation='seven-field'.*Brinkman"):
+        Scene(formulation="seven-field", tau_vis=1e-4)
+    with pytest.raises(ValueError, match="formulation='seven'.*allowed values"):
+        Scene(formulation="seven")
+
+
+def test_pinned_pressure_level_is_refused_for_the_seven_field_system():
+    sc = Scene(formulation="seven-field", **BEAD, h_bead=0.2)
+    exp = EXPERIMENTS[sc.experiment]
+    with pytest.raises(ValueError, match="pressure_level='shift' with formulation='seven-field'"):
+        Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level="shift")
+
+
+@pytest.mark.parametrize("experiment", ["bead-pull", "confined-compression"])
+@pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
+def test_linearization_is_the_derivative_of_the_residual(experiment, discretization):
+    """AssembleLinearization against central differences of Apply at a loaded state with history (the bead
+    pull: the mean-zero multiplier; confined compression: the drained-boundary flux of Eq. 36c)."""
+    kw = dict(BEAD, h_bead=0.2) if experiment == "bead-pull" else dict(h_bead=0.25, h_far=1.0, load=1e-2,
+                                                                        hold_time=0.05, dt=0.01, output_times=())
+    sc = Scene(experiment=experiment, formulation="seven-field", discretization=discretization, tau_ve=1.0, **kw)
+    exp = EXPERIMENTS[sc.experiment]
+    pb = Problem(sc, exp.mesh(sc), exp.boundary_spec(sc))
+    simulate(sc, problem=pb)
+    pb.set_step(0.01)  # the state of the last step as old state, a new step's weights
+    rng = np.random.default_rng(1)
+    x = pb.gf.vec.FV().NumPy()
+    x += 1e-3 * np.max(np.abs(x)) * rng.standard_normal(x.size)
+    pb.a.AssembleLinearization(pb.gf.vec)
+    dx = rng.standard_normal(x.size)
+    jd = pb.gf.vec.CreateVector()
+    v = pb.gf.vec.CreateVector()
+    v.FV().NumPy()[:] = dx
+    jd.data = pb.a.mat * v
+    eps = 1e-6
+    r = []
+    for sgn in (1, -1):
+        x += sgn * eps * dx
+        out = pb.gf.vec.CreateVector()
+        pb.a.Apply(pb.gf.vec, out)
+        r.append(out.FV().NumPy().copy())
+        x -= sgn * eps * dx
+    fd = (r[0] - r[1]) / (2 * eps)
+    err = np.linalg.norm(fd - jd.FV().NumPy()) / np.linalg.norm(fd)
+    assert err < 1e-6, err
+
+
+@pytest.fixture(scope="module")
+def terzaghi_runs():
+    runs = {}
+    for disc in ("taylor-hood", "p1-stabilized"):
+        for h, dt in ((0.1, 0.01), (0.05, 0.0025)):
+            sc = base_scene(h, dt, formulation="seven-field", discretization=disc)
+            runs[(disc, h)] = pressure_profile(sc, h, dt)
+    return runs
+
+
+@pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
+def test_seven_field_system_converges_to_terzaghi(terzaghi_runs, discretization):
+    """Settlement within 2 % and pore pressure within 1 % of the series at h = 0.05, both improving from h = 0.1.
+
+    (The reduced form: 0.4 % and 0.5 %, tests/test_terzaghi.py — the drained top's flux goes through the
+    projected w of Eq. 36e here.)"""
+    s_err, p_err = [], []
+    for h in (0.1, 0.05):
+        r, samples = terzaghi_runs[(discretization, h)]
+        sc = r.scene
+        s_inf = sc.load * sc.column_height / terzaghi.constrained_modulus(sc)
+        s_err.append(np.abs(r.settlement - terzaghi.settlement(r.time, sc))[1:].max() / s_inf)
+        ys = np.linspace(0.0, sc.column_height * 0.999, 21)
+        p_err.append(max(np.abs(samples[T] - terzaghi.pore_pressure(ys, T, sc)).max() / sc.load for T in TIMES))
+    assert s_err[1] < 0.02 and s_err[1] < 0.75 * s_err[0], s_err
+    assert p_err[1] < 0.01 and p_err[1] < 0.5 * p_err[0], p_err
+
+
+def test_seven_field_approaches_the_reduced_form_on_refinement():
+    """Same model, two discretizations: the E_A gap shrinks with h (−2.1 % → −0.6 %; on a coarser mesh still,
+    h_bead 0.2, it is −1.5 %: not yet asymptotic); the mean-zero multiplier is 0 at the solution (its column
+    sits on the left null vector of the Jacobian: consistent, not a source)."""
+    gaps = []
+    for h in (0.1, 0.05):
+        mesh = dict(BEAD, h_bead=h, h_far=10 * h)
+        red = simulate(Scene(**mesh))
+        kept = {}
+        sev = simulate(Scene(formulation="seven-field", **mesh), callback=lambda pb, t: kept.setdefault("pb", pb))
+        gaps.append(abs(sev.apparent_modulus / red.apparent_modulus - 1))
+        pb = kept["pb"]
+        assert pb.pressure_level == "multiplier"
+        x = pb.gf.vec.FV().NumPy()
+        p = x[pb.fes.Range(pb.ip).start:pb.fes.Range(pb.ip).stop]
+        assert abs(x[-1]) < 1e-8 * np.abs(p).max()
+        assert np.all(np.abs(sev.force - red.force) < 0.1 * np.abs(red.force).max())
+    assert gaps[1] < 0.01 and gaps[1] < 0.5 * gaps[0], gaps
+
+
+@pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
+def test_seven_field_builds_p_volume_change_and_velocity_on_the_vertices(discretization):
+    sc = Scene(h_bead=0.2, discretization=discretization, **BEAD)
+    exp = EXPERIMENTS[sc.experiment]
+    mesh = exp.mesh(sc)
+    red = Problem(sc, mesh, exp.boundary_spec(sc))
+    sev = Problem(sc.replace(formulation="seven-field"), mesh, exp.boundary_spec(sc))
+    d = mesh.dim
+    # p, ΔV_f and the d components of w, all P1 (one DOF per vertex), and the multiplier instead of a pinned DOF
+    assert sev.ndof - red.ndof == (2 + d) * mesh.nv + 1
+    assert (red.pressure_level, sev.pressure_level) == ("shift", "multiplier")
