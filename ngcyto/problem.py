@@ -9,6 +9,8 @@ finite τ_pe (Darcy)         u, p_pore  (one p_pore DOF pinned, then shifted, if
 τ_pe = ∞ (impermeable)      u, p       (incompressible; no fluid equation)
 finite τ_ve and θ_ve > 0    + history S_ve^n, S_hyp^n at integration points (not unknowns)
 τ_ve = ∞ or θ_ve = 0        no history
+formulation="seven-field"   u, p, ΔV_f, p_pore, w (the paper's Eqs. 36a–e, 37; Darcy only;
+                            :mod:`ngcyto.seven_field`), the mean-zero level by a multiplier
 ==========================  ==========================================================
 
 The paper's seven fields (u, p, ΔV_f, p_pore, w) reduce exactly to (u, p_pore):

@@ -14,6 +14,7 @@ One process; configurations side by side in one run, ratios from the same run.
 """
 import argparse
 import time
+import timeit
 
 import numpy as np
 import ngsolve as ngs
@@ -31,13 +32,8 @@ args = parser.parse_args()
 
 
 def median_ms(f, n=7):
-    f()
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(ts))
+    f()  # warm-up: first-call allocations
+    return 1e3 * float(np.median(timeit.repeat(f, number=1, repeat=n)))
 
 
 def measure(scene):
