@@ -262,9 +262,11 @@ class Problem:
             self.pressure_level = "shift" if null_mode else "multiplier"
         spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
         # the paper's system (Scene.formulation): p, ΔV_f and w as unknowns after p_pore, all P1
-        if self.seven_field:
+        # five-field: the same without w (Darcy's law is explicit, so w is eliminated exactly)
+        self.five_field = s.formulation == "five-field"
+        if self.seven_field or self.five_field:
             self.i_p, self.i_dvf, self.i_w = d + 1, d + 2, d + 3
-            spaces += [ngs.H1(mesh, order=1) for _ in range(2 + d)]
+            spaces += [ngs.H1(mesh, order=1) for _ in range(2 + (d if self.seven_field else 0))]
         self.brinkman = s.has_brinkman
         if self.brinkman:
             # Taylor–Hood: P2 w / P1 p (Stokes-stable); P1-stabilized: MINI (P1 + cubic bubble) for w
@@ -330,6 +332,14 @@ class Problem:
         if self.seven_field:  # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it)
             energies = [skeleton_step_energy(F, s, H, self.p_wtheta, pore_shell=False),
                         constraint_energy(F, trial[self.i_p])]
+        elif self.five_field:
+            # Π = Ψ_skel,step − p (J − 1 − ΔV_f) − p_pore ΔV_f + Ψ_fl(ΔV_f): its δΔV_f is Eq. 36d, δp Eq. 36b, δu
+            # Eq. 36a; δp_pore (−ΔV_f q̃) plus the Darcy residual is Eq. 36c with w eliminated.  Three terms, so the
+            # costly ones see few proxy components (see the reduced form's split below)
+            dvf = trial[self.i_dvf]
+            energies = [skeleton_step_energy(F, s, H, self.p_wtheta, pore_shell=False),
+                        constraint_energy(F, trial[self.i_p]),
+                        (trial[self.i_p] - p) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)]
         else:
             energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
         residual = ngs.CF(0)
@@ -386,7 +396,7 @@ class Problem:
             # (J − J_old) + Δt·flux = 0, so its consistent per-step form stabilizes the pressure increment.
             # Stabilizing p itself added a pressure Laplacian at *every step*: the solution then depended
             # on the number of steps (a zero-length step changed it) and adaptive steps could not converge.
-            if self.seven_field:
+            if self.seven_field or self.five_field:
                 # Eq. 37 literally: the seven-field volume constraint (Eq. 36b) holds at each time, not per
                 # step, so the perturbation acts on p itself.  On the increment (as in the reduced form) nothing
                 # holds p's checkerboard mode, which then alternates from step to step: adaptive steps stopped
@@ -433,6 +443,11 @@ class Problem:
             # mean(p) = w · p with w_i = ∫ φ_i dX / |Ω| (the P1 basis is a partition of unity)
             mass = ngs.LinearForm(fes.TestFunction()[self.ip] * ngs.dx).Assemble().vec.FV().NumPy()
             self._pressure_slice = slice(pdofs.start, pdofs.stop)
+            # the null mode: a constant added to p_pore, and in the five-field system to p with it (Eq. 36d)
+            self._shifted = [self._pressure_slice]
+            if self.five_field:
+                r = fes.Range(self.i_p)
+                self._shifted.append(slice(r.start, r.stop))
             self._pressure_mean_weights = mass[self._pressure_slice] / np.sum(mass[self._pressure_slice])
         self.free = np.array(list(self.freedofs), dtype=bool)
         self._prescribed = []
@@ -498,7 +513,7 @@ class Problem:
         self.J_cf = J = jacobian(F)
         self.u_cf = ngs.CF(tuple(gf.components[i] for i in range(d)))
         self.p_pore_cf = gf.components[self.ip]
-        if self.seven_field:  # the unknowns themselves: p, and p_fl of ΔV_f (Eq. 36d)
+        if self.seven_field or self.five_field:  # the unknowns themselves: p, and p_fl of ΔV_f (Eq. 36d)
             self.volume_change_cf = gf.components[self.i_dvf]
             self.p_fl_cf = pore_fluid_pressure(1 + self.volume_change_cf, s.h_over_r)
             self.p_cf = gf.components[self.i_p]
@@ -617,8 +632,10 @@ class Problem:
         do, and the last residual of a Newton solve is the one its reactions are read from.
         """
         if self.pressure_level == "shift":
-            p = self.gf.vec.FV().NumPy()[self._pressure_slice]
-            p -= float(np.dot(self._pressure_mean_weights, p))
+            x = self.gf.vec.FV().NumPy()
+            mean = float(np.dot(self._pressure_mean_weights, x[self._pressure_slice]))
+            for sl in self._shifted:
+                x[sl] -= mean
         t0 = time.perf_counter()
         self.a.Apply(self.gf.vec, self.res)
         self.stats["assembly_time"] += time.perf_counter() - t0

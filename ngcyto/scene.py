@@ -24,7 +24,7 @@ INTEGRATORS = ("midpoint", "backward-euler")
 STAB_MODULI = ("filament", "eq38")
 EXPERIMENTS = ("bead-pull", "confined-compression")
 PREDICTORS = ("tangent", "none")
-FORMULATIONS = ("reduced", "seven-field")
+FORMULATIONS = ("reduced", "seven-field", "five-field")
 
 # Mesh and time-stepping presets (issue 6; error and cost measured by studies/presets.py, see README
 # "Quality presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for
@@ -93,7 +93,9 @@ class Scene:
     formulation : ``"reduced"`` (default: u and p_pore, the other fields eliminated exactly) or
         ``"seven-field"``, the paper's monolithic system of Eqs. 36a–e / 37 (u, p, ΔV_f, p_pore, w; P1 for
         all but u — all P1 with ``"p1-stabilized"``, the paper's elements; Darcy scenes only); kept to
-        measure what the reduction buys (README "Unknowns each scene builds").
+        measure what the reduction buys (README "Unknowns each scene builds"); ``"five-field"``, the same
+        without w (u, p, ΔV_f, p_pore; Taylor–Hood only): Darcy's w eliminated exactly, the pore-shell energy
+        of the P1 volume change ΔV_f instead of the pointwise J − 1 (README "Quality presets").
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
         :mod:`ngcyto.stepping`) or a positive number.
     dt_tolerance : adaptive steps: allowed local error of the observables (bead forces), relative
@@ -213,11 +215,16 @@ class Scene:
         choice("time_integrator", INTEGRATORS)
         choice("newton_predictor", PREDICTORS)
         choice("formulation", FORMULATIONS)
-        if self.formulation == "seven-field":
+        if self.formulation != "reduced":
             if not (self.has_fluid_flow and not self.has_brinkman):
                 got = "tau_pe=inf (no pore flow)" if not self.has_fluid_flow else f"tau_vis={self.tau_vis!r} (Brinkman)"
-                raise ValueError(f"formulation='seven-field': the paper's seven-field system is built for Darcy flow "
-                                 f"only (finite tau_pe, tau_vis omitted), got {got}; use formulation='reduced'")
+                raise ValueError(f"formulation={self.formulation!r}: built for Darcy flow only (finite tau_pe, "
+                                 f"tau_vis omitted), got {got}; use formulation='reduced'")
+            if self.formulation == "five-field" and self.discretization != "taylor-hood":
+                # measured: with P1 and Eq. 37 on p the Terzaghi settlement error grew under refinement
+                # (0.96 % → 1.20 % from h = 0.1 to 0.05); the seven-field system is the paper's all-P1 one
+                raise ValueError(f"formulation='five-field' needs discretization='taylor-hood', got "
+                                 f"{self.discretization!r} (use 'seven-field' for the paper's all-P1 system)")
         if not isinstance(self.symmetric, bool):
             raise ValueError(f"symmetric={self.symmetric!r}: expected true or false")
         if self.quadrature_degree is not None:

@@ -52,11 +52,16 @@ SETTINGS["p1-h/2"] = dict(std, discretization="p1-stabilized", h_bead=std["h_bea
 SETTINGS["seven-field"] = dict(std, formulation="seven-field")
 SETTINGS["seven-field-p1"] = dict(std, discretization="p1-stabilized", formulation="seven-field")
 SETTINGS["seven-field-h0.05"] = dict(SETTINGS["h0.05"], formulation="seven-field")  # its curve: a coarser mesh
+# the five-field system (the seven without w, eliminated exactly): its curve from h_bead 0.05 to "standard"
+SETTINGS["five-field-h0.05"] = dict(SETTINGS["h0.05"], formulation="five-field")
+SETTINGS["five-field"] = dict(std, formulation="five-field")
+SETTINGS["five-field-standard"] = dict(QUALITY_PRESETS["standard"], formulation="five-field")
 # E_A (Eq. 45) is a property of the loading phase alone, so the reference stops at the end of loading
 SETTINGS["reference"] = dict(std, h_bead=std["h_bead"] / 4, h_far=std["h_far"] / 4,
                              dt_tolerance=std["dt_tolerance"] / 16, hold_time=0.0)
 # the same reference with the seven-field system: two discretizations of one model must share their limit
 SETTINGS["seven-field-reference"] = dict(SETTINGS["reference"], formulation="seven-field")
+SETTINGS["five-field-reference"] = dict(SETTINGS["reference"], formulation="five-field")
 REGIMES = dict(BASELINE_POINTS)
 if QUICK:  # CI: coarse meshes on a small domain, two regimes, no paper-dt
     coarse = {"draft": 0.4, "standard": 0.3, "publication": 0.2, "p1": 0.3, "seven-field": 0.3, "reference": 0.1}

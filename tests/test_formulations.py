@@ -1,8 +1,9 @@
-"""The paper's seven-field system (``formulation="seven-field"``, Eqs. 36a–e, 37) against the reduced one.
+"""The paper's seven-field system (``formulation="seven-field"``, Eqs. 36a–e, 37) and the five-field one (the
+same with Darcy's w eliminated) against the reduced one.
 
-It is a second discretization of the same model, kept to measure what the reduction buys: it must linearize
-to the derivative of its residual, converge to Terzaghi's solution, approach the reduced form under
-refinement on the bead pull, and build exactly the extra unknowns it claims.
+They are further discretizations of the same model: each must linearize to the derivative of its residual,
+converge to Terzaghi's solution, approach the reduced form under refinement on the bead pull, and build
+exactly the extra unknowns it claims.
 """
 import math
 
@@ -21,6 +22,10 @@ BEAD = dict(domain_size=10.0, h_far=1.0, hold_time=0.0, output_times=(), dt=0.02
 def test_scene_rejects_the_seven_field_system_without_darcy_flow():
     with pytest.raises(ValueError, match="formulation='seven-field'.*tau_pe=inf"):
         Scene(formulation="seven-field", tau_pe=math.inf)
+    with pytest.raises(ValueError, match="formulation='five-field'.*tau_pe=inf"):
+        Scene(formulation="five-field", tau_pe=math.inf)
+    with pytest.raises(ValueError, match="formulation='five-field' needs discretization='taylor-hood'"):
+        Scene(formulation="five-field", discretization="p1-stabilized")
     with pytest.raises(ValueError, match="formulation='seven-field'.*Brinkman"):
         Scene(formulation="seven-field", tau_vis=1e-4)
     with pytest.raises(ValueError, match="formulation='seven'.*allowed values"):
@@ -34,14 +39,17 @@ def test_pinned_pressure_level_is_refused_for_the_seven_field_system():
         Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level="shift")
 
 
+CASES = [("seven-field", "taylor-hood"), ("seven-field", "p1-stabilized"), ("five-field", "taylor-hood")]
+
+
 @pytest.mark.parametrize("experiment", ["bead-pull", "confined-compression"])
-@pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
-def test_linearization_is_the_derivative_of_the_residual(experiment, discretization):
+@pytest.mark.parametrize("formulation, discretization", CASES)
+def test_linearization_is_the_derivative_of_the_residual(experiment, discretization, formulation):
     """AssembleLinearization against central differences of Apply at a loaded state with history (the bead
     pull: the mean-zero multiplier; confined compression: the drained-boundary flux of Eq. 36c)."""
     kw = dict(BEAD, h_bead=0.2) if experiment == "bead-pull" else dict(h_bead=0.25, h_far=1.0, load=1e-2,
                                                                         hold_time=0.05, dt=0.01, output_times=())
-    sc = Scene(experiment=experiment, formulation="seven-field", discretization=discretization, tau_ve=1.0, **kw)
+    sc = Scene(experiment=experiment, formulation=formulation, discretization=discretization, tau_ve=1.0, **kw)
     exp = EXPERIMENTS[sc.experiment]
     pb = Problem(sc, exp.mesh(sc), exp.boundary_spec(sc))
     simulate(sc, problem=pb)
@@ -71,22 +79,22 @@ def test_linearization_is_the_derivative_of_the_residual(experiment, discretizat
 @pytest.fixture(scope="module")
 def terzaghi_runs():
     runs = {}
-    for disc in ("taylor-hood", "p1-stabilized"):
+    for form, disc in CASES:
         for h, dt in ((0.1, 0.01), (0.05, 0.0025)):
-            sc = base_scene(h, dt, formulation="seven-field", discretization=disc)
-            runs[(disc, h)] = pressure_profile(sc, h, dt)
+            sc = base_scene(h, dt, formulation=form, discretization=disc)
+            runs[(form, disc, h)] = pressure_profile(sc, h, dt)
     return runs
 
 
-@pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
-def test_seven_field_system_converges_to_terzaghi(terzaghi_runs, discretization):
+@pytest.mark.parametrize("formulation, discretization", CASES)
+def test_converges_to_terzaghi(terzaghi_runs, discretization, formulation):
     """Settlement within 2 % and pore pressure within 1 % of the series at h = 0.05, both improving from h = 0.1.
 
-    (The reduced form: 0.4 % and 0.5 %, tests/test_terzaghi.py — the drained top's flux goes through the
-    projected w of Eq. 36e here.)"""
+    (The reduced form: 0.4 % and 0.5 %, tests/test_terzaghi.py; the seven-field system's drained top drains
+    through the projected w of Eq. 36e.)"""
     s_err, p_err = [], []
     for h in (0.1, 0.05):
-        r, samples = terzaghi_runs[(discretization, h)]
+        r, samples = terzaghi_runs[(formulation, discretization, h)]
         sc = r.scene
         s_inf = sc.load * sc.column_height / terzaghi.constrained_modulus(sc)
         s_err.append(np.abs(r.settlement - terzaghi.settlement(r.time, sc))[1:].max() / s_inf)
@@ -96,28 +104,34 @@ def test_seven_field_system_converges_to_terzaghi(terzaghi_runs, discretization)
     assert p_err[1] < 0.01 and p_err[1] < 0.5 * p_err[0], p_err
 
 
-def test_seven_field_approaches_the_reduced_form_on_refinement():
-    """Same model, two discretizations: the E_A gap shrinks with h (−2.1 % → −0.6 %; on a coarser mesh still,
-    h_bead 0.2, it is −1.5 %: not yet asymptotic); the mean-zero multiplier is 0 at the solution (its column
-    sits on the left null vector of the Jacobian: consistent, not a source)."""
+@pytest.mark.parametrize("formulation", ["seven-field", "five-field"])
+def test_approaches_the_reduced_form_on_refinement(formulation):
+    """Same model, two discretizations: the E_A gap shrinks with h (seven-field: 2.1 % → 0.6 %; on a coarser
+    mesh still, h_bead 0.2, it is −1.5 %: not yet asymptotic); the seven-field system's mean-zero multiplier is 0
+    at the solution (its column sits on the left null vector of the Jacobian: consistent, not a source)."""
     gaps = []
     for h in (0.1, 0.05):
         mesh = dict(BEAD, h_bead=h, h_far=10 * h)
         red = simulate(Scene(**mesh))
         kept = {}
-        sev = simulate(Scene(formulation="seven-field", **mesh), callback=lambda pb, t: kept.setdefault("pb", pb))
+        sev = simulate(Scene(formulation=formulation, **mesh), callback=lambda pb, t: kept.setdefault("pb", pb))
         gaps.append(abs(sev.apparent_modulus / red.apparent_modulus - 1))
         pb = kept["pb"]
-        assert pb.pressure_level == "multiplier"
-        x = pb.gf.vec.FV().NumPy()
-        p = x[pb.fes.Range(pb.ip).start:pb.fes.Range(pb.ip).stop]
-        assert abs(x[-1]) < 1e-8 * np.abs(p).max()
+        if formulation == "seven-field":
+            assert pb.pressure_level == "multiplier"
+            x = pb.gf.vec.FV().NumPy()
+            p = x[pb.fes.Range(pb.ip).start:pb.fes.Range(pb.ip).stop]
+            assert abs(x[-1]) < 1e-8 * np.abs(p).max()
         assert np.all(np.abs(sev.force - red.force) < 0.1 * np.abs(red.force).max())
-    assert gaps[1] < 0.01 and gaps[1] < 0.5 * gaps[0], gaps
+    # the gap is the two forms' discretization errors together; it halves (at least) with h for both
+    # (five-field: 2.7 % → 1.0 %, larger: it removes the reduced form's pore-shell stiffening, README "Quality presets")
+    assert gaps[1] < 0.5 * gaps[0], gaps
+    if formulation == "seven-field":
+        assert gaps[1] < 0.01, gaps
 
 
 @pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
-def test_seven_field_builds_p_volume_change_and_velocity_on_the_vertices(discretization):
+def test_builds_p_volume_change_and_velocity_on_the_vertices(discretization):
     sc = Scene(h_bead=0.2, discretization=discretization, **BEAD)
     exp = EXPERIMENTS[sc.experiment]
     mesh = exp.mesh(sc)
@@ -127,3 +141,19 @@ def test_seven_field_builds_p_volume_change_and_velocity_on_the_vertices(discret
     # p, ΔV_f and the d components of w, all P1 (one DOF per vertex), and the multiplier instead of a pinned DOF
     assert sev.ndof - red.ndof == (2 + d) * mesh.nv + 1
     assert (red.pressure_level, sev.pressure_level) == ("shift", "multiplier")
+    if discretization == "taylor-hood":
+        fiv = Problem(sc.replace(formulation="five-field"), mesh, exp.boundary_spec(sc))
+        assert fiv.ndof - red.ndof == 2 * mesh.nv  # p and ΔV_f; the level pinned and shifted as in the reduced form
+        assert fiv.pressure_level == "shift"
+
+
+def test_five_field_pinned_level_equals_the_multiplier():
+    """The five-field system's null mode is p_pore and p shifted together: pinning + the joint shift gives the
+    run of the Lagrange multiplier."""
+    sc = Scene(h_bead=0.2, formulation="five-field", tau_ve=1.0, **BEAD)
+    exp = EXPERIMENTS[sc.experiment]
+    runs = [simulate(sc, problem=Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level=lvl))
+            for lvl in ("shift", "multiplier")]
+    for key in ("force", "force_skeleton", "force_pore"):
+        a, b = getattr(runs[0], key), getattr(runs[1], key)
+        assert np.abs(a - b).max() < 1e-6 * np.abs(b).max(), key
