@@ -1,4 +1,4 @@
-"""Benchmark (issue 6 item 4): the paper's seven-field system against the reduced one, side by side.
+"""Benchmark (issue 6 item 4): the paper's seven-field system and the five-field one against the reduced one.
 
 The paper solves Eqs. 36a–e / 37 for u, p, ΔV_f, p_pore and w monolithically; ngcyto eliminates ΔV_f = J − 1,
 p = p_pore − p_fl(J) and Darcy's w exactly and solves for (u, p_pore) (``Scene.formulation``).  For regime V
@@ -6,7 +6,7 @@ p = p_pore − p_fl(J) and Darcy's w exactly and solves for (u, p_pore) (``Scene
 run as ``simulate`` runs it (compiled forms, chord steps, the preset's adaptive steps) and the table gives DOFs,
 the nonzeros of the Jacobian, one linearization and one factorization + solve (median ms at the final state),
 the run's wall time (without meshing, form construction and compilation), its steps and E_A, and the ratios
-seven-field / reduced.
+seven-field / reduced and five-field / reduced (the seven without Darcy's w, Taylor–Hood only).
 
     python studies/bench_formulation.py [--quick] [--threads 1] [--compile real|fast|none]
 
@@ -60,16 +60,17 @@ if __name__ == "__main__":
     for q in qualities:
         for disc in ("taylor-hood", "p1-stabilized"):
             res = {}
-            for form in ("reduced", "seven-field"):
+            # five-field: Taylor–Hood only (Scene refuses it with P1)
+            for form in ("reduced", "five-field", "seven-field") if disc == "taylor-hood" else ("reduced", "seven-field"):
                 sc = Scene.preset(q, tau_ve=1.0, tau_pe=1.0, hold_time=1.0, output_times=(), discretization=disc,
                                   formulation=form)
                 m = res[form] = measure(sc)
                 line = (f"{q:9s} {disc:14s} {form:12s} {m['ndof']:6d} {m['nnz']:8d} {m['lin']:7.1f} {m['fs']:7.1f} "
                         f"{m['wall']:7.2f} {m['steps']:5d} {m['E_A']:9.6f}")
-                if form == "seven-field":
+                if form != "reduced":
                     a, b = res["reduced"], m
                     line += (f" | {b['ndof'] / a['ndof']:5.2f} {b['nnz'] / a['nnz']:5.2f} {b['lin'] / a['lin']:5.2f} "
                              f"{b['fs'] / a['fs']:5.2f} {b['wall'] / a['wall']:5.2f} {b['E_A'] / a['E_A'] - 1:+8.2%}")
                 print(line, flush=True)
-    print("ratios = seven-field / reduced; E_A diff = seven-field against reduced on the same mesh "
+    print("ratios = against reduced; E_A diff = against reduced on the same mesh "
           "(the error against a reference: studies/presets.py)")
