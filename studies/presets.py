@@ -6,7 +6,9 @@
 # a sixteenth of its tolerance (second order in Δt: ≈ Δt/4), and what does each cost?  Also the Pareto
 # axes (issue 6 item 4), each one change from "standard": a coarser mesh (h_bead 0.05), the paper's fixed
 # Eq. 41 step, backward Euler instead of the midpoint rule, P1-stabilized instead of Taylor–Hood (and P1
-# at h/2), the paper's seven-field system instead of the reduced one (Taylor–Hood and all-P1).
+# at h/2), the paper's seven-field system instead of the reduced one (Taylor–Hood and all-P1) and the
+# five-field one (the seven without w) on three meshes, with both at the reference mesh too: two more
+# discretizations of the model, whose references show how far the reduced reference is from the limit.
 #
 # Every run is a point in a content-addressed store (`studies/out/presets/`, resumable), computed by
 # two worker processes; the wall times are per point (one process, one NGSolve thread each).
