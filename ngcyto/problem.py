@@ -11,6 +11,7 @@ finite τ_ve and θ_ve > 0    + history S_ve^n, S_hyp^n at integration points (n
 τ_ve = ∞ or θ_ve = 0        no history
 formulation="seven-field"   u, p, ΔV_f, p_pore, w (the paper's Eqs. 36a–e, 37; Darcy only;
                             :mod:`ngcyto.seven_field`), the mean-zero level by a multiplier
+formulation="five-field"    u, p, ΔV_f, p_pore (the same, w eliminated; Darcy, Taylor–Hood)
 ==========================  ==========================================================
 
 The paper's seven fields (u, p, ΔV_f, p_pore, w) reduce exactly to (u, p_pore):
@@ -54,8 +55,8 @@ def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell:
     """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
 
     Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) and Ψ_fl is Eq. 19 with
-    ΔV_f = J − 1 (Eq. 26).  ``pore_shell=False`` leaves Ψ_fl out: the seven-field system
-    (:mod:`ngcyto.seven_field`) carries ΔV_f as an unknown and p_fl through Eq. 36d instead.
+    ΔV_f = J − 1 (Eq. 26).  ``pore_shell=False`` leaves Ψ_fl out: the seven- and five-field systems
+    (:mod:`ngcyto.seven_field`) carry ΔV_f as an unknown and p_fl through Eq. 36d instead.
     """
     wtheta = scene.theta_ve if wtheta is None else wtheta
     C = right_cauchy_green(F)

@@ -8,7 +8,7 @@ the fluid pressure enters through Eq. 36d), differentiated by ``Variation`` like
 the θ-method multiplied by Δt:
 
     36b   ΔV_f p̃                                          (with −(J − 1) p̃ from the energy)
-    36c   (ΔV_f − ΔV_f^n) ṽ − Δt (J F^{-1} w)_θ · ∇ṽ       (no-penetration: boundary term dropped)
+    36c   (ΔV_f − ΔV_f^n) ṽ − Δt (J F^{-1} w)_θ · ∇ṽ       (+ its boundary term where drained, below)
     36d   (p_pore − p − p_fl(ΔV_f)) p̃_pore                 (Eq. 28 as an L2 projection)
     36e   (w + F^{-T} ∇p_pore / τ_pe) · w̃                  (Darcy, Eq. 34, at t^{n+1})
 
@@ -16,6 +16,9 @@ with (J F^{-1} w)_θ evaluated at F_θ and w_θ = θ w + (1 − θ) w^n, the sam
 reduced Darcy flux.  Eliminating ΔV_f = J − 1, p = p_pore − p_fl and w gives the reduced form of
 :mod:`ngcyto.darcy` exactly in the continuum; discretely the two differ because w is the L2
 projection of the P1 pressure gradient onto continuous P1 — the paper's discretization.
+
+The five-field system (``Scene.formulation = "five-field"``) keeps u, p, ΔV_f, p_pore and eliminates w
+only; it needs nothing here (one energy and the reduced Darcy residual, :class:`ngcyto.problem.Problem`).
 """
 from __future__ import annotations
 
