@@ -342,7 +342,10 @@ class Problem:
                         constraint_energy(F, trial[self.i_p]),
                         (trial[self.i_p] - p) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)]
         else:
-            energies = [skeleton_step_energy(F, s, H, self.p_wtheta), constraint_energy(F, p)]
+            # impermeable (τ_pe = ∞): ΔV_f ≡ 0, so Ψ_fl(J − 1) is 0 in the continuum; pointwise it only stiffens the
+            # part of J − 1 the P1 pressure does not constrain (Scene.pore_shell, README Model choice 16)
+            shell = s.pore_shell == "pointwise" or s.has_fluid_flow
+            energies = [skeleton_step_energy(F, s, H, self.p_wtheta, pore_shell=shell), constraint_energy(F, p)]
         residual = ngs.CF(0)
         if self.pressure_level == "multiplier" and self.seven_field:
             # ∫ p_pore = 0 with the multiplier in the rows of Eq. 36b: a bordered system is regular only if the

@@ -25,6 +25,7 @@ STAB_MODULI = ("filament", "eq38")
 EXPERIMENTS = ("bead-pull", "confined-compression")
 PREDICTORS = ("tangent", "none")
 FORMULATIONS = ("reduced", "seven-field", "five-field")
+PORE_SHELLS = ("auto", "pointwise")
 
 # Mesh and time-stepping presets (issue 6; error and cost measured by studies/presets.py, see README
 # "Quality presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for
@@ -96,6 +97,11 @@ class Scene:
         measure what the reduction buys (README "Unknowns each scene builds"); ``"five-field"``, the same
         without w (u, p, ΔV_f, p_pore; Taylor–Hood only): Darcy's w eliminated exactly, the pore-shell energy
         of the P1 volume change ΔV_f instead of the pointwise J − 1 (README "Quality presets").
+    pore_shell : the reduced form's pore-shell energy Ψ_fl(J − 1) (Eq. 19): ``"auto"`` (default) keeps it where
+        the pore fluid can flow and leaves it out where it cannot (τ_pe = ∞: ΔV_f ≡ 0, so Ψ_fl and its stress
+        vanish in the continuum, while evaluated pointwise it stiffens the part of J − 1 the P1 pressure leaves
+        free — E_A 2.7 % high at h_bead 0.05, README Model choice 16); ``"pointwise"`` keeps it always (until
+        2026-12-16).
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
         :mod:`ngcyto.stepping`) or a positive number.
     dt_tolerance : adaptive steps: allowed local error of the observables (bead forces), relative
@@ -143,6 +149,7 @@ class Scene:
     quadrature_degree: int | None = None
     time_integrator: str = "midpoint"
     formulation: str = "reduced"
+    pore_shell: str = "auto"
     dt: float | str = "paper"
     alpha_cfl: float = 0.5
     dt_tolerance: float = 1e-3
@@ -215,6 +222,7 @@ class Scene:
         choice("time_integrator", INTEGRATORS)
         choice("newton_predictor", PREDICTORS)
         choice("formulation", FORMULATIONS)
+        choice("pore_shell", PORE_SHELLS)
         if self.formulation != "reduced":
             if not (self.has_fluid_flow and not self.has_brinkman):
                 got = "tau_pe=inf (no pore flow)" if not self.has_fluid_flow else f"tau_vis={self.tau_vis!r} (Brinkman)"

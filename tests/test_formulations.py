@@ -157,3 +157,16 @@ def test_five_field_pinned_level_equals_the_multiplier():
     for key in ("force", "force_skeleton", "force_pore"):
         a, b = getattr(runs[0], key), getattr(runs[1], key)
         assert np.abs(a - b).max() < 1e-6 * np.abs(b).max(), key
+
+
+def test_impermeable_scene_does_not_see_the_pore_shell():
+    """τ_pe = ∞: ΔV_f ≡ 0, so E_A must not depend on the shell's H/R.  With the pointwise Ψ_fl(J) (the form before
+    2026-12-16, ``pore_shell="pointwise"``) it did: the shell stiffened the part of J − 1 the P1 pressure leaves free."""
+    def E_A(h_over_r, shell):
+        return simulate(Scene(h_bead=0.1, tau_pe=math.inf, h_over_r=h_over_r, pore_shell=shell, **BEAD)).apparent_modulus
+
+    auto = [E_A(hr, "auto") for hr in (0.077, 0.0077)]
+    pointwise = [E_A(hr, "pointwise") for hr in (0.077, 0.0077)]
+    assert abs(auto[0] / auto[1] - 1) < 1e-4, auto
+    assert pointwise[0] / pointwise[1] - 1 > 1e-3, pointwise  # the stiffening this option removes
+    assert abs(pointwise[1] / auto[1] - 1) < abs(pointwise[0] / auto[0] - 1), (auto, pointwise)
