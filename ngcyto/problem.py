@@ -6,7 +6,7 @@ The unknowns a scene builds ("model only what a scene requires"):
 scene                       unknowns
 ==========================  ==========================================================
 finite τ_pe (Darcy)         u, p_pore  (one p_pore DOF pinned, then shifted, if clamped)
-τ_pe = ∞ (impermeable)      u, p       (incompressible; no fluid equation)
+τ_pe = ∞ (impermeable)      u, p       (incompressible; no fluid equation, no pore shell)
 finite τ_ve and θ_ve > 0    + history S_ve^n, S_hyp^n at integration points (not unknowns)
 τ_ve = ∞ or θ_ve = 0        no history
 formulation="seven-field"   u, p, ΔV_f, p_pore, w (the paper's Eqs. 36a–e, 37; Darcy only;
