@@ -265,7 +265,8 @@ class Problem:
         # the paper's system (Scene.formulation): p, ΔV_f and w as unknowns after p_pore, all P1
         # five-field: the same without w (Darcy's law is explicit, so w is eliminated exactly)
         self.five_field = s.formulation == "five-field"
-        if self.seven_field or self.five_field:
+        self.volume_change_unknown = self.seven_field or self.five_field
+        if self.volume_change_unknown:
             self.i_p, self.i_dvf, self.i_w = d + 1, d + 2, d + 3
             spaces += [ngs.H1(mesh, order=1) for _ in range(2 + (d if self.seven_field else 0))]
         self.brinkman = s.has_brinkman
@@ -330,17 +331,17 @@ class Problem:
         # costly skeleton energy (Köry network, history, pore shell) should see only the d² components
         # of ∇u, not p_pore and the multiplier too.  Same Jacobian to round-off, 1.2× cheaper for the
         # energy part (studies/bench_forms.py; README "Cost of a Newton iteration").
-        if self.seven_field:  # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it)
+        if self.volume_change_unknown:
+            # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it)
             energies = [skeleton_step_energy(F, s, H, self.p_wtheta, pore_shell=False),
                         constraint_energy(F, trial[self.i_p])]
-        elif self.five_field:
-            # Π = Ψ_skel,step − p (J − 1 − ΔV_f) − p_pore ΔV_f + Ψ_fl(ΔV_f): its δΔV_f is Eq. 36d, δp Eq. 36b, δu
-            # Eq. 36a; δp_pore (−ΔV_f q̃) plus the Darcy residual is Eq. 36c with w eliminated.  Three terms, so the
-            # costly ones see few proxy components (see the reduced form's split below)
-            dvf = trial[self.i_dvf]
-            energies = [skeleton_step_energy(F, s, H, self.p_wtheta, pore_shell=False),
-                        constraint_energy(F, trial[self.i_p]),
-                        (trial[self.i_p] - p) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)]
+            if self.five_field:
+                # Π = Ψ_skel,step − p (J − 1 − ΔV_f) − p_pore ΔV_f + Ψ_fl(ΔV_f): its δΔV_f is Eq. 36d, δp Eq. 36b,
+                # δu Eq. 36a; δp_pore (−ΔV_f q̃) plus the Darcy residual (whose (J_n − 1) q̃ equals ΔV_f^n q̃ by
+                # Eq. 36b of the last step) is Eq. 36c with w eliminated.  A third term, so the costly ones see
+                # few proxy components (see the reduced form's split below)
+                dvf = trial[self.i_dvf]
+                energies.append((trial[self.i_p] - p) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r))
         else:
             # impermeable (τ_pe = ∞): ΔV_f ≡ 0, so Ψ_fl(J − 1) is 0 in the continuum; pointwise it only stiffens the
             # part of J − 1 the P1 pressure does not constrain (Scene.pore_shell, README Model choice 16)
@@ -400,7 +401,7 @@ class Problem:
             # (J − J_old) + Δt·flux = 0, so its consistent per-step form stabilizes the pressure increment.
             # Stabilizing p itself added a pressure Laplacian at *every step*: the solution then depended
             # on the number of steps (a zero-length step changed it) and adaptive steps could not converge.
-            if self.seven_field or self.five_field:
+            if self.seven_field:  # (five-field is Taylor–Hood only: no stabilization)
                 # Eq. 37 literally: the seven-field volume constraint (Eq. 36b) holds at each time, not per
                 # step, so the perturbation acts on p itself.  On the increment (as in the reduced form) nothing
                 # holds p's checkerboard mode, which then alternates from step to step: adaptive steps stopped
@@ -517,7 +518,7 @@ class Problem:
         self.J_cf = J = jacobian(F)
         self.u_cf = ngs.CF(tuple(gf.components[i] for i in range(d)))
         self.p_pore_cf = gf.components[self.ip]
-        if self.seven_field or self.five_field:  # the unknowns themselves: p, and p_fl of ΔV_f (Eq. 36d)
+        if self.volume_change_unknown:  # the unknowns themselves: p, and p_fl of ΔV_f (Eq. 36d)
             self.volume_change_cf = gf.components[self.i_dvf]
             self.p_fl_cf = pore_fluid_pressure(1 + self.volume_change_cf, s.h_over_r)
             self.p_cf = gf.components[self.i_p]
