@@ -105,13 +105,14 @@ class ConvergenceError(RuntimeError):
     converged state, saved as ``.npz``) .
     """
 
-    def __init__(self, time: float, dt: float, residuals: list[float], state_file: str | None = None):
+    def __init__(self, time: float, dt: float, residuals: list[float], state_file: str | None = None,
+                 hint: str = "Try a smaller dt, a finer h_bead, or backward-euler."):
         self.time, self.dt, self.residuals, self.state_file = time, dt, list(residuals), state_file
         hist = ", ".join(f"{r:.3e}" for r in residuals)
         msg = f"Newton did not converge at t={time:.6g} with dt={dt:.3e}; residual history [{hist}]"
         if state_file:
             msg += f"; last converged state saved to {state_file}"
-        msg += ". Try a smaller dt, a finer h_bead, or backward-euler."
+        msg += ". " + hint
         super().__init__(msg)
 
 
@@ -177,7 +178,7 @@ def structure_key(scene: Scene) -> tuple:
     """
     fixed = tuple((k, v) for k, v in scene.to_dict().items() if k not in RUNTIME_FIELDS)
     extra = (("has_history", scene.has_history), ("has_fluid_flow", scene.has_fluid_flow),
-             ("has_brinkman", scene.has_brinkman))
+             ("has_brinkman", scene.has_brinkman), ("resolved_formulation", scene.resolved_formulation))
     if not scene.has_history:
         extra += (("theta_ve", scene.theta_ve),)
     return fixed + extra
@@ -245,7 +246,7 @@ class Problem:
         s = scene
 
         comps = [ngs.H1(mesh, order=self.order_u, dirichlet=bc.displacement_dirichlet[i]) for i in range(d)]
-        self.seven_field = s.formulation == "seven-field"
+        self.seven_field = s.resolved_formulation == "seven-field"
         if self.seven_field and pressure_level == "shift":
             raise ValueError("pressure_level='shift' with formulation='seven-field': pinning a pore-pressure DOF "
                              "removes one row of the L2 projection Eq. 36d and leaves a spurious pressure mode "
@@ -264,7 +265,7 @@ class Problem:
         spaces = comps + [ngs.H1(mesh, order=1, dirichlet=bc.pressure_dirichlet)]
         # the paper's system (Scene.formulation): p, ΔV_f and w as unknowns after p_pore, all P1
         # five-field: the same without w (Darcy's law is explicit, so w is eliminated exactly)
-        self.five_field = s.formulation == "five-field"
+        self.five_field = s.resolved_formulation == "five-field"
         self.volume_change_unknown = self.seven_field or self.five_field
         if self.volume_change_unknown:
             self.i_p, self.i_dvf, self.i_w = d + 1, d + 2, d + 3
@@ -820,6 +821,12 @@ class Problem:
         self.restore(state)
         if depth >= self.scene.max_step_halvings:
             path = self.save_state(failure_dir, t0)
+            if self.volume_change_unknown and self.scene.alpha == 1.0:
+                # see Scene.resolved_formulation: singular at rest without pre-stretch
+                raise ConvergenceError(t0, t1 - t0, hist, path, hint=(
+                    f"formulation={self.scene.formulation!r} at alpha=1: without pre-stretch the network has no "
+                    "shear stiffness (1 - 1/alpha = 0) and this system's Jacobian is singular at rest; use "
+                    "formulation='reduced' (what 'auto' picks at alpha=1) or alpha > 1."))
             raise ConvergenceError(t0, t1 - t0, hist, path)
         self.stats["step_halvings"] += 1
         tm = 0.5 * (t0 + t1)

@@ -24,15 +24,28 @@ INTEGRATORS = ("midpoint", "backward-euler")
 STAB_MODULI = ("filament", "eq38")
 EXPERIMENTS = ("bead-pull", "confined-compression")
 PREDICTORS = ("tangent", "none")
-FORMULATIONS = ("reduced", "seven-field", "five-field")
+FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
 PORE_SHELLS = ("auto", "pointwise")
 
 # Mesh and time-stepping presets (issue 6; error and cost measured by studies/presets.py, see README
 # "Quality presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for
-# steps far longer than τ_ve (MODEL-NOTES 8); the paper's weight needs Δt ≪ τ_ve.
+# steps far longer than τ_ve (MODEL-NOTES 8); the paper's weight needs Δt ≪ τ_ve.  Since 2026-12-16 they
+# set ``formulation = "auto"``: the five-field system wherever it applies (finite τ_pe, Darcy, Taylor–Hood, α > 1),
+# whose E_A converges to the limit all three formulations' h/4 references point to, on a coarser mesh than
+# the reduced form needs (README "Quality presets").  Scenes it does not cover (τ_pe = ∞, Brinkman,
+# P1-stabilized, α = 1, an explicit formulation = "reduced") get REDUCED_QUALITY_PRESETS, the presets until then.
 QUALITY_PRESETS: dict[str, dict[str, Any]] = {
+    "draft": dict(formulation="auto", h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3,
+                  viscoelastic_weight="exact-linear"),
+    # h_bead 0.05: within 0.73 % of each of the three h/4 references on the seven baselines, 43 CPU-s
+    "standard": dict(formulation="auto", h_bead=0.05, h_far=10.0, layer_refinement=0.1, dt="adaptive",
+                     dt_tolerance=1e-3, viscoelastic_weight="exact-linear"),
+    "publication": dict(formulation="auto", h_bead=0.015, h_far=5.0, layer_refinement=0.1, dt="adaptive",
+                        dt_tolerance=3e-4, viscoelastic_weight="exact-linear"),
+}
+REDUCED_QUALITY_PRESETS: dict[str, dict[str, Any]] = {
     "draft": dict(h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3, viscoelastic_weight="exact-linear"),
-    # h_bead 0.015: the seven baselines within 1 % of the reference (0.88 %; 1.13 % at h_bead 0.025)
+    # h_bead 0.015: the seven baselines within 1 % of the reduced reference (0.88 %; 1.13 % at h_bead 0.025)
     "standard": dict(h_bead=0.015, h_far=5.0, layer_refinement=0.1, dt="adaptive", dt_tolerance=1e-3,
                      viscoelastic_weight="exact-linear"),
     "publication": dict(h_bead=0.0125, h_far=2.5, layer_refinement=0.1, dt="adaptive", dt_tolerance=3e-4,
@@ -83,7 +96,8 @@ class Scene:
     layer_refinement : growth rate of the element size along the shear layers y = ±a
         (h = h_bead + layer_refinement·|x|, capped at h_far; 0 = plain Netgen grading, the default).
         0.1 (set by the "standard" and "publication" presets) makes E_A converge under refinement at
-        α = 1.012 (README "Mesh convergence"); at h_bead = 0.05 it costs 1.8× the DOFs for little gain.
+        α = 1.012 (README "Mesh convergence"); with the reduced form at h_bead = 0.05 it costs 1.8× the
+        DOFs for little gain.
     symmetric : mesh the half domain y ≥ 0 with a symmetry line.
     quadrature_degree : degree of the volume quadrature (even; default ``None`` = 2 × the displacement
         order: 4 for Taylor–Hood, 6 points per triangle; 2 for P1-stabilized, 3 points).  The
@@ -96,7 +110,9 @@ class Scene:
         all but u — all P1 with ``"p1-stabilized"``, the paper's elements; Darcy scenes only); kept to
         measure what the reduction buys (README "Unknowns each scene builds"); ``"five-field"``, the same
         without w (u, p, ΔV_f, p_pore; Taylor–Hood only): Darcy's w eliminated exactly, the pore-shell energy
-        of the P1 volume change ΔV_f instead of the pointwise J − 1 (README "Quality presets").
+        of the P1 volume change ΔV_f instead of the pointwise J − 1 (README "Quality presets"); ``"auto"``
+        (what the quality presets set): five-field where it applies (finite τ_pe, Darcy, Taylor–Hood,
+        α > 1), reduced elsewhere (:attr:`resolved_formulation`).
     pore_shell : the reduced form's pore-shell energy Ψ_fl(J − 1) (Eq. 19): ``"auto"`` (default) keeps it where
         the pore fluid can flow and leaves it out where it cannot (τ_pe = ∞: ΔV_f ≡ 0, so Ψ_fl and its stress
         vanish in the continuum, while evaluated pointwise it stiffens the part of J − 1 the P1 pressure leaves
@@ -223,7 +239,7 @@ class Scene:
         choice("newton_predictor", PREDICTORS)
         choice("formulation", FORMULATIONS)
         choice("pore_shell", PORE_SHELLS)
-        if self.formulation != "reduced":
+        if self.formulation not in ("reduced", "auto"):
             if not (self.has_fluid_flow and not self.has_brinkman):
                 got = "tau_pe=inf (no pore flow)" if not self.has_fluid_flow else f"tau_vis={self.tau_vis!r} (Brinkman)"
                 raise ValueError(f"formulation={self.formulation!r}: built for Darcy flow only (finite tau_pe, "
@@ -283,6 +299,21 @@ class Scene:
         return math.isfinite(self.tau_pe)
 
     @property
+    def resolved_formulation(self) -> str:
+        """The formulation a Problem builds: ``formulation``, with ``"auto"`` resolved to ``"five-field"``
+        where it applies (finite τ_pe, Darcy flow, Taylor–Hood, a pre-stretched network α > 1) and to
+        ``"reduced"`` elsewhere."""
+        if self.formulation != "auto":
+            return self.formulation
+        darcy = self.has_fluid_flow and not self.has_brinkman
+        # α = 1: without pre-stretch the linearized network has no shear stiffness (1 − 1/α = 0); the
+        # five-field Jacobian is then singular at rest (measured: the first Newton step of a bead pull at
+        # h_bead 0.025 took the residual from 1e-4 to 1e3), while the reduced form's pointwise pore shell
+        # stiffens those modes; at α = 1.001 the five-field system converges
+        prestretched = self.alpha > 1.0
+        return "five-field" if darcy and prestretched and self.discretization == "taylor-hood" else "reduced"
+
+    @property
     def has_brinkman(self) -> bool:
         """True when the perfusion velocity w is an unknown (Brinkman flow with a finite τ_pe)."""
         return self.tau_vis is not None and self.has_fluid_flow
@@ -316,11 +347,16 @@ class Scene:
 
     @classmethod
     def preset(cls, quality: str, **fields_: Any) -> "Scene":
-        """A scene at a quality preset (``"draft"``, ``"standard"``, ``"publication"``; the mesh and
-        step settings of :data:`QUALITY_PRESETS`); explicit ``fields_`` override the preset."""
+        """A scene at a quality preset (``"draft"``, ``"standard"``, ``"publication"``); explicit
+        ``fields_`` override the preset.  The preset is :data:`QUALITY_PRESETS` where the scene resolves
+        to a formulation with the volume change as an unknown (five- or seven-field), else
+        :data:`REDUCED_QUALITY_PRESETS` (the reduced form needs a finer mesh for the same error)."""
         if quality not in QUALITY_PRESETS:
             raise ValueError(f"quality={quality!r}: allowed values {tuple(QUALITY_PRESETS)}")
-        return cls(**{**QUALITY_PRESETS[quality], **fields_})
+        scene = cls(**{**QUALITY_PRESETS[quality], **fields_})
+        if scene.resolved_formulation == "reduced":
+            scene = cls(**{**REDUCED_QUALITY_PRESETS[quality], **fields_})
+        return scene
 
     # ------------------------------------------------------------------ TOML
     @classmethod
@@ -330,16 +366,13 @@ class Scene:
         if unknown:
             raise ValueError(f"unknown scene field(s) {unknown}; known fields: {sorted(known)}")
         data = dict(data)
-        if "quality" in data:  # a preset expands into its fields; explicit fields win
-            quality = data.pop("quality")
-            if quality not in QUALITY_PRESETS:
-                raise ValueError(f"quality={quality!r}: allowed values {tuple(QUALITY_PRESETS)}")
-            data = {**QUALITY_PRESETS[quality], **data}
         for k in ("tau_ve", "tau_pe"):
             if isinstance(data.get(k), str) and data[k].strip().lower() in ("inf", "+inf", "infinity"):
                 data[k] = math.inf
         if "output_times" in data and isinstance(data["output_times"], list):
             data["output_times"] = tuple(data["output_times"])
+        if "quality" in data:  # a preset expands into its fields; explicit fields win
+            return cls.preset(data.pop("quality"), **data)
         return cls(**data)
 
     @classmethod

@@ -56,7 +56,7 @@ def timing(pb, a=None):
 
 if __name__ == "__main__":
     ngs.SetNumThreads(THREADS)
-    base = Scene.preset("standard", h_bead=0.025, tau_ve=1.0, tau_pe=1.0, hold_time=0.0, output_times=(),
+    base = Scene.preset("standard", formulation="reduced", h_bead=0.025, tau_ve=1.0, tau_pe=1.0, hold_time=0.0, output_times=(),
                         displacement=0.02)
     print(f"regime V, h_bead 0.025, compiled, {THREADS} thread(s); median ms per call")
     print(f"{'variant':44s} {'DOFs':>6s} {'linearize':>9s} {'residual':>8s}")

@@ -21,6 +21,7 @@ import ngsolve as ngs
 from threadpoolctl import threadpool_limits
 
 from ngcyto import Scene, simulate
+from ngcyto.scene import REDUCED_QUALITY_PRESETS
 from ngcyto.experiments import EXPERIMENTS
 from ngcyto.problem import Problem
 
@@ -62,8 +63,9 @@ if __name__ == "__main__":
             res = {}
             # five-field: Taylor–Hood only (Scene refuses it with P1)
             for form in ("reduced", "five-field", "seven-field") if disc == "taylor-hood" else ("reduced", "seven-field"):
-                sc = Scene.preset(q, tau_ve=1.0, tau_pe=1.0, hold_time=1.0, output_times=(), discretization=disc,
-                                  formulation=form)
+                # the same mesh for every formulation: the reduced form's preset of that name
+                sc = Scene(**REDUCED_QUALITY_PRESETS[q], tau_ve=1.0, tau_pe=1.0, hold_time=1.0, output_times=(),
+                           discretization=disc, formulation=form)
                 m = res[form] = measure(sc)
                 line = (f"{q:9s} {disc:14s} {form:12s} {m['ndof']:6d} {m['nnz']:8d} {m['lin']:7.1f} {m['fs']:7.1f} "
                         f"{m['wall']:7.2f} {m['steps']:5d} {m['E_A']:9.6f}")

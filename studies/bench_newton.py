@@ -1,9 +1,9 @@
 """Benchmark (issue 6 items 2 and 6): the cost of one Newton iteration against the bare factorization
 + solve of its Jacobian, over mesh sizes.
 
-For each mesh (the draft, standard and publication presets and the h/4 reference of
-``studies/presets.py``), regime V (τ_ve = τ_pe = 1) is loaded with the preset's adaptive steps by plain
-Newton (``jacobian_reuse=False``), and each linearized iteration (the Newton iterations and the tangent
+For each mesh (the draft, standard and publication presets — five-field in regime V — the reduced
+form's presets and the reduced h/4 reference of ``studies/presets.py``), regime V (τ_ve = τ_pe = 1) is
+loaded with the preset's adaptive steps by plain Newton (``jacobian_reuse=False``), and each linearized iteration (the Newton iterations and the tangent
 predictor's linearize-and-solve) is timed in three parts: the linearization (``AssembleLinearization`` of the
 energy — NGSolve's automatic Hessian of Ψ — and of the Darcy residual), the residual evaluations (``Apply``:
 at each step's start, the predictor's, and one per iteration plus line-search trials), and the factorization
@@ -40,23 +40,30 @@ parser.add_argument("--linear-solver", default="auto", choices=("auto", "umfpack
                     help="'auto' (default): UMFPACK and PARDISO side by side when MKL is installed, else UMFPACK")
 args = parser.parse_args()
 
+# the presets (formulation "auto": five-field in regime V), then the reduced form's presets (the presets
+# until the fourth session of 2026-12-16) and the reduced h/4 reference of studies/presets.py
 MESHES = {
     "draft": Scene.preset("draft"),
     "standard": Scene.preset("standard"),
-    "h_bead 0.025": Scene.preset("standard", h_bead=0.025),
     "publication": Scene.preset("publication"),
+    "reduced draft": Scene.preset("draft", formulation="reduced"),
+    "reduced standard": Scene.preset("standard", formulation="reduced"),
+    "reduced h0.025": Scene.preset("standard", formulation="reduced", h_bead=0.025),
+    "reduced public.": Scene.preset("publication", formulation="reduced"),
 }
-std = MESHES["h_bead 0.025"]
-MESHES["reference (h/4)"] = std.replace(h_bead=std.h_bead / 4, h_far=std.h_far / 4)
+std = MESHES["reduced h0.025"]
+MESHES["reduced ref h/4"] = std.replace(h_bead=std.h_bead / 4, h_far=std.h_far / 4)
 if args.quick:
-    MESHES = {k: MESHES[k] for k in ("draft", "h_bead 0.025")}
+    MESHES = {k: MESHES[k] for k in ("draft", "standard", "reduced draft", "reduced h0.025")}
 
 
 def floor_linearization(problem, repeats: int = 5) -> float:
     """Seconds per linearization of ½|∇u|² + ½p² on the problem's spaces and quadrature."""
     tr = problem.fes.TrialFunction()
     d = problem.d
-    quad = 0.5 * sum(ngs.InnerProduct(ngs.grad(tr[i]), ngs.grad(tr[i])) for i in range(d)) + 0.5 * tr[d] ** 2
+    # ½|∇u|² + ½ Σ q² over the scalar fields after u (p_pore; p and ΔV_f too in the five-field system)
+    quad = 0.5 * sum(ngs.InnerProduct(ngs.grad(tr[i]), ngs.grad(tr[i])) for i in range(d)) \
+        + 0.5 * sum(tr[i] ** 2 for i in range(d, len(problem.fes.components)))
     if args.compile != "none":
         quad = quad.Compile(realcompile=args.compile == "real", wait=True)
     a = ngs.BilinearForm(problem.fes, symmetric=False)

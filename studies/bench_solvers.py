@@ -33,7 +33,7 @@ CONFIGS = {
     "pardiso, MKL intel threading": ("pardiso", {"MKL_THREADING_LAYER": "INTEL"}),
     "pardiso, MKL sequential": ("pardiso", {"MKL_THREADING_LAYER": "SEQUENTIAL"}),
 }
-STANDARD_V = 'quality = "standard"\ntau_ve = 1.0\ntau_pe = 1.0\noutput_times = []\n'
+STANDARD_V = 'quality = "standard"\nformulation = "reduced"\ntau_ve = 1.0\ntau_pe = 1.0\noutput_times = []\n'
 
 
 def run(solver: str, env: dict, scene_file: str | None) -> tuple[float, float, float]:

@@ -2,9 +2,11 @@
 # # Quality presets: E_A error against a refined reference, and cost (issue 6, items 3–4)
 #
 # **Question.** For the seven Fig. 5 baselines, how far is E_A at `quality = "draft" | "standard" |
-# "publication"` from a reference at h/4 of "standard" (h_bead 0.00625, h_far 1.25) with adaptive steps at
-# a sixteenth of its tolerance (second order in Δt: ≈ Δt/4), and what does each cost?  Also the Pareto
-# axes (issue 6 item 4), each one change from "standard": a coarser mesh (h_bead 0.05), the paper's fixed
+# "publication"` (formulation "auto", i.e. five-field here; and the reduced form's presets) from a reference
+# at h/4 of the reduced h_bead 0.025 mesh (h_bead 0.00625, h_far 1.25) with adaptive steps at a sixteenth of
+# its tolerance (second order in Δt: ≈ Δt/4) — and from the same reference with the seven- and five-field
+# systems — and what does each cost?  Also the Pareto axes (issue 6 item 4), each one change from the
+# reduced h_bead 0.025 mesh: a coarser mesh (h_bead 0.05), the paper's fixed
 # Eq. 41 step, backward Euler instead of the midpoint rule, P1-stabilized instead of Taylor–Hood (and P1
 # at h/2), the paper's seven-field system instead of the reduced one (Taylor–Hood and all-P1) and the
 # five-field one (the seven without w) on three meshes, with both at the reference mesh too: two more
@@ -27,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from ngcyto import Scene  # noqa: E402
 from ngcyto.analysis import BASELINE_POINTS  # noqa: E402
-from ngcyto.scene import QUALITY_PRESETS  # noqa: E402
+from ngcyto.scene import QUALITY_PRESETS, REDUCED_QUALITY_PRESETS  # noqa: E402
 from ngcyto.sweeps import point_key, run_scenes  # noqa: E402
 
 QUICK = "--quick" in sys.argv
@@ -35,12 +37,15 @@ OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 TAG = "quick-" if QUICK else ""
 HOLD = 1.0
-# the reference: h/4 and tolerance/16 of the h_bead 0.025 mesh; the other settings are the Pareto axes of issue 6
-# item 4 (each one change from "standard": mesh, Eq. 41 steps, backward Euler, P1-stabilized)
-# the Pareto axes and the reference are built around the h_bead 0.025 mesh ("standard" until the h_bead 0.015
-# row below met the 1 % target and became "standard"), so that their stored points stay valid
-std = dict(QUALITY_PRESETS["standard"], h_bead=0.025)
+# the presets (formulation "auto": five-field on every baseline, all Darcy with a finite τ_pe), then the reduced
+# form's presets (QUALITY_PRESETS until the fourth session of 2026-12-16, now the fallback for scenes
+# five-field does not cover)
 SETTINGS = {name: dict(p) for name, p in QUALITY_PRESETS.items()}
+SETTINGS.update({f"reduced-{name}": dict(p) for name, p in REDUCED_QUALITY_PRESETS.items()})
+# the Pareto axes and the reference are built around the reduced form's h_bead 0.025 mesh (its "standard" until
+# the h_bead 0.015 row met the 1 % target), so that their stored points stay valid; each is one change from it
+# (mesh, layer refinement, Eq. 41 steps, backward Euler, P1-stabilized, formulation)
+std = dict(REDUCED_QUALITY_PRESETS["standard"], h_bead=0.025)
 SETTINGS["h_bead0.025"] = dict(std)
 SETTINGS["h0.05"] = dict(std, h_bead=0.05, h_far=10.0)
 SETTINGS["no-layers"] = dict(std, layer_refinement=0.0)
@@ -57,7 +62,7 @@ SETTINGS["seven-field-h0.05"] = dict(SETTINGS["h0.05"], formulation="seven-field
 # the five-field system (the seven without w, eliminated exactly): its curve from h_bead 0.05 to "standard"
 SETTINGS["five-field-h0.05"] = dict(SETTINGS["h0.05"], formulation="five-field")
 SETTINGS["five-field"] = dict(std, formulation="five-field")
-SETTINGS["five-field-standard"] = dict(QUALITY_PRESETS["standard"], formulation="five-field")
+SETTINGS["five-field-standard"] = dict(REDUCED_QUALITY_PRESETS["standard"], formulation="five-field")
 # E_A (Eq. 45) is a property of the loading phase alone, so the reference stops at the end of loading
 SETTINGS["reference"] = dict(std, h_bead=std["h_bead"] / 4, h_far=std["h_far"] / 4,
                              dt_tolerance=std["dt_tolerance"] / 16, hold_time=0.0)
@@ -101,26 +106,37 @@ for name, regime, scene in points:
     rows.append(dict(setting=name, regime=regime, status="done", E_A=rec["apparent_modulus"],
                      wall_s=rec["wall_time"], nsteps=rec["nsteps"], ndof=rec["ndof"],
                      newton=rec["newton_iterations"]))
-ref = {r["regime"]: r["E_A"] for r in rows if r["setting"] == "reference" and r["status"] == "done"}
+# three references: the model's E_A discretized three ways at h/4 (reduced, seven-field, five-field); a preset's
+# error is reported against the reduced one (error_pct, the table's per-regime column) and, where the others were
+# run, as the largest against any of them (max_error_any): they disagree by up to 0.5 % in II and III
+REFERENCES = [n for n in ("reference", "seven-field-reference", "five-field-reference") if n in SETTINGS]
+refs = {n: {r["regime"]: r["E_A"] for r in rows if r["setting"] == n and r["status"] == "done"} for n in REFERENCES}
+ref = refs["reference"]
 for r in rows:
     if r["status"] == "done" and r["regime"] in ref:
         r["error_pct"] = 100 * (r["E_A"] / ref[r["regime"]] - 1)
-lines = ["setting,regime,status,E_A,error_pct,wall_s,nsteps,ndof,newton"]
+        r["error_any_pct"] = max((abs(100 * (r["E_A"] / rf[r["regime"]] - 1)) for rf in refs.values()
+                                  if r["regime"] in rf), default=np.nan)
+cols = ("setting", "regime", "status", "E_A", "error_pct", "error_any_pct", "wall_s", "nsteps", "ndof", "newton")
+lines = [",".join(cols)]
 for r in rows:
-    lines.append(",".join(str(r.get(k, "")) for k in ("setting", "regime", "status", "E_A", "error_pct", "wall_s",
-                                                       "nsteps", "ndof", "newton")))
+    lines.append(",".join(str(r.get(k, "")) for k in cols))
 (OUT / f"{TAG}presets.csv").write_text("\n".join(lines) + "\n")
-print(f"\n{'setting':<12}{'max |err| %':>12}  {'E_A error % against the reference, per regime':<64}{'wall s':>10}")
+print(f"\n{'setting':<22}{'max |err| %':>12}{'vs any ref':>11}  {'E_A error % against the reduced reference, per regime':<64}"
+      f"{'wall s':>10}")
 summary = {}
 for name in SETTINGS:
     rs = [r for r in rows if r["setting"] == name and r["status"] == "done"]
     errs = [r.get("error_pct", np.nan) for r in rs]
     # regime I: E_A ≈ 4e-5 (viscous), so its relative error compares noise; reported, not in the max
     rel = [abs(e) for r, e in zip(rs, errs) if r["regime"] != "I"]
-    summary[name] = dict(max_error=max(rel) if rel else np.nan, wall=sum(r["wall_s"] for r in rs),
+    rel_any = [r.get("error_any_pct", np.nan) for r in rs if r["regime"] != "I"]
+    summary[name] = dict(max_error=max(rel) if rel else np.nan, max_error_any=max(rel_any) if rel_any else np.nan,
+                         wall=sum(r["wall_s"] for r in rs), ndof=max((r["ndof"] for r in rs), default=0),
                          errors={r["regime"]: e for r, e in zip(rs, errs)})
     listed = ", ".join(f"{r['regime']} {e:+.2f}" for r, e in zip(rs, errs))
-    print(f"{name:<12}{summary[name]['max_error']:>12.2f}  {listed:<64}{summary[name]['wall']:>10.1f}")
+    print(f"{name:<22}{summary[name]['max_error']:>12.2f}{summary[name]['max_error_any']:>11.2f}  {listed:<64}"
+          f"{summary[name]['wall']:>10.1f}")
 (OUT / f"{TAG}presets.json").write_text(json.dumps(summary, indent=2, default=float))
 
 # %%
@@ -136,7 +152,7 @@ ax.set_xscale("log")
 ax.set_yscale("log")
 ax.axhline(1.0, color="0.6", ls="--", lw=0.8)
 ax.set_xlabel("wall time, seven baselines (s, one process each)")
-ax.set_ylabel("max |E_A error| vs reference (%, II–VII)")
+ax.set_ylabel("max |E_A error| vs the reduced reference (%, II–VII)")
 ax.set_title("quality presets: accuracy against cost", fontsize=10)
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}presets.png", dpi=120)

@@ -36,7 +36,7 @@ if __name__ == "__main__":
             for deg in (old, new):
                 scenes[(disc, reg, deg)] = Scene.preset(QUALITY, tau_ve=tv, tau_pe=tp, hold_time=HOLD,
                                                         output_times=(), discretization=disc,
-                                                        quadrature_degree=deg)
+                                                        quadrature_degree=deg, formulation="reduced")
     store = run_scenes(scenes.values(), OUT, workers=2, threads=1, compile="fast" if QUICK else "auto",
                        report=lambda rec: print(f"  done {rec['key']} {rec.get('wall_time', 0):.1f} s", flush=True))
     rows = []

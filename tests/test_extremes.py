@@ -27,6 +27,23 @@ def test_every_corner_converges(tmp_path):
     assert (stiff > 2 * drained).all()
 
 
+def test_darcy_corners_converge_with_the_presets_formulation(tmp_path):
+    """The quality presets set formulation = "auto": the five-field system at every Darcy corner with a pre-stretched
+    network (α = 1 resolves to the reduced form, tested above)."""
+    base = Scene(**COARSE, formulation="auto")
+    sw = Sweep(base=base, axes=(Axis.parse("tau_ve", [1e-4, 5e3]), Axis.parse("tau_pe", [1e-4, 5e3]),
+                                Axis.parse("alpha", [1.012, 1.1])), compile="fast")
+    assert base.resolved_formulation == "five-field"
+    ds = sweep(sw, tmp_path, progress=False)
+    failures = [Store(tmp_path).read_failure(str(k))["error"] for k, s in
+                zip(ds["key"].values.ravel(), ds["status"].values.ravel()) if s != "done"]
+    assert not failures, failures
+    E = ds["apparent_modulus"]
+    assert np.isfinite(E).all() and np.isfinite(ds["force_end_hold"]).all()
+    assert float(abs(E.sel(tau_ve=1e-4)).max()) < 0.05 * float(E.sel(tau_ve=5e3).min())
+    assert (E.sel(tau_ve=5e3, tau_pe=5e3) > 2 * E.sel(tau_ve=5e3, tau_pe=1e-4)).all()
+
+
 def test_theta_zero_corners(tmp_path):
     with pytest.raises(ValueError, match="use 'sls' for a purely hyperelastic skeleton"):
         Scene(theta_ve=0.0)

@@ -145,6 +145,9 @@ def test_builds_p_volume_change_and_velocity_on_the_vertices(discretization):
         fiv = Problem(sc.replace(formulation="five-field"), mesh, exp.boundary_spec(sc))
         assert fiv.ndof - red.ndof == 2 * mesh.nv  # p and ΔV_f; the level pinned and shifted as in the reduced form
         assert fiv.pressure_level == "shift"
+    # "auto" (the presets' setting) builds five-field where it applies, the reduced form elsewhere
+    auto = Problem(sc.replace(formulation="auto"), mesh, exp.boundary_spec(sc))
+    assert auto.ndof == (fiv.ndof if discretization == "taylor-hood" else red.ndof)
 
 
 def test_five_field_pinned_level_equals_the_multiplier():
@@ -170,3 +173,18 @@ def test_impermeable_scene_does_not_see_the_pore_shell():
     assert abs(auto[0] / auto[1] - 1) < 1e-4, auto
     assert pointwise[0] / pointwise[1] - 1 > 1e-3, pointwise  # the stiffening this option removes
     assert abs(pointwise[1] / auto[1] - 1) < abs(pointwise[0] / auto[0] - 1), (auto, pointwise)
+
+
+def test_undrained_five_field_does_not_see_the_pore_shell():
+    """Nearly undrained (τ_pe = 5e3) the pore fluid barely moves, ΔV_f ≈ 0, so E_A should barely depend on the
+    shell's H/R.  The five-field system sees Ψ_fl only through the P1 volume change and so it does not; the reduced
+    form's pointwise Ψ_fl(J) stiffens the part of J − 1 that the P1 pressure leaves free, so its E_A follows H/R —
+    why the quality presets use the five-field system (README "Quality presets")."""
+    def E_A(formulation, h_over_r):
+        return simulate(Scene(h_bead=0.1, tau_ve=5e3, tau_pe=5e3, h_over_r=h_over_r, formulation=formulation,
+                              **BEAD)).apparent_modulus
+
+    five = [E_A("five-field", hr) for hr in (0.077, 0.0077)]
+    reduced = [E_A("reduced", hr) for hr in (0.077, 0.0077)]
+    assert abs(five[0] / five[1] - 1) < 1e-3, five
+    assert reduced[0] / reduced[1] - 1 > 10 * abs(five[0] / five[1] - 1), (five, reduced)

@@ -104,6 +104,35 @@ def test_quality_presets_expand_and_explicit_fields_win():
         Scene.from_dict({"quality": "best"})
 
 
+@pytest.mark.parametrize("quality", ["draft", "standard", "publication"])
+def test_presets_pick_the_five_field_mesh_only_where_auto_resolves_to_it(quality):
+    from ngcyto.scene import QUALITY_PRESETS, REDUCED_QUALITY_PRESETS
+
+    five, reduced = QUALITY_PRESETS[quality], REDUCED_QUALITY_PRESETS[quality]
+    s = Scene.preset(quality)
+    assert s.formulation == "auto" and s.resolved_formulation == "five-field" and s.h_bead == five["h_bead"]
+    # scenes the five-field system does not cover get the reduced form and its (finer) preset mesh
+    for fields_ in (dict(tau_pe=math.inf), dict(tau_vis=1e-4), dict(discretization="p1-stabilized"),
+                    dict(alpha=1.0), dict(formulation="reduced")):
+        s = Scene.preset(quality, **fields_)
+        assert s.resolved_formulation == "reduced", fields_
+        assert (s.h_bead, s.h_far, s.dt_tolerance) == (reduced["h_bead"], reduced["h_far"], reduced["dt_tolerance"])
+    # the TOML path expands the same way, "inf" included; an explicit mesh field still wins
+    s = Scene.from_dict({"quality": quality, "tau_pe": "inf", "h_far": 4.0})
+    assert s.resolved_formulation == "reduced" and s.h_bead == reduced["h_bead"] and s.h_far == 4.0
+    assert Scene.preset(quality, formulation="seven-field").h_bead == five["h_bead"]
+
+
+def test_auto_formulation_follows_the_scene():
+    s = Scene(formulation="auto")
+    assert s.resolved_formulation == "five-field"
+    assert s.replace(tau_pe=math.inf).resolved_formulation == "reduced"  # no pore flow: nothing to project
+    assert s.replace(tau_vis=1e-5).resolved_formulation == "reduced"  # Brinkman: five-field is Darcy-only
+    assert s.replace(alpha=1.0).resolved_formulation == "reduced"  # singular at rest without pre-stretch
+    assert s.replace(alpha=1.001).resolved_formulation == "five-field"
+    assert Scene().resolved_formulation == "reduced"  # the default is unchanged
+
+
 def test_quadrature_degree_range_depends_on_the_discretization():
     """Degree 2 cannot carry a P2 history projection (Taylor–Hood) but can a P1 one."""
     with pytest.raises(ValueError, match="history"):

@@ -86,13 +86,15 @@ def test_point_key_is_content_addressed():
 
 
 # ---------------------------------------------------------------------------- reuse and graded steps
-@pytest.mark.parametrize("tau_vis", [None, (1e-4, 1e-6)], ids=["darcy", "brinkman"])
-def test_reused_problem_gives_the_same_result_as_a_fresh_one(tau_vis):
+@pytest.mark.parametrize("tau_vis, formulation", [(None, "reduced"), ((1e-4, 1e-6), "reduced"), (None, "auto")],
+                         ids=["darcy", "brinkman", "darcy-five-field"])
+def test_reused_problem_gives_the_same_result_as_a_fresh_one(tau_vis, formulation):
     from ngcyto.experiments import BeadPull
     from ngcyto.problem import Problem
 
     v1, v2 = tau_vis or (None, None)
-    s1, s2 = Scene(tau_ve=200.0, tau_pe=5e3, tau_vis=v1, **TINY), Scene(tau_ve=1.0, tau_pe=1.0, tau_vis=v2, **TINY)
+    s1 = Scene(tau_ve=200.0, tau_pe=5e3, tau_vis=v1, formulation=formulation, **TINY)
+    s2 = Scene(tau_ve=1.0, tau_pe=1.0, tau_vis=v2, formulation=formulation, **TINY)
     fresh = simulate(s2)
     ex = BeadPull()
     problem = Problem(s1, ex.mesh(s1), ex.boundary_spec(s1))
