@@ -188,3 +188,15 @@ def test_undrained_five_field_does_not_see_the_pore_shell():
     reduced = [E_A("reduced", hr) for hr in (0.077, 0.0077)]
     assert abs(five[0] / five[1] - 1) < 1e-3, five
     assert reduced[0] / reduced[1] - 1 > 10 * abs(five[0] / five[1] - 1), (five, reduced)
+
+
+@pytest.mark.parametrize("alpha, hint", [(1.0, "formulation='reduced'"), (1.1, "smaller dt")])
+def test_a_failed_five_field_step_at_alpha_one_names_the_remedy(monkeypatch, tmp_path, alpha, hint):
+    """Without pre-stretch the five-field Jacobian is singular at rest (Scene.resolved_formulation): a failure
+    there must say to use the reduced form; elsewhere the generic advice stays."""
+    from ngcyto.problem import ConvergenceError
+
+    monkeypatch.setattr(Problem, "newton", lambda self, reference=None: (False, [1.0]))
+    with pytest.raises(ConvergenceError, match=hint):
+        simulate(Scene(h_bead=0.2, alpha=alpha, formulation="five-field", max_step_halvings=0, **BEAD),
+                 vtk_dir=str(tmp_path))  # the failed state is saved there
