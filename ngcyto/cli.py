@@ -44,7 +44,8 @@ def _run(args: argparse.Namespace) -> int:
     st = result.stats
     print(f"scene          : {args.scene or 'default (regime V)'}  experiment={scene.experiment} "
           f"tau_ve={scene.tau_ve:g} tau_pe={scene.tau_pe:g}")
-    print(f"discretization : {scene.discretization}, {st['nelements']} elements, {st['ndof']} DOFs")
+    form = scene.resolved_formulation + (" (auto)" if scene.formulation == "auto" else "")
+    print(f"discretization : {scene.discretization}, {form} formulation, {st['nelements']} elements, {st['ndof']} DOFs")
     print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']} "
           f"(+ {st.get('chord_iterations', 0)} with a reused Jacobian), step halvings {st['step_halvings']}")
     if "force" in result.series:
