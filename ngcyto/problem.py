@@ -825,7 +825,8 @@ class Problem:
                 # see Scene.resolved_formulation: singular at rest without pre-stretch
                 raise ConvergenceError(t0, t1 - t0, hist, path, hint=(
                     f"formulation={self.scene.formulation!r} at alpha=1: without pre-stretch the network has no "
-                    "shear stiffness (1 - 1/alpha = 0) and this system's Jacobian is singular at rest; use "
+                    "shear stiffness (1 - 1/alpha = 0) and a system with the volume change as an unknown has a "
+                    "singular Jacobian at rest (measured for five-field); use "
                     "formulation='reduced' (what 'auto' picks at alpha=1) or alpha > 1."))
             raise ConvergenceError(t0, t1 - t0, hist, path)
         self.stats["step_halvings"] += 1

@@ -37,7 +37,7 @@ PORE_SHELLS = ("auto", "pointwise")
 QUALITY_PRESETS: dict[str, dict[str, Any]] = {
     "draft": dict(formulation="auto", h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3,
                   viscoelastic_weight="exact-linear"),
-    # h_bead 0.05: within 0.73 % of each of the three h/4 references on the seven baselines, 43 CPU-s
+    # h_bead 0.05: within 0.73 % of each of the three h/4 references on the seven baselines, 47 CPU-s
     "standard": dict(formulation="auto", h_bead=0.05, h_far=10.0, layer_refinement=0.1, dt="adaptive",
                      dt_tolerance=1e-3, viscoelastic_weight="exact-linear"),
     "publication": dict(formulation="auto", h_bead=0.015, h_far=5.0, layer_refinement=0.1, dt="adaptive",

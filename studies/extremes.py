@@ -36,7 +36,8 @@ auto = Sweep(base=base.replace(formulation="auto"),
                    Axis.parse("alpha", [1.0, 1.1])), compile="fast")
 meshes = Sweep(base=base.replace(tau_ve=1.0, tau_pe=1.0, domain_size=100.0, h_bead=0.05, h_far=10.0),
                axes=(Axis.parse("h_bead", [0.05, 0.01] if QUICK else [0.05, 0.01, 0.005]),), compile="fast")
-sizes = Sweep(base=base.replace(tau_ve=1.0, tau_pe=1.0, h_far=2.0 if QUICK else 10.0),
+# h_far 2.5: the largest the smallest domain allows (L/4), kept for every L so that only L changes
+sizes = Sweep(base=base.replace(tau_ve=1.0, tau_pe=1.0, h_far=2.0 if QUICK else 2.5),
               axes=(Axis.parse("domain_size", [10.0, 40.0] if QUICK else [10.0, 40.0, 100.0, 200.0]),),
               compile="fast")
 if QUICK:  # CI: tests/test_extremes.py already runs every corner; here a Darcy subset
