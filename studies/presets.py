@@ -140,20 +140,32 @@ for name in SETTINGS:
 (OUT / f"{TAG}presets.json").write_text(json.dumps(summary, indent=2, default=float))
 
 # %%
-fig, ax = plt.subplots(figsize=(6, 4.5))
+import matplotlib.ticker  # noqa: E402
+
+# y: the largest error against any of the three references — the measure the presets are chosen by (the
+# references disagree by up to 0.5 %); rows equal to a plotted one in E_A are left out to keep labels readable
+fig, ax = plt.subplots(figsize=(7, 5))
+SAME_AS = {"five-field-h0.05": "standard", "five-field-standard": "publication"}
 for i, (name, sm) in enumerate(summary.items()):
-    if name.endswith("reference"):
+    if name.endswith("reference") or name in SAME_AS:
         continue
-    ax.plot(sm["wall"], max(sm["max_error"], 1e-3), "o", ms=8)
-    # alternate the label side: settings with equal cost and error (standard, backward-euler) overlap
-    ax.annotate(name, (sm["wall"], max(sm["max_error"], 1e-3)), textcoords="offset points",
-                xytext=(5, 5) if i % 2 == 0 else (5, -13), fontsize=8)
+    err = sm["max_error_any"] if np.isfinite(sm["max_error_any"]) else sm["max_error"]
+    preset = name in QUALITY_PRESETS
+    style = dict(marker="*", ms=14, color="C3") if preset else \
+        dict(marker="s", ms=8, color="C0") if name.startswith("reduced-") else dict(marker="o", ms=6, color="0.5")
+    ax.plot(sm["wall"], max(err, 1e-3), ls="", **style)
+    # alternate the label side: settings with similar cost and error overlap
+    ax.annotate(name, (sm["wall"], max(err, 1e-3)), textcoords="offset points",
+                xytext=(6, 4) if i % 2 == 0 else (6, -11), fontsize=7.5, fontweight="bold" if preset else None)
 ax.set_xscale("log")
 ax.set_yscale("log")
+ax.set_xticks([10, 20, 50, 100, 200, 500], ["10", "20", "50", "100", "200", "500"])
+ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 ax.axhline(1.0, color="0.6", ls="--", lw=0.8)
-ax.set_xlabel("wall time, seven baselines (s, one process each)")
-ax.set_ylabel("max |E_A error| vs the reduced reference (%, II–VII)")
-ax.set_title("quality presets: accuracy against cost", fontsize=10)
+ax.set_xlabel("CPU-s, seven baselines (one process each)")
+ax.set_ylabel("max |E_A error|, II–VII, against any reference (%)")
+ax.set_title("quality presets (stars: five-field via 'auto'; squares: the reduced form's) against the Pareto axes",
+             fontsize=9)
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}presets.png", dpi=120)
 print(f"wrote {OUT / f'{TAG}presets.csv'}, {OUT / f'{TAG}presets.png'}")
