@@ -106,13 +106,13 @@ class ConvergenceError(RuntimeError):
     """
 
     def __init__(self, time: float, dt: float, residuals: list[float], state_file: str | None = None,
-                 hint: str = "Try a smaller dt, a finer h_bead, or backward-euler."):
+                 hint: str | None = None):
         self.time, self.dt, self.residuals, self.state_file = time, dt, list(residuals), state_file
         hist = ", ".join(f"{r:.3e}" for r in residuals)
         msg = f"Newton did not converge at t={time:.6g} with dt={dt:.3e}; residual history [{hist}]"
         if state_file:
             msg += f"; last converged state saved to {state_file}"
-        msg += ". " + hint
+        msg += ". " + (hint or "Try a smaller dt, a finer h_bead, or backward-euler.")
         super().__init__(msg)
 
 
@@ -267,6 +267,15 @@ class Problem:
         # five-field: the same without w (Darcy's law is explicit, so w is eliminated exactly)
         self.five_field = s.resolved_formulation == "five-field"
         self.volume_change_unknown = self.seven_field or self.five_field
+        # a failed step's advice (ConvergenceError); see Scene.resolved_formulation: singular at rest without
+        # pre-stretch
+        self.failure_hint = None
+        if self.volume_change_unknown and s.alpha == 1.0:
+            self.failure_hint = (
+                f"formulation={s.formulation!r} at alpha=1: without pre-stretch the network has no shear stiffness "
+                "(1 - 1/alpha = 0) and a system with the volume change as an unknown has a singular Jacobian at "
+                "rest (measured for five-field); use formulation='reduced' (what 'auto' picks at alpha=1) or "
+                "alpha > 1.")
         if self.volume_change_unknown:
             self.i_p, self.i_dvf, self.i_w = d + 1, d + 2, d + 3
             spaces += [ngs.H1(mesh, order=1) for _ in range(2 + (d if self.seven_field else 0))]
@@ -821,14 +830,7 @@ class Problem:
         self.restore(state)
         if depth >= self.scene.max_step_halvings:
             path = self.save_state(failure_dir, t0)
-            if self.volume_change_unknown and self.scene.alpha == 1.0:
-                # see Scene.resolved_formulation: singular at rest without pre-stretch
-                raise ConvergenceError(t0, t1 - t0, hist, path, hint=(
-                    f"formulation={self.scene.formulation!r} at alpha=1: without pre-stretch the network has no "
-                    "shear stiffness (1 - 1/alpha = 0) and a system with the volume change as an unknown has a "
-                    "singular Jacobian at rest (measured for five-field); use "
-                    "formulation='reduced' (what 'auto' picks at alpha=1) or alpha > 1."))
-            raise ConvergenceError(t0, t1 - t0, hist, path)
+            raise ConvergenceError(t0, t1 - t0, hist, path, hint=self.failure_hint)
         self.stats["step_halvings"] += 1
         tm = 0.5 * (t0 + t1)
         self.advance(t0, tm, depth + 1, failure_dir)

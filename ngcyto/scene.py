@@ -240,7 +240,7 @@ class Scene:
         choice("formulation", FORMULATIONS)
         choice("pore_shell", PORE_SHELLS)
         if self.formulation not in ("reduced", "auto"):
-            if not (self.has_fluid_flow and not self.has_brinkman):
+            if not self.has_darcy_flow:
                 got = "tau_pe=inf (no pore flow)" if not self.has_fluid_flow else f"tau_vis={self.tau_vis!r} (Brinkman)"
                 raise ValueError(f"formulation={self.formulation!r}: built for Darcy flow only (finite tau_pe, "
                                  f"tau_vis omitted), got {got}; use formulation='reduced'")
@@ -305,18 +305,24 @@ class Scene:
         ``"reduced"`` elsewhere."""
         if self.formulation != "auto":
             return self.formulation
-        darcy = self.has_fluid_flow and not self.has_brinkman
         # α = 1: without pre-stretch the linearized network has no shear stiffness (1 − 1/α = 0); the
         # five-field Jacobian is then singular at rest (measured: the first Newton step of a bead pull at
         # h_bead 0.025 took the residual from 1e-4 to 1e3), while the reduced form's pointwise pore shell
         # stiffens those modes; at α = 1.001 the five-field system converges
         prestretched = self.alpha > 1.0
-        return "five-field" if darcy and prestretched and self.discretization == "taylor-hood" else "reduced"
+        return "five-field" if self.has_darcy_flow and prestretched and self.discretization == "taylor-hood" \
+            else "reduced"
 
     @property
     def has_brinkman(self) -> bool:
         """True when the perfusion velocity w is an unknown (Brinkman flow with a finite τ_pe)."""
         return self.tau_vis is not None and self.has_fluid_flow
+
+    @property
+    def has_darcy_flow(self) -> bool:
+        """True when the pore fluid moves by Darcy's law alone (finite τ_pe, no Brinkman term): the scenes
+        the seven- and five-field systems are built for."""
+        return self.has_fluid_flow and not self.has_brinkman
 
     @property
     def has_history(self) -> bool:

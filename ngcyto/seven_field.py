@@ -28,6 +28,11 @@ from .kinematics import jacobian
 from .materials import pore_fluid_pressure
 
 
+def pulled_back_flux(F: ngs.CoefficientFunction, w: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
+    """J F^{-1} w: the Piola pull-back of the perfusion flux (Eq. 36c)."""
+    return jacobian(F) * (ngs.Inv(F) * w)
+
+
 def seven_field_residual(
     F: ngs.CoefficientFunction,
     F_theta: ngs.CoefficientFunction,
@@ -43,8 +48,7 @@ def seven_field_residual(
     ``w_theta`` and the previous ``dvf_old``; ``tests``: ``p``, ``dvf``, ``grad_dvf``, ``p_pore``, ``w``.
     """
     f, t = fields, tests
-    J_theta = jacobian(F_theta)
-    flux = J_theta * (ngs.Inv(F_theta) * f["w_theta"])  # J F^{-1} w: the Piola pull-back of the flux
+    flux = pulled_back_flux(F_theta, f["w_theta"])
     r = f["dvf"] * t["p"]
     r = r + (f["dvf"] - f["dvf_old"]) * t["dvf"] - dt * ngs.InnerProduct(flux, t["grad_dvf"])
     r = r + (f["p_pore"] - f["p"] - pore_fluid_pressure(1 + f["dvf"], h_over_r)) * t["p_pore"]
@@ -67,5 +71,4 @@ def drained_boundary_flux(
     ``drained`` = 1 on the drained facets and 0 on every other facet.
     """
     n = ngs.specialcf.normal(F_theta.dims[0])  # outward normal of the element = of Ω on ∂Ω
-    flux = jacobian(F_theta) * (ngs.Inv(F_theta) * w_theta)
-    return drained * dt * ngs.InnerProduct(flux, n) * test_dvf
+    return drained * dt * ngs.InnerProduct(pulled_back_flux(F_theta, w_theta), n) * test_dvf
