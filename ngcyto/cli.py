@@ -125,7 +125,7 @@ def _fit(args: argparse.Namespace) -> int:
             fixed[name.strip()] = value.strip()
     surrogate = None if args.surrogate == "none" else args.surrogate
     try:
-        result = fit(args.data, radius=args.radius, speed=args.speed, distance=args.distance,
+        result = fit(args.data, diameter=args.diameter, radius=args.radius, speed=args.speed, distance=args.distance,
                      ramp_start=args.ramp_start if args.ramp_start is not None else 0.0,
                      time_unit=args.time_unit, force_unit=args.force_unit, displacement_unit=args.displacement_unit,
                      free=[f.strip() for f in args.free.split(",") if f.strip()], fixed=fixed,
@@ -204,7 +204,9 @@ def main(argv: list[str] | None = None) -> int:
                                     "probability, and lumped-model fits (SLS, Jeffreys, power law) with AIC/BIC; "
                                     "writes scene.toml, fit.json and fit.png into --out.")
     ft.add_argument("data", metavar="DATA.csv")
-    ft.add_argument("--radius", required=True, help="bead radius with unit, e.g. 0.5um")
+    size = ft.add_mutually_exclusive_group(required=True)
+    size.add_argument("--diameter", help="bead diameter with unit, e.g. 1um (the model's unit of length)")
+    size.add_argument("--radius", help="bead radius with unit, e.g. 0.5um (converted to the diameter)")
     ft.add_argument("--speed", help="pulling speed, e.g. 0.5um/s (measured from a displacement column if present)")
     ft.add_argument("--distance", help="ramp travel, e.g. 50nm (measured from a displacement column if present)")
     ft.add_argument("--ramp-start", type=_ramp_start, help="time the ramp starts (number in the file's time unit, "

@@ -434,7 +434,9 @@ class FitResult:
         lines = [f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
                  f"model: 2D poroviscoelastic bead pull, free {', '.join(self.free)}; "
                  f"{self.simulations} direct simulations; RSS-based noise σ = "
-                 f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}", ""]
+                 f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}",
+                 f"units: lengths on the bead diameter a = {ureg.Quantity(self.recording.diameter, 'm').to_compact():~.4g}, "
+                 f"times on a/V = {self.recording.time_scale:.4g} s, stresses on c", ""]
         lines.append(f"{'parameter':<11}{'estimate':>12}  {int(round(self.confidence * 100))} % interval"
                      f"{'':<14}{'dimensional':<}")
         dims = self.dimensional
@@ -498,7 +500,8 @@ class FitResult:
                     profiles=self.profiles, timings=self.timings, simulations=self.simulations,
                     confidence=self.confidence, geometry_factor=self.geometry_factor, warnings=self.warnings,
                     surrogate=self.surrogate_source,
-                    protocol=dict(radius_m=self.recording.radius, speed_m_per_s=self.recording.speed,
+                    length_unit="bead diameter",
+                    protocol=dict(diameter_m=self.recording.diameter, radius_m=self.recording.radius, speed_m_per_s=self.recording.speed,
                                   distance_m=self.recording.distance, ramp_start_s=self.recording.ramp_start),
                     note="2D model: absolute stiffness only up to the 2D-to-3D geometry factor (Section 6.1)")
 
@@ -539,7 +542,7 @@ def _json_default(o):
 
 
 # ---------------------------------------------------------------------------- the fit
-def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None, ramp_start=0.0,
+def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None, distance=None, ramp_start=0.0,
         time_unit: str | None = None, force_unit: str | None = None, displacement_unit: str | None = None,
         free: tuple[str, ...] | list[str] = ("tau_ve", "tau_pe", "scale"), fixed: dict[str, Any] | None = None,
         stiffness=None, base: Scene | None = None, surrogate: Surrogate | str | Path | None = "auto",
@@ -548,7 +551,8 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         workers: int | None = None, progress: bool = False) -> FitResult:
     """Fit the model to a force-relaxation recording (see the module docstring for the method).
 
-    data : a :class:`~ngcyto.recording.Recording` or a CSV path (then ``radius``, ``speed``,
+    data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
+        ``diameter`` and ``radius``; the model's unit of length is the diameter — ``speed``,
         ``distance``, ``ramp_start`` and the ``*_unit`` arguments are passed to
         :func:`~ngcyto.recording.read_recording`).
     free : parameters to fit, among ``tau_ve, tau_pe, tau_vis, alpha, scale`` (``scale`` = the force
@@ -572,8 +576,10 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         if progress:
             print(f"ngcyto fit: {msg} ({_time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
     rec = data if isinstance(data, Recording) else read_recording(
-        data, radius=radius, speed=speed, distance=distance, ramp_start=ramp_start, time_unit=time_unit,
-        force_unit=force_unit, displacement_unit=displacement_unit)
+        data, diameter=diameter, radius=radius, speed=speed, distance=distance, ramp_start=ramp_start,
+        time_unit=time_unit, force_unit=force_unit, displacement_unit=displacement_unit)
+    if isinstance(data, Recording) and (diameter is not None or radius is not None):
+        raise FitError("the bead size is given twice: the Recording carries its diameter; drop diameter/radius")
     free = tuple(dict.fromkeys(free))
     bad = [p for p in free if p not in FREE_CHOICES]
     if bad or not free:
@@ -588,7 +594,7 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
     clash = sorted(set(fixed) & set(free))
     if clash:
         raise FitError(f"{clash} are both free and fixed")
-    area = force_scale(rec.radius, 1.0, geometry_factor)  # S per unit stiffness c
+    area = force_scale(rec.diameter, 1.0, geometry_factor)  # S per unit stiffness c
     fixed_scale = None
     if "scale" not in free:
         if stiffness is None:
@@ -618,7 +624,8 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         proto_base = proto_base.replace(displacement=dx, hold_time=hold, output_times=(), **fixed)
     except ValueError as exc:
         raise FitError(f"the recording's protocol or a fixed value is outside the model's range: {exc} "
-                       f"(displacement = distance/radius = {dx:.4g}, hold = {hold:.4g} in units of a/V)") from None
+                       f"(displacement = distance/diameter = {dx:.4g}, hold = {hold:.4g} in units of a/V, "
+                       "a the bead diameter)") from None
     if "tau_vis" in free and proto_base.tau_vis is None:
         # a free τ_vis means Brinkman flow (Section 5.2): start from ``initial`` or 1e-6
         proto_base = proto_base.replace(tau_vis=float((initial or {}).get("tau_vis", 1e-6)))
@@ -750,7 +757,7 @@ def fit(data: Recording | str | Path, *, radius=None, speed=None, distance=None,
         estimates["apparent_modulus"] = E_star
         c = estimates["scale"] / area
         dimensional = dict(c=c, E_A=c * E_star, **dimensional_parameters(
-            radius=rec.radius, speed=rec.speed, stiffness=c, tau_ve=scene.tau_ve, tau_pe=scene.tau_pe,
+            diameter=rec.diameter, speed=rec.speed, stiffness=c, tau_ve=scene.tau_ve, tau_pe=scene.tau_pe,
             tau_vis=scene.tau_vis))
         if "scale" in intervals:
             iv = intervals["scale"]

@@ -11,16 +11,19 @@ A recording is a CSV with a header naming the columns and their units::
 given on the command line (``--time-unit`` …).  Without a displacement column the bead motion is a
 ramp-and-hold given by ``speed`` and ``distance`` starting at ``ramp_start``.
 
-Nondimensionalisation (paper Section 2.2, Table 1): lengths on the bead radius a, times on a/V,
-stresses on the filament stiffness c:
+Nondimensionalisation (paper Section 2 and Table 1): the model's unit of length is the bead
+**diameter** a ("a circular bead of diameter a"; :data:`geometry.BEAD_DIAMETER` = 1 in model units,
+:func:`length_scale` in metres), times are on a/V, stresses on the filament stiffness c:
 
 * t* = (t − t_start) V / a,   Δx* = D / a,
 * τ_ve = V t_ve / a,   τ_pe = V a / (c k),   τ_vis = V μ / (c a).
 
-The model is 2D (a cylinder per unit depth).  Its force F* (Eqs. 42–43, divided by π a) is turned
-into a force by F = π a² c F* · g: the mean traction on the bead times its projected area π a², with
-a 2D-to-3D geometry factor g that a 2D model cannot determine (paper Section 6.1; g = 1 by default).
-Relaxation times and the curve shape are quantitative; the absolute stiffness c carries 1/g.
+A bead size is given as a diameter or a radius (exactly one; the radius is converted to a = 2R here,
+once).  The model is 2D (a cylinder per unit depth).  Its force F* (Eqs. 42–43) is the force per unit
+bead surface in units of c, and it is turned into a force by F = π a² c F* · g: the bead's surface
+area π a² times the mean traction, with a 2D-to-3D geometry factor g that a 2D model cannot determine
+(paper Section 6.1; g = 1 by default).  Relaxation times and the curve shape are quantitative; the
+absolute stiffness c carries 1/g.
 """
 from __future__ import annotations
 
@@ -31,6 +34,8 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+
+from geometry import BEAD_DIAMETER
 
 MIN_POINTS = 20
 MIN_HOLD_POINTS = 5
@@ -68,6 +73,26 @@ def quantity(value, unit: str | None = None, *, name: str, dimension: str):
     return q
 
 
+def length_scale(*, diameter=None, radius=None, name: str = "bead size") -> float:
+    """The model's unit of length in metres: the bead diameter a (paper Section 2).
+
+    Exactly one of ``diameter`` and ``radius`` (numbers in metres, quantity strings such as ``"1 um"``,
+    or pint Quantities); a radius R gives a = 2R.  Divided by :data:`geometry.BEAD_DIAMETER` (the bead's
+    diameter in model units, 1), so the geometry and the recording layer cannot disagree on the unit.
+    """
+    if (diameter is None) == (radius is None):
+        given = "both" if diameter is not None else "neither"
+        raise ValueError(f"{name}: give exactly one of diameter and radius (got {given})")
+    value, what, factor = (diameter, "diameter", 1.0) if diameter is not None else (radius, "radius", 2.0)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        metres = float(value)
+    else:
+        metres = quantity(value, name=what, dimension="[length]").to("m").magnitude
+    if not (math.isfinite(metres) and metres > 0):
+        raise ValueError(f"{what}={value!r}: must be a positive finite length (SI: metres)")
+    return factor * metres / BEAD_DIAMETER
+
+
 def _example_unit(dimension: str) -> str:
     return {"[length]": "um", "[time]": "s", "[force]": "pN", "[length] / [time]": "um/s"}.get(dimension, "")
 
@@ -77,7 +102,8 @@ class Recording:
     """A measured bead-pull curve in SI units (s, N, m) with the protocol that produced it.
 
     time, force : samples (strictly increasing time).
-    radius, speed, distance : bead radius a, pulling speed V, travel D of the ramp (m, m/s, m).
+    diameter, speed, distance : bead diameter a (the model's unit of length), pulling speed V, travel D
+        of the ramp (m, m/s, m).  :attr:`radius` is a / 2.
     ramp_start : time at which the ramp starts (s).
     force_unit : the unit the force was recorded in (used for reports and plots).
     displacement : the measured bead displacement (m) if the file had one.
@@ -85,7 +111,7 @@ class Recording:
 
     time: np.ndarray
     force: np.ndarray
-    radius: float
+    diameter: float
     speed: float
     distance: float
     ramp_start: float = 0.0
@@ -112,7 +138,7 @@ class Recording:
         if (dt <= 0).any():
             i = int(np.argmax(dt <= 0))
             raise ValueError(f"time is not strictly increasing: row {i + 1} (t={t[i + 1]!r}) follows t={t[i]!r}")
-        for name in ("radius", "speed", "distance"):
+        for name in ("diameter", "speed", "distance"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r}: must be a positive finite number (SI units)")
@@ -130,14 +156,24 @@ class Recording:
 
     # ------------------------------------------------------------------ protocol
     @property
+    def radius(self) -> float:
+        """Bead radius a / 2 (m)."""
+        return self.diameter / 2
+
+    @property
+    def length_scale(self) -> float:
+        """The model's unit of length (m): the bead diameter (see :func:`length_scale`)."""
+        return length_scale(diameter=self.diameter)
+
+    @property
     def loading_duration(self) -> float:
         """D / V (s)."""
         return self.distance / self.speed
 
     @property
     def time_scale(self) -> float:
-        """a / V (s): the model's unit of time."""
-        return self.radius / self.speed
+        """a / V (s): the model's unit of time (a the bead diameter)."""
+        return self.length_scale / self.speed
 
     @property
     def nondimensional_time(self) -> np.ndarray:
@@ -146,8 +182,8 @@ class Recording:
 
     @property
     def nondimensional_displacement(self) -> float:
-        """Δx* = D / a (the scene's ``displacement``)."""
-        return self.distance / self.radius
+        """Δx* = D / a (the scene's ``displacement``; a the bead diameter)."""
+        return self.distance / self.length_scale
 
     @property
     def nondimensional_hold(self) -> float:
@@ -159,36 +195,40 @@ class Recording:
 
     def describe(self) -> str:
         ureg = units()
-        a = ureg.Quantity(self.radius, "m").to_compact()
+        a = ureg.Quantity(self.diameter, "m").to_compact()
         v = ureg.Quantity(self.speed, "m/s").to_compact()
         d = ureg.Quantity(self.distance, "m").to_compact()
-        return (f"{self.time.size} samples over {self.time[-1] - self.time[0]:.4g} s; bead radius {a:~.4g}, "
+        return (f"{self.time.size} samples over {self.time[-1] - self.time[0]:.4g} s; bead diameter {a:~.4g}, "
                 f"speed {v:~.4g}, ramp {d:~.4g} in {self.loading_duration:.4g} s from t = {self.ramp_start:.4g} s")
 
 
-def dimensional_parameters(*, radius: float, speed: float, stiffness: float, tau_ve: float, tau_pe: float,
-                           tau_vis: float | None = None) -> dict[str, float]:
+def dimensional_parameters(*, speed: float, stiffness: float, tau_ve: float, tau_pe: float,
+                           tau_vis: float | None = None, diameter=None, radius=None) -> dict[str, float]:
     """SI values of the nondimensional groups (Table 1): t_ve = τ_ve a / V (s), permeability
-    k = V a / (c τ_pe) (m² / (Pa s)), pore-fluid viscosity μ = τ_vis c a / V (Pa s)."""
-    out = dict(t_ve=tau_ve * radius / speed,
-               k=speed * radius / (stiffness * tau_pe) if math.isfinite(tau_pe) else 0.0)
+    k = V a / (c τ_pe) (m² / (Pa s)), pore-fluid viscosity μ = τ_vis c a / V (Pa s); a is the bead
+    diameter (give ``diameter`` or ``radius``, see :func:`length_scale`)."""
+    a = length_scale(diameter=diameter, radius=radius)
+    out = dict(t_ve=tau_ve * a / speed, k=speed * a / (stiffness * tau_pe) if math.isfinite(tau_pe) else 0.0)
     if tau_vis is not None:
-        out["mu"] = tau_vis * stiffness * radius / speed
+        out["mu"] = tau_vis * stiffness * a / speed
     return out
 
 
-def nondimensional_parameters(*, radius: float, speed: float, stiffness: float, t_ve: float, k: float,
-                              mu: float | None = None) -> dict[str, float]:
-    """The inverse of :func:`dimensional_parameters`: τ_ve = V t_ve / a, τ_pe = V a / (c k), τ_vis = V μ / (c a)."""
-    out = dict(tau_ve=speed * t_ve / radius, tau_pe=speed * radius / (stiffness * k) if k > 0 else math.inf)
+def nondimensional_parameters(*, speed: float, stiffness: float, t_ve: float, k: float,
+                              mu: float | None = None, diameter=None, radius=None) -> dict[str, float]:
+    """The inverse of :func:`dimensional_parameters`: τ_ve = V t_ve / a, τ_pe = V a / (c k), τ_vis = V μ / (c a),
+    a the bead diameter."""
+    a = length_scale(diameter=diameter, radius=radius)
+    out = dict(tau_ve=speed * t_ve / a, tau_pe=speed * a / (stiffness * k) if k > 0 else math.inf)
     if mu is not None:
-        out["tau_vis"] = speed * mu / (stiffness * radius)
+        out["tau_vis"] = speed * mu / (stiffness * a)
     return out
 
 
-def force_scale(radius: float, stiffness: float, geometry_factor: float = 1.0) -> float:
-    """S in F = S F*: π a² c g (newtons per unit of the model force, module docstring)."""
-    return math.pi * radius ** 2 * stiffness * geometry_factor
+def force_scale(diameter: float, stiffness: float, geometry_factor: float = 1.0) -> float:
+    """S in F = S F*: π a² c g with a the bead diameter (m) — the bead's surface area times c times the
+    2D-to-3D factor g (newtons per unit of the model force, module docstring)."""
+    return math.pi * diameter ** 2 * stiffness * geometry_factor
 
 
 # ---------------------------------------------------------------------------- CSV
@@ -212,18 +252,20 @@ def parse_header(header: list[str]) -> dict[str, tuple[int, str | None]]:
     return found
 
 
-def read_recording(path: str | Path, *, radius, speed=None, distance=None, ramp_start=0.0,
+def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, distance=None, ramp_start=0.0,
                    time_unit: str | None = None, force_unit: str | None = None,
                    displacement_unit: str | None = None) -> Recording:
     """Read a CSV recording (see the module docstring).
 
-    radius, speed, distance : quantities (``"1 um"``, ``"0.5 um/s"``, pint Quantities).  With a
+    diameter, radius : the bead size, exactly one (``"1 um"``, a pint Quantity, or metres).
+    speed, distance : quantities (``"0.5 um/s"``, ``"50 nm"``, pint Quantities).  With a
         displacement column, speed, distance and ramp start are measured from it (a given speed or
         distance must then agree within 5 %); without one, speed and distance are required.
     ramp_start : time the ramp starts (a quantity, or a number in the file's time unit).
     *_unit : units for columns whose header has none (a header unit takes precedence only if equal).
     """
     path = Path(path)
+    a = length_scale(diameter=diameter, radius=radius)  # checked before the file is read
     if not path.exists():
         raise ValueError(f"recording {str(path)!r}: no such file")
     lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
@@ -251,7 +293,6 @@ def read_recording(path: str | Path, *, radius, speed=None, distance=None, ramp_
         q = quantity(data[:, i], u, name=f"column {key!r}", dimension=dims[key])
         values[key] = q.to(si[key]).magnitude
         unit_of[key] = u
-    a = quantity(radius, name="radius", dimension="[length]").to("m").magnitude
     t = values["time"]
     if isinstance(ramp_start, (int, float)):
         t0 = units().Quantity(float(ramp_start), unit_of["time"]).to("s").magnitude
@@ -270,7 +311,7 @@ def read_recording(path: str | Path, *, radius, speed=None, distance=None, ramp_
         missing = [n for n, x in (("speed", v), ("distance", d)) if x is None]
         raise ValueError(f"no displacement column, so the ramp needs {' and '.join(missing)} (e.g. --speed 1um/s "
                          "--distance 100nm)")
-    return Recording(time=t, force=values["force"], radius=a, speed=v, distance=d, ramp_start=t0,
+    return Recording(time=t, force=values["force"], diameter=a, speed=v, distance=d, ramp_start=t0,
                      force_unit=unit_of["force"], displacement=disp, source=str(path))
 
 

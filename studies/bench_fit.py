@@ -15,13 +15,13 @@ from ngcyto import fit, simulate
 from ngcyto.recording import Recording, force_scale
 from ngcyto.surrogate import default_surrogate
 
-A, V, C = 0.5e-6, 0.5e-6, 100.0
+D, V, C = 1e-6, 1e-6, 100.0  # bead diameter a (the model's unit of length), speed, stiffness: a/V = 1 s
 sur = default_surrogate()
 truth = simulate(sur.base.replace(tau_ve=1.0, tau_pe=1.0, dt=0.005, hold_dt_growth=1.1))
 t = np.linspace(-0.1, sur.base.displacement + sur.base.hold_time, 200)
-F = np.where(t > 0, PchipInterpolator(truth.time, truth.force)(np.clip(t, 0, truth.time[-1])), 0.0) * force_scale(A, C)
+F = np.where(t > 0, PchipInterpolator(truth.time, truth.force)(np.clip(t, 0, truth.time[-1])), 0.0) * force_scale(D, C)
 y = F + np.random.default_rng(0).normal(0, 0.02 * F.max(), t.size) + 1e-12
-rec = Recording(time=t, force=y, radius=A, speed=V, distance=sur.base.displacement * A, force_unit="pN")
+rec = Recording(time=t, force=y, diameter=D, speed=V, distance=sur.base.displacement * D, force_unit="pN")
 
 rows = []
 for label, kwargs in (("full (surrogate + direct + profiles)", dict(local=True)),

@@ -6,7 +6,7 @@
 # contain the truth about 95 % of the time, and does it report a bound where a timescale cannot be
 # identified?
 #
-# **Set-up.** Bead radius a = 0.5 µm, speed V = 0.5 µm/s (a/V = 1 s), ramp 50 nm (Δx* = 0.1), hold 2 s,
+# **Set-up.** Bead diameter a = 1 µm (the model's unit of length), speed V = 1 µm/s (a/V = 1 s), ramp 100 nm (Δx* = 0.1), hold 2 s,
 # c = 100 Pa, 200 samples from t = −0.1 s, Gaussian noise of 2 % of the peak force and an offset of
 # 1 pN.  The truth is simulated on the default mesh with a finer, different time grid (Δt = 0.005,
 # hold growth 1.1) than the fit's model (Δt = 0.01, growth 1.3), so the fit does not see its own
@@ -42,7 +42,7 @@ DRAWS = int(sys.argv[sys.argv.index("--draws") + 1]) if "--draws" in sys.argv el
 OUT = Path(__file__).parent / "out"
 OUT.mkdir(parents=True, exist_ok=True)
 TAG = "quick-" if QUICK else ""
-A, V, C = 0.5e-6, 0.5e-6, 100.0
+D, V, C = 1e-6, 1e-6, 100.0  # bead diameter a (the model's unit of length), speed, stiffness: a/V = 1 s
 NOISE, OFFSET = 0.02, 1e-12
 
 if QUICK:  # CI: coarse mesh, a 5 x 5 surrogate built here (cached in studies/out), one regime
@@ -76,9 +76,9 @@ def truth_curve(tau_ve, tau_pe):
 
 def recording(r, seed):
     t = np.linspace(-0.1, BASE.displacement + HOLD, 200)  # a/V = 1 s: t* = t
-    F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(A, C)
+    F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(D, C)
     y = F + np.random.default_rng(seed).normal(0, NOISE * F.max(), t.size) + OFFSET
-    return Recording(time=t, force=y, radius=A, speed=V, distance=BASE.displacement * A, force_unit="pN",
+    return Recording(time=t, force=y, diameter=D, speed=V, distance=BASE.displacement * D, force_unit="pN",
                      source=f"synthetic seed {seed}")
 
 

@@ -19,7 +19,7 @@ from ngcyto.sweeps import Axis, Sweep, sweep
 # coarse points (~0.5 s each) with a hold of 1.0 (ten ramp durations)
 TINY = dict(domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
             viscoelastic_weight="exact-linear", output_times=())
-A, V, C = 0.5e-6, 0.5e-6, 100.0  # bead radius (m), speed (m/s), stiffness (Pa): a/V = 1 s
+D, V, C = 1e-6, 1e-6, 100.0  # bead diameter a (m; the model's unit of length), speed (m/s), stiffness (Pa): a/V = 1 s
 
 
 @pytest.fixture(scope="module")
@@ -35,13 +35,13 @@ def tiny_surrogate(tmp_path_factory):
 
 
 def synthetic(scene: Scene, noise: float = 0.02, seed: int = 0, offset: float = 2e-12, n: int = 200) -> Recording:
-    """A recording of ``scene`` (a = 0.5 µm, V = 0.5 µm/s, c = 100 Pa) with Gaussian noise of
+    """A recording of ``scene`` (a = 1 µm, V = 1 µm/s, c = 100 Pa) with Gaussian noise of
     ``noise`` × peak force and a force offset."""
     r = simulate(scene)
     t = np.linspace(-0.05, scene.displacement + scene.hold_time, n)  # a/V = 1 s, so t* = t
-    F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(A, C)
+    F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(D, C)
     y = F + np.random.default_rng(seed).normal(0, noise * F.max(), t.size) + offset
-    return Recording(time=t, force=y, radius=A, speed=V, distance=scene.displacement * A, force_unit="pN",
+    return Recording(time=t, force=y, diameter=D, speed=V, distance=scene.displacement * D, force_unit="pN",
                      source="synthetic")
 
 
@@ -63,32 +63,88 @@ def _ramp_rows(n=60, t_end=1.2):
     return [(ti, 10 * min(ti, 0.1) * math.exp(-max(ti - 0.1, 0))) for ti in t]
 
 
-def test_units_and_nondimensional_groups(tmp_path):
+@pytest.mark.parametrize("size", [dict(diameter="1 um"), dict(radius="0.5 um")])
+def test_units_and_nondimensional_groups(tmp_path, size):
     rows = [(1e3 * t, 1e-3 * f) for t, f in _ramp_rows()]  # ms and nN
-    rec = read_recording(_csv(tmp_path, "time (ms), force [nN]", rows), radius="0.5 um", speed="500 nm/s",
-                         distance="50 nm")
+    rec = read_recording(_csv(tmp_path, "time (ms), force [nN]", rows), speed="1 um/s", distance="100 nm", **size)
+    assert rec.diameter == pytest.approx(1e-6) and rec.radius == pytest.approx(0.5e-6)
     assert rec.time[-1] == pytest.approx(1.2)
     assert rec.force.max() == pytest.approx(1e-12, rel=1e-6)  # 1 pN
-    assert rec.nondimensional_displacement == pytest.approx(0.1)
-    assert rec.nondimensional_time[-1] == pytest.approx(1.2 * V / A)
+    assert rec.nondimensional_displacement == pytest.approx(0.1)  # 100 nm on a 1 µm bead diameter
+    assert rec.nondimensional_time[-1] == pytest.approx(1.2 * V / D)
     assert rec.nondimensional_hold == pytest.approx(1.1)
-    d = dimensional_parameters(radius=A, speed=V, stiffness=C, tau_ve=0.3, tau_pe=2.0, tau_vis=1e-6)
-    assert d["t_ve"] == pytest.approx(0.3 * A / V)
-    assert d["k"] == pytest.approx(V * A / (C * 2.0))
-    back = nondimensional_parameters(radius=A, speed=V, stiffness=C, t_ve=d["t_ve"], k=d["k"], mu=d["mu"])
+    d = dimensional_parameters(diameter=D, speed=V, stiffness=C, tau_ve=0.3, tau_pe=2.0, tau_vis=1e-6)
+    assert d["t_ve"] == pytest.approx(0.3 * D / V)
+    assert d["k"] == pytest.approx(V * D / (C * 2.0))
+    assert dimensional_parameters(radius=D / 2, speed=V, stiffness=C, tau_ve=0.3, tau_pe=2.0, tau_vis=1e-6) \
+        == pytest.approx(d)
+    back = nondimensional_parameters(diameter=D, speed=V, stiffness=C, t_ve=d["t_ve"], k=d["k"], mu=d["mu"])
     assert back == pytest.approx(dict(tau_ve=0.3, tau_pe=2.0, tau_vis=1e-6))
+
+
+@pytest.mark.parametrize("size,match", [({}, "neither"), (dict(diameter="1um", radius="0.5um"), "both"),
+                                        (dict(diameter="1 s"), "dimension"), (dict(radius=-1e-6), "positive")])
+def test_bead_size_is_exactly_one_of_diameter_and_radius(tmp_path, size, match):
+    p = _csv(tmp_path, "time [s], force [pN]", _ramp_rows())
+    with pytest.raises(ValueError, match=match):
+        read_recording(p, speed="1um/s", distance="100nm", **size)
+
+
+def test_recording_and_geometry_agree_on_the_bead():
+    """The bead the mesh carries, measured in metres through the recording's length scale, is the bead
+    the recording names (its perimeter π a in the planar cross-section)."""
+    import ngsolve as ngs
+
+    from geometry import BEAD, BEAD_DIAMETER, bead_domain
+
+    mesh = bead_domain(10.0, 0.05, 2.0, symmetric=False, order=2)
+    perimeter = ngs.Integrate(1.0, mesh, ngs.BND, definedon=mesh.Boundaries(BEAD))
+    assert perimeter == pytest.approx(math.pi * BEAD_DIAMETER, rel=1e-5)
+    rec = Recording(time=np.linspace(0, 1.0, 50), force=np.ones(50), diameter=0.8e-6, speed=V, distance=0.08e-6)
+    assert perimeter * rec.length_scale == pytest.approx(math.pi * 0.8e-6, rel=1e-5)
+    assert rec.nondimensional_displacement == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize("size", ["diameter", "radius"])
+def test_si_truth_is_recovered(tiny_surrogate, tmp_path, size):
+    """From SI truth: a 1 µm bead pulled at 0.5 µm/s by 100 nm into a medium with t_ve = 0.6 s,
+    c = 100 Pa, k = 1.67e-15 m²/(Pa s).  Table 1 with a the bead diameter gives τ_ve = 0.3, τ_pe = 3,
+    Δx* = 0.1; the recording is built from the model in SI (t = t* a/V, F = π a² c F*) and the fit must
+    return the SI values.  With the bead radius as the unit (the convention before issue 19) the same
+    recording asks for Δx* = 0.2, and k, c come out wrong."""
+    a, v, travel, t_ve, c = 1e-6, 0.5e-6, 1e-7, 0.6, 100.0
+    k = v * a / (c * 3.0)
+    groups = nondimensional_parameters(diameter=a, speed=v, stiffness=c, t_ve=t_ve, k=k)
+    assert groups == pytest.approx(dict(tau_ve=0.3, tau_pe=3.0))
+    scene = Scene(**TINY).replace(**groups)
+    r = simulate(scene)
+    t_star = np.linspace(-0.05, scene.displacement + scene.hold_time, 200)
+    F_star = np.where(t_star > 0, PchipInterpolator(r.time, r.force)(np.clip(t_star, 0, r.time[-1])), 0.0)
+    F = F_star * math.pi * a ** 2 * c
+    F = F + np.random.default_rng(11).normal(0, 0.01 * F.max(), F.size)
+    csv = write_recording(tmp_path / "si.csv", t_star * a / v, F * 1e12, "pN")
+    bead = {"diameter": "1 um", "radius": "0.5 um"}[size]
+    res = fit(csv, **{size: bead}, speed="0.5 um/s", distance="100 nm", surrogate=tiny_surrogate, workers=2,
+              lumped=False)
+    dim = res.dimensional
+    assert dim["t_ve"] == pytest.approx(t_ve, rel=0.1)
+    assert dim["k"] == pytest.approx(k, rel=0.15)
+    assert dim["c"] == pytest.approx(c, rel=0.05)
+    for name, truth in (("tau_ve", 0.3), ("tau_pe", 3.0)):
+        assert within(res.intervals[name], truth), (name, res.intervals[name])
+    assert "bead diameter a = 1 µm" in res.table()
 
 
 def test_ramp_from_displacement_column(tmp_path):
     t = np.linspace(-0.2, 1.5, 120)
     x = 50 * np.clip((t - 0.1) / 0.1, 0, 1)  # nm: ramp from t = 0.1 s at 500 nm/s
     p = write_recording(tmp_path / "d.csv", t, np.ones_like(t), "pN", displacement_m=x * 1e-9)
-    rec = read_recording(p, radius="0.5um")
+    rec = read_recording(p, diameter="1um")
     assert rec.speed == pytest.approx(5e-7, rel=0.02)
     assert rec.distance == pytest.approx(5e-8, rel=0.01)
     assert rec.ramp_start == pytest.approx(0.1, abs=0.01)
     with pytest.raises(ValueError, match="speed"):
-        read_recording(p, radius="0.5um", speed="2 um/s")
+        read_recording(p, diameter="1um", speed="2 um/s")
 
 
 @pytest.mark.parametrize("header,rows,kwargs,match", [
@@ -102,7 +158,7 @@ def test_ramp_from_displacement_column(tmp_path):
     ("t [s], signal [pN]", _ramp_rows(), {}, "no 'force' column"),
 ])
 def test_bad_recordings_are_named(tmp_path, header, rows, kwargs, match):
-    args = dict(radius="0.5um", speed="0.5um/s", distance="50nm")
+    args = dict(diameter="1um", speed="1um/s", distance="100nm")
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         read_recording(_csv(tmp_path, header, rows), **args)
@@ -111,7 +167,7 @@ def test_bad_recordings_are_named(tmp_path, header, rows, kwargs, match):
 def test_bad_input_writes_nothing(tmp_path, capsys):
     p = _csv(tmp_path, "time [s], force [pN]", _ramp_rows(t_end=0.09))
     out = tmp_path / "out"
-    code = main(["fit", str(p), "--radius", "0.5um", "--speed", "0.5um/s", "--distance", "50nm", "--out", str(out)])
+    code = main(["fit", str(p), "--diameter", "1um", "--speed", "1um/s", "--distance", "100nm", "--out", str(out)])
     assert code == 2
     assert "no hold phase" in capsys.readouterr().err
     assert not out.exists()
@@ -143,7 +199,7 @@ def test_surrogate_reproduces_its_nodes(tiny_surrogate, tmp_path):
 
 
 def test_surrogate_protocol_mismatch_is_an_error(tiny_surrogate):
-    rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), radius=A, speed=V, distance=0.2 * A)
+    rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), diameter=D, speed=V, distance=0.2 * D)
     with pytest.raises(FitError, match="displacement"):
         fit(rec, surrogate=tiny_surrogate)
     with pytest.raises(FitError, match="stiffness"):
@@ -189,7 +245,7 @@ def test_cli_fit_writes_scene_report_and_plot(tiny_surrogate, tmp_path):
     rec = synthetic(truth, noise=0.02, seed=4)
     csv = write_recording(tmp_path / "rec.csv", rec.time, rec.force * 1e12, "pN")
     out = tmp_path / "fit"
-    code = main(["fit", str(csv), "--radius", "0.5um", "--speed", "0.5um/s", "--distance", "50nm",
+    code = main(["fit", str(csv), "--radius", "0.5um", "--speed", "1um/s", "--distance", "100nm",
                  "--surrogate", tiny_surrogate.source, "--no-local", "--out", str(out), "--quiet"])
     assert code == 0
     scene = Scene.from_toml(out / "scene.toml")
