@@ -21,11 +21,8 @@ REGIME_COLOURS = dict(zip(REGIMES, ("#7f7f7f", "#1f77b4", "#2ca02c", "#ff7f0e", 
 
 def _finish(fig, files: list, path: Path) -> None:
     """Lay out, save (130 dpi) and close a figure; remember its path."""
-    import matplotlib.pyplot as plt
-
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    plt.close(fig)
     files.append(path)
 
 
@@ -101,10 +98,7 @@ def diagram_summary(ds, log_base: float = 10.0) -> dict:
 def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str | Path | None = None,
                log_base: float = 10.0) -> list[Path]:
     """Figures of the sweep in ``directory``; ``darcy``: a Darcy sweep whose boundaries are overlaid."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .plotting import subplots
     from matplotlib.colors import ListedColormap
 
     ds = load_sweep(directory)
@@ -114,7 +108,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     files: list[Path] = []
     if dims != {"tau_ve", "tau_pe"}:
         # any other sweep: E_A against each axis
-        fig, ax = plt.subplots(figsize=(5, 3.5))
+        fig, ax = subplots(figsize=(5, 3.5))
         E = ds["apparent_modulus"]
         first = list(E.dims)[0]
         if E.ndim == 1:
@@ -138,7 +132,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     TV, TP = np.meshgrid(tv, tp)
 
     # Fig. 4a: E_A map, boundaries, regime labels, baseline points
-    fig, ax = plt.subplots(figsize=(6.4, 5))
+    fig, ax = subplots(figsize=(6.4, 5))
     cs = ax.contourf(TV, TP, E.values, levels=30, cmap="viridis")
     fig.colorbar(cs, ax=ax, label="E_A (Eq. 45)")
     _boundary_lines(ax, b, "white", "--", "boundaries (this sweep)")
@@ -157,7 +151,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
 
     # Fig. 6: log gradients with the 1e-3 contours and the straight lines
     g = log_gradients(ds, log_base=log_base)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, axes = subplots(1, 2, figsize=(11, 4.5))
     for ax, name in zip(axes, ("gE_ve", "gE_pe")):
         G = np.abs(g[name].transpose("tau_pe", "tau_ve").values)
         cs = ax.contourf(TV, TP, np.log10(np.maximum(G, 1e-8)), levels=30, cmap="magma")
@@ -171,7 +165,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     lab = ds["label"].transpose("tau_pe", "tau_ve").values
     codes = np.vectorize(lambda s: REGIMES.index(s) if s in REGIMES else -1)(lab).astype(float)
     codes[codes < 0] = np.nan
-    fig, ax = plt.subplots(figsize=(6.4, 5))
+    fig, ax = subplots(figsize=(6.4, 5))
     cmap = ListedColormap([REGIME_COLOURS[r] for r in REGIMES])
     ax.pcolormesh(TV, TP, codes, cmap=cmap, vmin=-0.5, vmax=6.5, shading="nearest")
     _boundary_lines(ax, b, "black", "--")
@@ -182,7 +176,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     _finish(fig, files, out / "regime_labels.png")
 
     # Fig. 9: Appendix 3 fits
-    fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
+    fig, axes = subplots(1, 4, figsize=(16, 3.8))
     panels = [("II (E_A vs tau_ve)", "VII (E_A vs tau_ve)"), ("IV (E_A vs tau_pe)",),
               ("V (E_A vs tau_ve, tau_pe=1e-2)", "V (E_A vs tau_ve, tau_pe=500)")]
     for ax, names in zip(axes[:3], panels):

@@ -36,13 +36,10 @@ class FieldSnapshots:
         return out
 
     def plot(self, path=None, title: str = ""):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from .plotting import subplots
 
         times = sorted(self.data)
-        fig, axes = plt.subplots(len(times), 3, figsize=(12, 2.4 * len(times) + 0.6), squeeze=False)
+        fig, axes = subplots(len(times), 3, figsize=(12, 2.4 * len(times) + 0.6), squeeze=False)
         for i, T in enumerate(times):
             for j, k in enumerate(FIELDS):
                 ax = axes[i, j]
@@ -56,5 +53,4 @@ class FieldSnapshots:
         fig.tight_layout()
         if path is not None:
             fig.savefig(path, dpi=110)
-            plt.close(fig)
         return fig

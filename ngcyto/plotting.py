@@ -3,15 +3,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize, **kwargs):
+    """A figure and its axes made without pyplot: no backend is chosen or changed, so importing or calling
+    ngcyto's plotting leaves a notebook's inline backend alone; the figure renders itself in Jupyter and
+    saves with ``fig.savefig``."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def plot_forces(result, path: str | Path | None = None, title: str | None = None):
     """F, F_sk, F_pore against time and against bead displacement (paper Fig. 5g)."""
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax1, ax2) = subplots(1, 2, figsize=(10, 4))
     for key, label, style in (("force", "F", "k-"), ("force_skeleton", "F_sk", "b--"), ("force_pore", "F_pore", "r-."),
                               ("force_reaction", "reaction (mixture)", "g:")):
         y = getattr(result, key)
@@ -29,7 +34,6 @@ def plot_forces(result, path: str | Path | None = None, title: str | None = None
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=120)
-        plt.close(fig)
     return fig
 
 
@@ -41,7 +45,7 @@ def plot_fit(fit, path: str | Path | None = None):
 
     rec = fit.recording
     f = units().Quantity(1.0, "N").to(rec.force_unit).magnitude
-    fig = plt.figure(figsize=(12, 5.5))
+    fig = Figure(figsize=(12, 5.5))
     gs = fig.add_gridspec(2, 2, height_ratios=(3, 1), width_ratios=(1.4, 1))
     ax = fig.add_subplot(gs[0, 0])
     axr = fig.add_subplot(gs[1, 0], sharex=ax)
@@ -110,5 +114,4 @@ def plot_fit(fit, path: str | Path | None = None):
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=120)
-        plt.close(fig)
     return fig

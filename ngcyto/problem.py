@@ -44,12 +44,6 @@ from .seven_field import drained_boundary_flux, seven_field_residual
 from .stabilization import stabilization_modulus, stabilization_residual
 from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff, step_energy
 
-# MKL (PARDISO) reads its threading layer when NGSolve first loads it.  A run holds MKL to one thread
-# (simulate), and with the default Intel layer the idle OpenMP pool of libiomp5 slowed NGSolve's
-# multithreaded assembly; the sequential layer loads no OpenMP runtime (studies/bench_solvers.py).
-# setdefault: a user's own choice stands.
-os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
-
 
 def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell: bool = True) -> ngs.CoefficientFunction:
     """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
@@ -195,6 +189,11 @@ def resolve_linear_solver(name: str) -> str:
         return name
     global _AUTO_SOLVER
     if _AUTO_SOLVER is None:
+        # MKL (PARDISO) reads its threading layer when NGSolve first loads it, which the probe below does.  A run
+        # holds MKL to one thread (simulate), and with the default Intel layer the idle OpenMP pool of libiomp5
+        # slowed NGSolve's multithreaded assembly; the sequential layer loads no OpenMP runtime
+        # (studies/bench_solvers.py).  Set here, not on import; setdefault: a user's own choice stands.
+        os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
         from netgen.geom2d import unit_square
 
         # maxh 0.2: 17 interior DOFs.  The probe used maxh 0.5 until 2026-12-16, which has no free DOF:
