@@ -22,7 +22,8 @@ import ngsolve as ngs
 from geometry import BASE, BEAD, OUTER, SIDE, SYMMETRY, TOP, bead_domain, column
 
 from .observables import apparent_modulus, bead_forces, bead_pressures
-from .problem import BoundarySpec, Prescribed, Problem, Traction
+from .boundary import BoundarySpec, Prescribed, Traction
+from .problem import Problem
 from .scene import Scene
 
 

@@ -1,0 +1,143 @@
+"""The interface every formulation implements, the context it is built in, and the step energies they share."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import ngsolve as ngs
+
+from ..kinematics import jacobian, right_cauchy_green
+from ..materials import network_energy, pore_fluid_energy
+from ..scene import Scene
+from ..viscoelastic import step_energy
+
+
+def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell: bool = True) -> ngs.CoefficientFunction:
+    """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
+
+    Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) and Ψ_fl is Eq. 19 with
+    ΔV_f = J − 1 (Eq. 26).  ``pore_shell=False`` leaves Ψ_fl out: the seven- and five-field systems carry
+    ΔV_f as an unknown and p_fl through Eq. 36d instead.
+    """
+    wtheta = scene.theta_ve if wtheta is None else wtheta
+    C = right_cauchy_green(F)
+    psi_hyp = network_energy(C, scene.alpha, scene.isochoric_split)
+    psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
+    return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r) if pore_shell else psi_skel
+
+
+def constraint_energy(F, p) -> ngs.CoefficientFunction:
+    """−p (J − 1): Eq. 18 (with p = p_pore − p_fl, Eq. 28, in the reduced form); its p-derivative is the
+    volume constraint."""
+    return -p * (jacobian(F) - 1)
+
+
+def mixture_step_energy(F, p, scene: Scene, history=None, wtheta=None) -> ngs.CoefficientFunction:
+    """Energy density of one step: Ψ_skel,step(C) + Ψ_fl(J − 1) − p_pore (J − 1).
+
+    The sum of :func:`skeleton_step_energy` and :func:`constraint_energy`; its derivative with respect to
+    F is the mixture stress of Eq. 25.
+    """
+    return skeleton_step_energy(F, scene, history, wtheta) + constraint_energy(F, p)
+
+
+@dataclass
+class FormContext:
+    """What a formulation builds its terms from: the scene, the unknowns (trial, test, previous values by
+    name), the kinematics of the trial displacement and the step Parameters.
+
+    F : deformation gradient of the trial displacement; F_theta : at θ u + (1 − θ) u^n; J_old : J of u^n.
+    history : the frozen Maxwell history H of Eq. 40 (a matrix CF) or ``None``.
+    wtheta, dt, dt_tau : Parameters wθ (Eq. 40), Δt and Δt/τ_pe, set every step.
+    theta : the θ of the time integrator (½ midpoint, 1 backward Euler).
+    """
+
+    scene: Scene
+    bc: object
+    unknowns: object
+    F: ngs.CoefficientFunction
+    F_theta: ngs.CoefficientFunction
+    J_old: ngs.CoefficientFunction
+    history: ngs.CoefficientFunction | None
+    wtheta: ngs.Parameter
+    dt: ngs.Parameter
+    dt_tau: ngs.Parameter
+    theta: float
+
+    @property
+    def trial(self):
+        return self.unknowns.trial
+
+    @property
+    def test(self):
+        return self.unknowns.test
+
+    @property
+    def old(self):
+        return self.unknowns.old
+
+
+@dataclass
+class Terms:
+    """A formulation's contribution to the step's form.
+
+    skeleton, constraint : the two ``Variation`` energies every formulation has (the skeleton's step energy
+        and −p (J − 1)); the pressure level may add its multiplier to ``constraint``.
+    energies : further ``Variation`` energies.
+    residuals : residual densities (dissipative terms, projections), summed in this order.
+    boundary : a residual density on element boundaries (``None`` if there is none).
+
+    Why several energies and not one: NGSolve linearizes an energy by evaluating it with second-order dual
+    numbers once per pair of the proxy components it depends on, so the costly skeleton energy should see
+    only the d² components of ∇u (1.2× cheaper for the energy part, studies/bench_forms.py).
+    """
+
+    skeleton: ngs.CoefficientFunction
+    constraint: ngs.CoefficientFunction
+    energies: list = field(default_factory=list)
+    residuals: list = field(default_factory=list)
+    boundary: ngs.CoefficientFunction | None = None
+
+
+class Formulation:
+    """One way of carrying the model's unknowns.
+
+    Class attributes: ``name`` (``Scene.formulation``); ``volume_change_unknown`` (ΔV_f and p are unknowns);
+    ``multiplier_rows`` (where a pressure-level multiplier goes: ``None`` = the energy, else a field's rows);
+    ``shifted_fields`` (fields that move with p_pore under a level shift); ``allows_shift`` and
+    ``shift_refusal`` (why not).
+    """
+
+    name = ""
+    volume_change_unknown = False
+    multiplier_rows: str | None = None
+    shifted_fields: tuple[str, ...] = ()
+    allows_shift = True
+    shift_refusal = ""
+
+    def __init__(self, scene: Scene, bc):
+        self.scene, self.bc = scene, bc
+
+    @property
+    def failure_hint(self) -> str | None:
+        """Advice for a failed step (:class:`~ngcyto.newton.ConvergenceError`), ``None`` for the generic one."""
+        return None
+
+    def add_unknowns(self, unknowns, order_u: int, taylor_hood: bool) -> None:
+        raise NotImplementedError
+
+    def terms(self, ctx: FormContext) -> Terms:
+        raise NotImplementedError
+
+    def stabilized_pressure(self, ctx: FormContext):
+        """(∇ of the pressure Eq. 37 acts on, ∇ of its test function) for the P1 stabilization, or ``None``."""
+        return None
+
+    def state(self, current: dict, F, J) -> dict:
+        """``p_cf``, ``p_fl_cf``, ``volume_change_cf`` of the current state (GridFunction components by name)."""
+        raise NotImplementedError
+
+    def set_step(self, dt: float) -> None:
+        """Set the formulation's own Parameters for a step (Δt and the scene's τ's are known then)."""
+
+    def retarget(self, scene: Scene) -> None:
+        self.scene = scene

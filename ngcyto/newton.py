@@ -1,0 +1,227 @@
+"""Newton's method on an NGSolve form: the shape of ``ngsolve.solvers.Newton`` (a form, a state, free DOFs)
+with ngcyto's chord steps, tangent predictor, counters and named errors.
+
+* :class:`Residual` evaluates r(x) of a form at its GridFunction with the Dirichlet rows masked, after an
+  optional hook (the pressure-level shift), and keeps the unmasked copy (reactions are read from it).
+* :class:`Jacobian` linearizes and factorizes, and remembers whether its factorization still belongs to
+  the current step (a chord step reuses it).
+* :func:`newton` iterates; :func:`tangent_predictor` starts a step from the linearized response.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import ngsolve as ngs
+
+# a chord step (reused Jacobian) is kept only if it divides the residual norm by at least this: a full
+# Newton iteration costs about 8 chord steps here (a linearization ≈ a factorization; studies/bench_newton.py),
+# and Newton's quadratic convergence gains more than one digit per iteration near the solution
+CHORD_CONTRACTION = 10.0
+
+
+def fresh_stats() -> dict:
+    """The counters and timers of a run (copied into ``Result.stats``).
+
+    ``newton_iterations`` counts linearized iterations, ``chord_iterations`` those with a reused
+    factorization (``chord_rejections`` of them undone); ``assembly_time`` includes
+    ``linearization_time`` (``AssembleLinearization``) and the residual evaluations; ``solve_time`` is
+    factorization + solve; ``predictor_solves`` counts tangent predictors.
+    """
+    return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0,
+                line_search_cuts=0, step_halvings=0, assembly_time=0.0, linearization_time=0.0, solve_time=0.0)
+
+
+class ConvergenceError(RuntimeError):
+    """Newton failed even after the allowed step halvings.
+
+    Attributes: ``time`` (start of the failed step), ``dt`` (smallest step tried),
+    ``residuals`` (residual history of the last attempt), ``state_file`` (the last
+    converged state, saved as ``.npz``) .
+    """
+
+    def __init__(self, time: float, dt: float, residuals: list[float], state_file: str | None = None,
+                 hint: str | None = None):
+        self.time, self.dt, self.residuals, self.state_file = time, dt, list(residuals), state_file
+        hist = ", ".join(f"{r:.3e}" for r in residuals)
+        msg = f"Newton did not converge at t={time:.6g} with dt={dt:.3e}; residual history [{hist}]"
+        if state_file:
+            msg += f"; last converged state saved to {state_file}"
+        msg += ". " + (hint or "Try a smaller dt, a finer h_bead, or backward-euler.")
+        super().__init__(msg)
+
+
+@dataclass(frozen=True)
+class NewtonControls:
+    """Tolerances and limits of one Newton solve (the scene's ``newton_*`` fields)."""
+
+    rtol: float
+    atol: float
+    max_iterations: int
+    reuse_jacobian: bool = True
+
+
+class Residual:
+    """r(x) of the form ``a`` at ``gf``: the norm over the free rows, the unmasked vector kept as ``reaction``."""
+
+    def __init__(self, a: ngs.BilinearForm, gf: ngs.GridFunction, free: np.ndarray, stats: dict,
+                 before: Callable[[np.ndarray], None] | None = None):
+        self.a, self.gf, self.free, self.stats, self.before = a, gf, free, stats, before
+        self.vec = gf.vec.CreateVector()
+        self.reaction = np.zeros(len(free))
+
+    def __call__(self) -> float:
+        if self.before is not None:
+            self.before(self.gf.vec.FV().NumPy())
+        t0 = time.perf_counter()
+        self.a.Apply(self.gf.vec, self.vec)
+        self.stats["assembly_time"] += time.perf_counter() - t0
+        r = self.vec.FV().NumPy()
+        self.reaction = r.copy()
+        r[~self.free] = 0.0
+        return float(np.linalg.norm(r))
+
+
+class Jacobian:
+    """The linearization of ``a`` and its factorization with ``linear_solver`` on ``freedofs``.
+
+    ``valid`` says whether the factorization belongs to the current step (same Δt, near its state): only
+    then may a chord step reuse it.  While ``a.mat`` is the same object (same sparsity pattern: every
+    iteration and step of a run) the solver is refactored in place with ``Update()``, which keeps its
+    symbolic analysis.
+    """
+
+    def __init__(self, a: ngs.BilinearForm, freedofs: ngs.BitArray, linear_solver: str, stats: dict):
+        self.a, self.freedofs, self.linear_solver, self.stats = a, freedofs, linear_solver, stats
+        self.valid = False
+        self._inv = self._inv_mat = None
+
+    def assemble(self, gf: ngs.GridFunction) -> None:
+        t0 = time.perf_counter()
+        self.a.AssembleLinearization(gf.vec)
+        dt = time.perf_counter() - t0
+        self.stats["assembly_time"] += dt
+        self.stats["linearization_time"] += dt
+
+    def factor(self):
+        mat = self.a.mat
+        if self._inv_mat is mat:
+            self._inv.Update()
+        else:
+            self._inv = mat.Inverse(self.freedofs, inverse=self.linear_solver)
+            self._inv_mat = mat
+        self.valid = True
+        return self._inv
+
+    @property
+    def inverse(self):
+        return self._inv
+
+
+def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray) -> float:
+    """Move ``residual.gf`` by the linearized response to the boundary-data increment ``delta`` (nonzero on
+    prescribed DOFs only), linearizing at the current (last converged) state.
+
+    Why: starting Newton from the old field with only the prescribed nodes moved puts the whole jump into
+    the first ring of elements, which near τ_ve → 0 (a skeleton of vanishing step stiffness) compresses
+    filaments past their natural length (docs: model choices, "filament compression") and stalls Newton.
+    Returns the norm of the predictor's right-hand side (the size of the load increment), the scale of the
+    Newton tolerance.
+    """
+    a, gf, stats = residual.a, residual.gf, residual.stats
+    x = gf.vec.FV().NumPy()
+    old = x.copy()
+    t0 = time.perf_counter()
+    a.AssembleLinearization(gf.vec)
+    stats["linearization_time"] += time.perf_counter() - t0
+    res = residual.vec
+    a.Apply(gf.vec, res)
+    t1 = time.perf_counter()
+    dvec = gf.vec.CreateVector()
+    dvec.FV().NumPy()[:] = delta
+    rhs = res.CreateVector()
+    rhs.data = res + a.mat * dvec
+    rhs.FV().NumPy()[~residual.free] = 0.0
+    inv = jacobian.factor()
+    du = gf.vec.CreateVector()
+    du.data = inv * rhs
+    stats["assembly_time"] += t1 - t0
+    stats["solve_time"] += time.perf_counter() - t1
+    stats["predictor_solves"] += 1
+    step = du.FV().NumPy() * residual.free
+    if np.all(np.isfinite(step)):
+        x[:] = old + delta - step
+    else:  # a singular tangent: fall back to the plain start
+        x[:] = old + delta
+    return float(np.linalg.norm(rhs.FV().NumPy()))
+
+
+def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
+           reference: float | None = None) -> tuple[bool, list[float]]:
+    """Newton with backtracking on the residual norm; returns (converged, residual history).
+
+    Converged when ‖r‖ ≤ max(atol, rtol r_ref) with r_ref = max(‖r_0‖, ``reference``) (the predictor
+    passes the size of the load increment, so a good prediction does not tighten the tolerance).  A full
+    step is accepted when the residual stays finite and grows less than 2× (Newton on saddle-point problems
+    is not monotone); otherwise the step is halved up to 6 times.
+
+    With ``controls.reuse_jacobian`` an iteration first tries the factorization at hand (the predictor's,
+    or the last iteration's, of this step): a chord step costs one solve and one residual instead of a
+    linearization, a factorization, a solve and a residual.  It is kept only if it cuts the residual at
+    least ``CHORD_CONTRACTION``-fold; otherwise it is undone and a full Newton iteration follows.  The
+    converged state meets the same tolerance either way.
+    """
+    stats, res = residual.stats, residual.vec
+    hist: list[float] = [residual()]
+    scale = max(hist[0], reference or 0.0)
+    tol = max(controls.atol, controls.rtol * scale)
+    du = residual.gf.vec.CreateVector()
+    x = residual.gf.vec.FV().NumPy()
+    for _ in range(controls.max_iterations):
+        nrm = hist[-1]
+        if not math.isfinite(nrm):
+            return False, hist
+        if nrm <= tol:
+            return True, hist
+        x_old = x.copy()
+        if controls.reuse_jacobian and jacobian.valid:
+            res_old, react_old = res.FV().NumPy().copy(), residual.reaction
+            t1 = time.perf_counter()
+            du.data = jacobian.inverse * res
+            stats["solve_time"] += time.perf_counter() - t1
+            stats["chord_iterations"] += 1
+            x[:] = x_old - du.FV().NumPy()
+            new = residual() if np.all(np.isfinite(x)) else math.inf
+            if math.isfinite(new) and new <= nrm / CHORD_CONTRACTION:
+                hist.append(new)
+                continue
+            # too slow a contraction: back to x_old, and linearize there
+            x[:] = x_old
+            res.FV().NumPy()[:] = res_old
+            residual.reaction = react_old
+            jacobian.valid = False
+            stats["chord_rejections"] += 1
+        jacobian.assemble(residual.gf)
+        t1 = time.perf_counter()
+        inv = jacobian.factor()
+        du.data = inv * res
+        stats["solve_time"] += time.perf_counter() - t1
+        stats["newton_iterations"] += 1
+        step = du.FV().NumPy().copy()
+        lam = 1.0
+        while True:
+            x[:] = x_old - lam * step
+            new = residual() if np.all(np.isfinite(x)) else math.inf
+            if math.isfinite(new) and (new < nrm or (lam == 1.0 and new < 2 * nrm)):
+                break
+            if lam < 1 / 32:
+                hist.append(new)
+                x[:] = x_old
+                return False, hist
+            lam *= 0.5
+            stats["line_search_cuts"] += 1
+        hist.append(new)
+    return hist[-1] <= tol, hist
