@@ -50,7 +50,7 @@ def bead_domain(
         restricted to ``h_bead + layer_refinement * |x|`` (capped at ``h_far``).  Why: the network's
         shear stiffness (1 − 1/α ≈ 0.012 c at α = 1.012) is two orders below its axial stiffness, so
         the bead drags a thin shear layer along the filaments tangent to it, far into the domain
-        (README "Mesh convergence"); graded elements away from the bead are too coarse for it and
+        (docs/performance.md "Mesh convergence"); graded elements away from the bead are too coarse for it and
         make E_A converge slowly.  0 gives Netgen's plain grading.
     """
     if not (h_bead > 0 and h_far >= h_bead):

@@ -8,7 +8,7 @@ from .scene import Scene
 from .simulate import simulate
 from .sweeps import Sweep, load_sweep, point_result, sweep
 
-__version__ = "0.1.0"
+__version__ = "0.2.0.dev0"
 __all__ = ["Scene", "simulate", "Result", "ConvergenceError", "Problem", "BoundarySpec", "Prescribed", "Traction",
            "Experiment", "BeadPull", "ConfinedCompression", "EXPERIMENTS",
            "Sweep", "sweep", "load_sweep", "point_result", "fit", "FitResult", "Recording", "read_recording"]

@@ -1,7 +1,7 @@
 """Darcy–Brinkman pore flow (paper Eqs. 9, 12, 29 second line, 34, 36f, 44).
 
 Eulerian, nondimensional: τ_pe w = −∇_x p_pore + τ_vis ∇_x² w.  Pulled back exactly
-(MODEL-NOTES 4), ∇_x² w = (1/J) ∇_X·(J (∇_X w) C^{-1}); multiplied by J and tested with w̃
+(docs/model.md, note 4), ∇_x² w = (1/J) ∇_X·(J (∇_X w) C^{-1}); multiplied by J and tested with w̃
 (w̃ = 0 where w is prescribed, no-slip on every surface) it reads
 
     ∫ [ τ_pe J w·w̃ + J (F^{-T} ∇_X p_pore)·w̃ + τ_vis J (∇_X w C^{-1}) : ∇_X w̃ ] dX = 0.

@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
                          formatter_class=argparse.RawDescriptionHelpFormatter,
                          epilog="Scene TOML fields (a [scene] table; omitted fields take the paper's defaults):\n"
                                 + (Scene.__doc__ or ""))
-    run.add_argument("scene", nargs="?", help="scene TOML file (fields of ngcyto.Scene; see README)")
+    run.add_argument("scene", nargs="?", help="scene TOML file (fields of ngcyto.Scene; see docs/user-guide.md)")
     run.add_argument("--out", default="ngcyto-out", help="output directory (default: ngcyto-out)")
     run.add_argument("--compile", choices=("none", "fast", "real"), default="fast",
                      help="compile the forms (real needs ngscxx on PATH; default: fast)")

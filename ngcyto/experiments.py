@@ -94,7 +94,7 @@ class BeadPull(Experiment):
             prescribed=[Prescribed(0, BEAD, lambda t: min(t, ramp))],
             # Brinkman: no-slip on the bead and the outer wall; w_y = 0 on the symmetry line
             velocity_dirichlet=(f"{BEAD}|{OUTER}", f"{BEAD}|{OUTER}" + sym),
-            # with the whole boundary clamped and no flux, the pressure level is free (MODEL-NOTES 13)
+            # with the whole boundary clamped and no flux, the pressure level is free (docs/model.md, note 13)
             mean_zero_pressure=scene.outer_boundary == "clamped",
         )
 

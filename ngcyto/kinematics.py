@@ -35,7 +35,7 @@ def isochoric_cauchy_green(C: ngs.CoefficientFunction, split: str = "j-2/d") -> 
     """Modified right Cauchy–Green tensor C̄ used by the network energy (Eq. 15).
 
     ``split="j-2/d"`` is the isochoric part C̄ = J^(-2/d) C, det C̄ = 1: with it the
-    pre-stretched reference state is stress-free (MODEL-NOTES 2).  ``split="j-2"``
+    pre-stretched reference state is stress-free (docs/model.md, note 2).  ``split="j-2"``
     is the paper's text read literally, C̄ = J^(-2) C, which is *not* isochoric in
     2D and leaves an isotropic residual stress in the reference state.
     """

@@ -65,7 +65,7 @@ def pore_fluid_pressure(J: ngs.CoefficientFunction, h_over_r: float) -> ngs.Coef
 def network_shear_modulus(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d") -> ngs.CoefficientFunction:
     """μ_e = ∂Ψ_hyp/∂Ī_4f + ∂Ψ_hyp/∂Ī_4s (Eq. 38), used by the P1 stabilization.
 
-    Equals (1 − 1/α) in the reference state, i.e. zero at α = 1 (MODEL-NOTES 5).
+    Equals (1 − 1/α) in the reference state, i.e. zero at α = 1 (docs/model.md, note 5).
     """
     d = C.dims[0]
     Cbar = isochoric_cauchy_green(C, split)

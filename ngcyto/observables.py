@@ -11,11 +11,11 @@ tweezers feel; they are positive while the bead is pushed in +x.  In NGSolve
   ``force_skeleton_integral`` is the same integral taken on the boundary directly.
 * ``force_pore``      Eq. 43:  −(1/π) ∮ φ_b p_pore n̂ da  (+ the Brinkman viscous part)
 * ``force`` = F_sk + F_pore, the paper's F; ``force_integral`` = the sum with the boundary-integral
-  F_sk.  Both converge to the same F; the residual form much faster (measured: README
+  F_sk.  Both converge to the same F; the residual form much faster (measured: docs/performance.md
   "Mesh convergence"), so ``force`` and E_A use it.
 * ``force_traction``: (1/π) ∮ σ n̂ da, the mixture's total traction (no φ weights).
 * ``force_reaction``: the same total force from the discrete residual at the bead
-  DOFs (MODEL-NOTES 7); it converges faster than the boundary integral.
+  DOFs (docs/model.md, note 7); it converges faster than the boundary integral.
 """
 from __future__ import annotations
 
@@ -70,7 +70,7 @@ def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: i
     last loading sample.  The mean is weighted by the step's travel Δx_i: for uniform steps
     (the paper) that is Eq. 45 exactly; for adaptive steps it keeps E_A a property of the
     curve rather than of the step sequence (an unweighted mean would count a refined
-    transient many times; MODEL-NOTES 6).  Either way it equals the secant slope.
+    transient many times; docs/model.md, note 6).  Either way it equals the secant slope.
     """
     x = np.asarray(displacement[: loading_end + 1], float)
     f = np.asarray(force[: loading_end + 1], float)

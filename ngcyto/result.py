@@ -23,7 +23,7 @@ class Result:
 
     Bead pull: ``force`` is the paper's F = F_sk + F_pore (Eqs. 42–43) per unit bead surface
     (units of c); ``force_reaction`` and ``force_traction`` are the mixture's total force
-    (MODEL-NOTES 7); ``apparent_modulus`` is E_A of Eq. 45 computed from ``force``.
+    (docs/model.md, note 7); ``apparent_modulus`` is E_A of Eq. 45 computed from ``force``.
     Confined compression: ``settlement`` (top displacement into the column).
     """
 

@@ -27,12 +27,12 @@ PREDICTORS = ("tangent", "none")
 FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
 PORE_SHELLS = ("auto", "pointwise")
 
-# Mesh and time-stepping presets (issue 6; error and cost measured by studies/presets.py, see README
+# Mesh and time-stepping presets (issue 6; error and cost measured by studies/presets.py, see docs/performance.md
 # "Quality presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for
-# steps far longer than τ_ve (MODEL-NOTES 8); the paper's weight needs Δt ≪ τ_ve.  Since 2026-12-16 they
+# steps far longer than τ_ve (docs/model.md, note 8); the paper's weight needs Δt ≪ τ_ve.  Since 2026-12-16 they
 # set ``formulation = "auto"``: the five-field system wherever it applies (finite τ_pe, Darcy, Taylor–Hood, α > 1),
 # whose E_A converges to the limit all three formulations' h/4 references point to, on a coarser mesh than
-# the reduced form needs (README "Quality presets").  Scenes it does not cover (τ_pe = ∞, Brinkman,
+# the reduced form needs (docs/performance.md "Quality presets").  Scenes it does not cover (τ_pe = ∞, Brinkman,
 # P1-stabilized, α = 1, an explicit formulation = "reduced") get REDUCED_QUALITY_PRESETS, the presets until then.
 QUALITY_PRESETS: dict[str, dict[str, Any]] = {
     "draft": dict(formulation="auto", h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3,
@@ -67,11 +67,11 @@ class Scene:
     theta_ve : Maxwell-to-hyperelastic stress ratio θ_ve (Eq. 17); 0 = no Maxwell branch.
     alpha : filament pre-stretch α ≥ 1 (Eq. 16).
     phi0 : initial porosity φ0 (Eq. 4a); enters only the force split of Eqs. 42–43.
-    h_over_r : pore-shell thickness ratio H/R (Eq. 19; text 0.077, Table 1 0.125: MODEL-NOTES 1).
+    h_over_r : pore-shell thickness ratio H/R (Eq. 19; text 0.077, Table 1 0.125: docs/model.md, note 1).
     viscoelastic_arrangement : ``"maxwell"`` — the skeleton stress is the Maxwell branch alone
         (relaxes to zero); ``"sls"`` — Eq. 22 read literally, S_hyp + S_ve (standard linear solid).
     viscoelastic_weight : weight of the increment in the exponential update Eq. 40:
-        ``"paper"`` exp(−Δt/2τ_ve); ``"exact-linear"`` (τ/Δt)(1 − exp(−Δt/τ)) (MODEL-NOTES 8).
+        ``"paper"`` exp(−Δt/2τ_ve); ``"exact-linear"`` (τ/Δt)(1 − exp(−Δt/τ)) (docs/model.md, note 8).
     isochoric_split : ``"j-2/d"`` C̄ = J^(-2/d) C (stress-free reference) or ``"j-2"`` (paper text).
 
     Experiment
@@ -84,7 +84,7 @@ class Scene:
     domain_size : side L of the square (≥ 5 bead diameters).
     displacement : bead travel Δx during loading at unit speed.
     hold_time : duration of the hold after loading.
-    outer_boundary : ``"clamped"`` (default, MODEL-NOTES 11) or ``"traction-free"`` (gives F = 0).
+    outer_boundary : ``"clamped"`` (default, docs/model.md, note 11) or ``"traction-free"`` (gives F = 0).
     output_times : times at which the fields p, p_fl, p_pore are written (VTK); times after the run are skipped.
 
     Numerics
@@ -96,27 +96,27 @@ class Scene:
     layer_refinement : growth rate of the element size along the shear layers y = ±a
         (h = h_bead + layer_refinement·|x|, capped at h_far; 0 = plain Netgen grading, the default).
         0.1 (set by the "standard" and "publication" presets) makes E_A converge under refinement at
-        α = 1.012 (README "Mesh convergence"); with the reduced form at h_bead = 0.05 it costs 1.8× the
+        α = 1.012 (docs/performance.md "Mesh convergence"); with the reduced form at h_bead = 0.05 it costs 1.8× the
         DOFs for little gain.
     symmetric : mesh the half domain y ≥ 0 with a symmetry line.
     quadrature_degree : degree of the volume quadrature (even; default ``None`` = 2 × the displacement
         order: 4 for Taylor–Hood, 6 points per triangle; 2 for P1-stabilized, 3 points).  The
         history S_ve lives at these points.  The least allowed value, 2 × the displacement order, is
         NGSolve's default for a stiffness and the least rule on which the history's elementwise L2
-        projection (bead traction force) is not singular; higher degrees only cost (README "Quadrature").
+        projection (bead traction force) is not singular; higher degrees only cost (docs/performance.md "Quadrature").
     time_integrator : ``"midpoint"`` (paper) or ``"backward-euler"`` for the Darcy flux.
     formulation : ``"reduced"`` (default: u and p_pore, the other fields eliminated exactly) or
         ``"seven-field"``, the paper's monolithic system of Eqs. 36a–e / 37 (u, p, ΔV_f, p_pore, w; P1 for
         all but u — all P1 with ``"p1-stabilized"``, the paper's elements; Darcy scenes only); kept to
-        measure what the reduction buys (README "Unknowns each scene builds"); ``"five-field"``, the same
+        measure what the reduction buys (docs/model.md "Unknowns each scene builds"); ``"five-field"``, the same
         without w (u, p, ΔV_f, p_pore; Taylor–Hood only): Darcy's w eliminated exactly, the pore-shell energy
-        of the P1 volume change ΔV_f instead of the pointwise J − 1 (README "Quality presets"); ``"auto"``
+        of the P1 volume change ΔV_f instead of the pointwise J − 1 (docs/performance.md "Quality presets"); ``"auto"``
         (what the quality presets set): five-field where it applies (finite τ_pe, Darcy, Taylor–Hood,
         α > 1), reduced elsewhere (:attr:`resolved_formulation`).
     pore_shell : the reduced form's pore-shell energy Ψ_fl(J − 1) (Eq. 19): ``"auto"`` (default) keeps it where
         the pore fluid can flow and leaves it out where it cannot (τ_pe = ∞: ΔV_f ≡ 0, so Ψ_fl and its stress
         vanish in the continuum, while evaluated pointwise it stiffens the part of J − 1 the P1 pressure leaves
-        free — E_A 2.7 % high at h_bead 0.05, README Model choice 16); ``"pointwise"`` keeps it always (until
+        free — E_A 2.7 % high at h_bead 0.05, docs/model.md, choice 16); ``"pointwise"`` keeps it always (until
         2026-12-16).
     dt : ``"paper"`` (Eq. 41 with ``alpha_cfl``), ``"adaptive"`` (error-controlled, see
         :mod:`ngcyto.stepping`) or a positive number.
@@ -124,13 +124,13 @@ class Scene:
         to their largest magnitude so far.
     dt_max : adaptive steps: the largest step.
     loading_steps_min : adaptive steps: at least this many loading steps (the cap that keeps the
-        10 %-exclusion of Eq. 45 resolved, MODEL-NOTES 6).
+        10 %-exclusion of Eq. 45 resolved, docs/model.md, note 6).
     alpha_cfl : CFL number of Eq. 41.
     hold_dt_growth : factor by which each hold step exceeds the previous one (1 = uniform, the paper;
         up to 2).  The first hold step equals the loading step and the hold still ends exactly at
         ``hold_time``; relaxation is fastest right after loading, so a graded hold keeps the
         accuracy of the early hold at a fraction of the steps (sweeps use 1.3).  Loading steps
-        stay uniform, so E_A (Eq. 45) is unaffected (MODEL-NOTES 6).
+        stay uniform, so E_A (Eq. 45) is unaffected (docs/model.md, note 6).
     newton_rtol, newton_atol, newton_max_iterations, max_step_halvings : Newton controls.
     newton_predictor : ``"tangent"`` (default) starts each step from the linearized response to the
         new boundary data; ``"none"`` starts from the old state with only the boundary values moved

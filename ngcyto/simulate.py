@@ -32,7 +32,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS (and MKL, when
         PARDISO is used) is held to one thread during the run either way: its pool spins between calls
         and takes the cores the TaskManager needs — 2 NGSolve threads ran the default scene in 15.8 s
-        with it, 3.6 s without (README "Cost of a Newton iteration").
+        with it, 3.6 s without (docs/performance.md "Cost of a Newton iteration").
     """
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
         raise ValueError(f"threads={threads!r}: expected a positive integer (or None for NGSolve's setting)")

@@ -2,7 +2,7 @@
 
 Eq. 37 adds the small-scale displacement u' = −(α_s h²/(2μ)) F^{-T} ∇p to the
 incompressibility residual, tested with H ∇q where H is read as the cofactor
-J F^{-T} (MODEL-NOTES 5).  The result is a pressure Laplacian
+J F^{-T} (docs/model.md, note 5).  The result is a pressure Laplacian
 
     −(α_s h² / 2μ) ∫ J C^{-1} ∇p · ∇q dX,
 

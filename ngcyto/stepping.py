@@ -24,7 +24,7 @@ of the hold and ``output_times`` are hit exactly, and the
 estimate restarts after the end of loading (the bead stops: s' jumps, and extrapolating across the
 kink would measure the kink, not the error).
 
-Cap for Eq. 45 (MODEL-NOTES 6): loading steps are at most t_load / ``loading_steps_min``, so the 10 %
+Cap for Eq. 45 (docs/model.md, note 6): loading steps are at most t_load / ``loading_steps_min``, so the 10 %
 exclusion is resolved; E_A is then the displacement-weighted mean of the per-step slopes, which is
 Eq. 45 exactly for uniform steps (see :func:`ngcyto.observables.apparent_modulus`).
 """

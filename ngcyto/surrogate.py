@@ -30,7 +30,7 @@ from .scene import Scene
 LOG_AXES = ("tau_ve", "tau_pe", "tau_vis")
 AXIS_FIELDS = ("tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve")
 SERIES = ("force", "force_skeleton", "force_pore")
-# Boundaries of the 20 x 20 Darcy diagram (studies/sweeps/darcy-diagram.toml, README "Sweeps"); used
+# Boundaries of the 20 x 20 Darcy diagram (studies/sweeps/darcy-diagram.toml, docs/user-guide.md "Sweeps"); used
 # when a surrogate's own grid cannot give them (fewer than both timescale axes).
 DARCY_BOUNDARIES = dict(ve_low=2.2e-3, ve_high=6.8, pe_low=5.1e-3, pe_high=379.0)
 

@@ -557,7 +557,7 @@ def _run_dask(todo, out, scheduler, dask_local, threads, mode, report) -> None:
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
-    if scheduler:  # remote workers: start them with OMP_NUM_THREADS etc. set (README)
+    if scheduler:  # remote workers: start them with OMP_NUM_THREADS etc. set (docs/user-guide.md, "Sweeps")
         client = Client(scheduler)
     else:
         with _worker_threads(threads), _main_hidden():

@@ -10,6 +10,11 @@ from __future__ import annotations
 import ngsolve as ngs
 
 
+def _parts(space: ngs.FESpace) -> list:
+    """The scalar spaces of a vector space (``VectorH1``: one per Cartesian component), or the space itself."""
+    return list(space.components) if isinstance(space, ngs.comp.ProductSpace) else [space]
+
+
 class Unknowns:
     """An ordered set of named FE spaces; after :meth:`build`, the compound space and its fields by name."""
 
@@ -52,8 +57,7 @@ class Unknowns:
     def component_range(self, name: str, component: int) -> slice:
         """The DOFs of one Cartesian component of a vector field (or of a scalar field, component 0)."""
         outer = self.range(name)
-        space = self._spaces[name]
-        parts = getattr(space, "components", None) or [space]
+        parts = _parts(self._spaces[name])
         if not 0 <= component < len(parts):
             raise ValueError(f"component {component} of {name!r}: it has {len(parts)} component(s)")
         start = outer.start + sum(p.ndof for p in parts[:component])
@@ -62,9 +66,7 @@ class Unknowns:
     def component_gf(self, gf: ngs.GridFunction, name: str, component: int):
         """The scalar GridFunction of one component of ``name`` inside ``gf`` (for ``Set``)."""
         g = gf.components[self._index[name]]
-        return g.components[component] if getattr(self._spaces[name], "components", None) else g
+        return g.components[component] if len(_parts(self._spaces[name])) > 1 else g
 
     def component_space(self, name: str, component: int) -> ngs.FESpace:
-        space = self._spaces[name]
-        parts = getattr(space, "components", None) or [space]
-        return parts[component]
+        return _parts(self._spaces[name])[component]

@@ -22,7 +22,7 @@ def increment_weight(dt: float, tau: float, kind: str = "paper") -> float:
 
     ``"paper"``: w = exp(−Δt/2τ), second order while Δt ≲ τ (Eq. 40).
     ``"exact-linear"``: w = (τ/Δt)(1 − exp(−Δt/τ)), exact when S_hyp varies linearly
-    within the step and accurate for Δt ≫ τ (MODEL-NOTES 8).
+    within the step and accurate for Δt ≫ τ (docs/model.md, note 8).
     """
     if not math.isfinite(tau):
         return 1.0

@@ -3,9 +3,9 @@
 #
 # **Question.** Does one model give the seven rheological responses of Fig. 5 — viscous (I),
 # viscoelastic (II), elastic (III), poroelastic (IV), poroviscoelastic (V), compressible elastic (VI)
-# and compressible viscoelastic (VII) — and which viscoelastic reading (MODEL-NOTES 3) does it?
+# and compressible viscoelastic (VII) — and which viscoelastic reading (docs/model.md, note 3) does it?
 #
-# **Expected** (MODEL-NOTES, "Expected signatures"): I has E_A ≈ 0 and relaxes at once; II relaxes to
+# **Expected** (docs/model.md, "Expected signatures"): I has E_A ≈ 0 and relaxes at once; II relaxes to
 # ≈ 0 over O(1); III does not relax; IV relaxes through F_pore only; V faster than II or IV;
 # VI and VII have low E_A and p_pore ≈ 0.
 #
@@ -16,7 +16,7 @@
 # Resolution (full mode): h_bead = 0.025, h_far = 5 with the shear-layer refinement 0.1, fixed
 # Δt = 0.00625 (16 loading steps; regime I keeps its Δt = 1e-3 with the exact-linear weight) and hold
 # steps growing by 5 % — the midpoint rule needs Δt ≲ 0.006 at τ_pe = 1e-4 (at Δt = 0.025, 0.0125 it
-# rings: E_A +2.8 %, +2.4 % per halving; measured in README "Mesh convergence").  The h/2 and Δt/2
+# rings: E_A +2.8 %, +2.4 % per halving; measured in docs/performance.md "Mesh convergence").  The h/2 and Δt/2
 # runs stop at the end of loading: E_A (Eq. 45) is a property of the loading phase only.
 #
 # Run: `python studies/baseline_regimes.py [--quick]` (quick: coarse mesh, short hold, no refinement).

@@ -69,10 +69,10 @@ if __name__ == "__main__":
         print(f"{name:44s} {pb.ndof:6d} {lin:9.1f} {res:8.1f}", flush=True)
     # one Variation term for the whole step energy (plus the multiplier) against the Problem's two terms
     pb = rows["pressure level: multiplier"]
-    d, trial = pb.d, pb.fes.TrialFunction()
-    F = deformation_gradient(ngs.CF(tuple(ngs.grad(trial[i]) for i in range(d)), dims=(d, d)))
+    trial = pb.unknowns.trial
+    F = deformation_gradient(ngs.grad(trial["u"]))
     H = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
-    whole_cf = mixture_step_energy(F, trial[pb.ip], pb.scene, H, pb.p_wtheta) + trial[-1] * trial[pb.ip]
+    whole_cf = mixture_step_energy(F, trial["p_pore"], pb.scene, H, pb.p_wtheta) + trial["level"] * trial["p_pore"]
     whole = ngs.BilinearForm(pb.fes, symmetric=False)
     whole += ngs.Variation(whole_cf.Compile(realcompile=True, wait=True) * pb.dxq)
     split = ngs.BilinearForm(pb.fes, symmetric=False)
@@ -86,8 +86,7 @@ if __name__ == "__main__":
     # the skeleton energy with the history tensor H read from two GridFunctions (the expression
     # p_decay·S_ve − p_wtheta·S_hyp, until 2026-12-16) against the one GridFunction the Problem keeps
     pb = rows["quadrature degree 4 (6 points, default)"]
-    trial = pb.fes.TrialFunction()
-    F = deformation_gradient(ngs.CF(tuple(ngs.grad(trial[i]) for i in range(d)), dims=(d, d)))
+    F = deformation_gradient(ngs.grad(pb.unknowns.trial["u"]))
     H_two = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
     hist = {}
     for name, H in (("history from two GridFunctions", H_two), ("history from one GridFunction (default)",

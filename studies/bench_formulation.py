@@ -45,7 +45,7 @@ def measure(scene):
     wall = time.perf_counter() - t0
     with ngs.TaskManager(), threadpool_limits(1):  # as simulate() runs its forms
         lin = median_ms(lambda: pb.a.AssembleLinearization(pb.gf.vec))
-        inv = pb._factor()
+        inv = pb.jacobian.factor()
         fs = median_ms(lambda: (inv.Update(), inv * pb.res))
     nnz = pb.a.mat.nze
     return dict(ndof=pb.ndof, nnz=nnz, lin=lin, fs=fs, wall=wall, steps=r.stats["nsteps"], E_A=r.apparent_modulus)

@@ -59,11 +59,10 @@ if args.quick:
 
 def floor_linearization(problem, repeats: int = 5) -> float:
     """Seconds per linearization of ½|∇u|² + ½p² on the problem's spaces and quadrature."""
-    tr = problem.fes.TrialFunction()
-    d = problem.d
+    tr = problem.unknowns.trial
     # ½|∇u|² + ½ Σ q² over the scalar fields after u (p_pore; p and ΔV_f too in the five-field system)
-    quad = 0.5 * sum(ngs.InnerProduct(ngs.grad(tr[i]), ngs.grad(tr[i])) for i in range(d)) \
-        + 0.5 * sum(tr[i] ** 2 for i in range(d, len(problem.fes.components)))
+    quad = 0.5 * ngs.InnerProduct(ngs.grad(tr["u"]), ngs.grad(tr["u"])) \
+        + 0.5 * sum(tr[name] ** 2 for name in problem.unknowns.names if name != "u")
     if args.compile != "none":
         quad = quad.Compile(realcompile=args.compile == "real", wait=True)
     a = ngs.BilinearForm(problem.fes, symmetric=False)

@@ -1,5 +1,5 @@
 # %% [markdown]
-# # Domain size (paper Fig. 3, MODEL-NOTES 12)
+# # Domain size (paper Fig. 3, docs/model.md, note 12)
 #
 # **Question.** How much does the force on the bead depend on the side L of the clamped square?
 # The paper finds L = 100 and 200 "identical".  **Expected in 2D:** the drag on a rigid disc in a

@@ -1,8 +1,8 @@
 # %% [markdown]
-# # Which viscoelastic arrangement reproduces the paper's regimes? (MODEL-NOTES 3)
+# # Which viscoelastic arrangement reproduces the paper's regimes? (docs/model.md, note 3)
 # Runs the seven Fig. 5 baseline scenes on a coarse mesh with `viscoelastic_arrangement`
 # = "maxwell" and "sls" and prints E_A, the force at the end of loading and of the hold,
-# and the fraction relaxed.  Expected (MODEL-NOTES, "Expected signatures"): regime I has
+# and the fraction relaxed.  Expected (docs/model.md, "Expected signatures"): regime I has
 # E_A ≈ 0 and II relaxes to ≈ 0 — a Maxwell fluid does this, an SLS keeps ≈ 1/(1+θ).
 # Run: `python studies/measure_arrangements.py [--quick]`
 # %%

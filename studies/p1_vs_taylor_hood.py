@@ -1,8 +1,8 @@
 # %% [markdown]
-# # P1-stabilized against Taylor–Hood (MODEL-NOTES 5)
+# # P1-stabilized against Taylor–Hood (docs/model.md, note 5)
 # Question: does the P1 stabilization of Eq. 37 reproduce Taylor–Hood's E_A, and how much
 # does the paper's μ_e (Eq. 38, ≈ 0.012 c at α = 1.012) over-stabilize compared with the
-# filament stiffness c?  Expected from MODEL-NOTES: μ_e gives artificial compressibility
+# filament stiffness c?  Expected from docs/model.md: μ_e gives artificial compressibility
 # (min J well below 1 even when τ_pe is huge) and a low E_A; unstabilized P1 locks (high E_A).
 #
 # Run: `python studies/p1_vs_taylor_hood.py [--quick]`; writes studies/out/p1_vs_th.csv (quick: quick-p1_vs_th.csv).

@@ -5,7 +5,7 @@
 # β = E_A(α) / E_A(α = 1) for α ∈ [1, 1.1] at several τ_pe, τ_ve = 100.
 # **Expected** (Appendix 2): β > 1, growing slightly sublinearly with α, faster in the
 # incompressible (large τ_pe) regime than in the compressible one.  α = 1 must run
-# (MODEL-NOTES 5: μ_e = 0 there, which only matters for the P1 stabilization).
+# (docs/model.md, note 5: μ_e = 0 there, which only matters for the P1 stabilization).
 #
 # Run: `python studies/prestretch.py [--quick]`; writes `studies/out/prestretch.{png,csv}`.
 # %%

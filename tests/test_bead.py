@@ -23,7 +23,7 @@ def test_half_and_full_domain_agree():
 
 @pytest.mark.parametrize("tau_pe", [1.0, math.inf])
 def test_traction_free_outer_boundary_gives_zero_force(tau_pe):
-    """MODEL-NOTES 11: with a traction-free outer boundary the rigid translation solves
+    """docs/model.md, note 11: with a traction-free outer boundary the rigid translation solves
     everything exactly, so the force on the bead is zero to solver tolerance."""
     r = simulate(Scene(outer_boundary="traction-free", tau_pe=tau_pe, **COARSE))
     clamped = simulate(Scene(tau_pe=tau_pe, **COARSE))
@@ -53,7 +53,7 @@ def test_p1_stabilized_approaches_taylor_hood():
 
     Run where the continuum problem is elliptic (α = 1.1, Δx = 0.02): at α = 1.012, Δx = 0.1
     filaments near the bead are compressed below their natural length 1/α and the network
-    loses ellipticity (MODEL-NOTES 14), so E_A converges slowly for *both* discretizations."""
+    loses ellipticity (docs/model.md, note 14), so E_A converges slowly for *both* discretizations."""
     diffs = []
     for h in (0.2, 0.1, 0.05):
         common = dict(h_bead=h, domain_size=10.0, h_far=10 * h, hold_time=0.0, dt=0.005, alpha=1.1, displacement=0.02)
@@ -93,7 +93,7 @@ def test_newton_failure_halves_then_raises_with_state_saved(tmp_path):
 
 @pytest.mark.parametrize("modulus", ["eq38", "filament"])
 def test_p1_stabilization_at_alpha_one_is_finite(modulus):
-    """μ_e of Eq. 38 vanishes at α = 1 (MODEL-NOTES 5): the floored modulus keeps Eq. 37 finite."""
+    """μ_e of Eq. 38 vanishes at α = 1 (docs/model.md, note 5): the floored modulus keeps Eq. 37 finite."""
     r = simulate(Scene(alpha=1.0, discretization="p1-stabilized", stabilization_modulus=modulus,
                        **dict(COARSE, hold_time=0.0)))
     assert np.all(np.isfinite(r.force)) and r.apparent_modulus > 0
@@ -178,11 +178,15 @@ SOLVERS = ["umfpack", pytest.param("pardiso", marks=pytest.mark.skipif(not _pard
 def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch, linear_solver):
     """The Jacobian is refactored with ``Update()`` (symbolic analysis kept) while its pattern is the
     same; the run must equal one that builds a new factorization every Newton iteration."""
-    from ngcyto.problem import Problem
+    from ngcyto.newton import Jacobian
+
+    def fresh_factor(self):
+        self._inv, self.valid = self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver), True
+        return self._inv
 
     scene = Scene(**COARSE)
     reused = simulate(scene, linear_solver=linear_solver)
-    monkeypatch.setattr(Problem, "_factor", lambda self: self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver))
+    monkeypatch.setattr(Jacobian, "factor", fresh_factor)
     fresh = simulate(scene, linear_solver=linear_solver)
     assert reused.stats["newton_iterations"] == fresh.stats["newton_iterations"]
     np.testing.assert_allclose(reused.force, fresh.force, rtol=1e-9, atol=1e-14)

@@ -31,7 +31,7 @@ def channel(tau_vis, disc="taylor-hood", h=0.05, tau_pe=1.0):
     every = "wall|inlet|outlet"
     bc = BoundarySpec(displacement_dirichlet=(every, every), pressure_dirichlet="inlet|outlet",
                       velocity_dirichlet=("wall", "wall"), fixed_skeleton=True,
-                      prescribed=[Prescribed(2, "inlet", lambda t: 1.0, ngs.CF(2 * G))])
+                      prescribed=[Prescribed(0, "inlet", lambda t: 1.0, ngs.CF(2 * G), field="p_pore")])
     pb = Problem(scene, mesh, bc)
     pb.initialize()
     pb.advance(0.0, 1.0)  # one step Δt = 1; raises ConvergenceError on failure
@@ -109,13 +109,15 @@ def test_manufactured_solution_coupled_brinkman_orders():
 
         def source(trial, test):
             # Brinkman rows carry the factor −Δt (Δt = 1): add +f_w·w̃
-            return (-(sc[0] * test[0] + sc[1] * test[1]) - sc[2] * test[2] + sc[3] * test[3] + sc[4] * test[4])
+            u, q, w = test["u"], test["p_pore"], test["w"]
+            return (-(sc[0] * u[0] + sc[1] * u[1]) - sc[2] * q + sc[3] * w[0] + sc[4] * w[1])
 
         bc = BoundarySpec(displacement_dirichlet=(WALLS, WALLS), pressure_dirichlet=WALLS,
                           velocity_dirichlet=(WALLS, WALLS),
                           prescribed=[Prescribed(0, WALLS, lambda t: 1.0, u_ex[0]), Prescribed(1, WALLS, lambda t: 1.0, u_ex[1]),
-                                      Prescribed(2, WALLS, lambda t: 1.0, p_ex), Prescribed(3, WALLS, lambda t: 1.0, w_ex[0]),
-                                      Prescribed(4, WALLS, lambda t: 1.0, w_ex[1])])
+                                      Prescribed(0, WALLS, lambda t: 1.0, p_ex, field="p_pore"),
+                                      Prescribed(0, WALLS, lambda t: 1.0, w_ex[0], field="w"),
+                                      Prescribed(1, WALLS, lambda t: 1.0, w_ex[1], field="w")])
         mesh.Curve(2)
         pb = Problem(scene, mesh, bc, extra_residual=source)
         pb.initialize()

@@ -23,12 +23,12 @@ def test_split_energy_has_the_jacobian_and_residual_of_the_whole(level):
     pb = Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level=level)
     simulate(sc, problem=pb)
     assert pb.has_history and pb.bc.mean_zero_pressure
-    d, trial = pb.d, pb.fes.TrialFunction()
-    F = deformation_gradient(ngs.CF(tuple(ngs.grad(trial[i]) for i in range(d)), dims=(d, d)))
+    trial = pb.unknowns.trial
+    F = deformation_gradient(ngs.grad(trial["u"]))
     H = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
     whole = ngs.BilinearForm(pb.fes, symmetric=False)
-    multiplier = trial[-1] * trial[pb.ip] if level == "multiplier" else 0
-    whole += ngs.Variation((mixture_step_energy(F, trial[pb.ip], pb.scene, H, pb.p_wtheta) + multiplier) * pb.dxq)
+    multiplier = trial["level"] * trial["p_pore"] if level == "multiplier" else 0
+    whole += ngs.Variation((mixture_step_energy(F, trial["p_pore"], pb.scene, H, pb.p_wtheta) + multiplier) * pb.dxq)
     split = ngs.BilinearForm(pb.fes, symmetric=False)
     for integrator in list(pb.a.integrators)[:2]:  # the two energy terms; the third is the Darcy residual
         split += integrator
@@ -47,7 +47,7 @@ def test_split_energy_has_the_jacobian_and_residual_of_the_whole(level):
 
 @pytest.mark.parametrize("tau_pe,tau_vis", [(1.0, None), (math.inf, None), (1.0, 1e-4)])
 def test_pinned_and_shifted_pressure_level_equals_the_multiplier(tau_pe, tau_vis):
-    """MODEL-NOTES 13: ∫ p_pore dX = 0 imposed by a pinned DOF + shift (default) or by a Lagrange
+    """docs/model.md, note 13: ∫ p_pore dX = 0 imposed by a pinned DOF + shift (default) or by a Lagrange
     multiplier gives the same forces (all of them, including the 1 − φ_b weighted F_sk of Eq. 42)
     and the same pressure field."""
     from ngcyto.experiments import EXPERIMENTS
@@ -61,7 +61,7 @@ def test_pinned_and_shifted_pressure_level_equals_the_multiplier(tau_pe, tau_vis
     for level in ("shift", "multiplier"):
         pb = Problem(sc, mesh, exp.boundary_spec(sc), pressure_level=level)
         results[level] = simulate(sc, problem=pb)
-        fields[level] = (pb.gf.components[pb.ip].vec.FV().NumPy().copy(),
+        fields[level] = (pb.unknowns.current["p_pore"].vec.FV().NumPy().copy(),
                          ngs.Integrate(pb.p_pore_cf, mesh) / ngs.Integrate(1.0, mesh))
     (p_s, mean_s), (p_m, mean_m) = fields["shift"], fields["multiplier"]
     assert results["multiplier"].stats["ndof"] == results["shift"].stats["ndof"] + 1

@@ -120,11 +120,11 @@ def test_approaches_the_reduced_form_on_refinement(formulation):
         if formulation == "seven-field":
             assert pb.pressure_level == "multiplier"
             x = pb.gf.vec.FV().NumPy()
-            p = x[pb.fes.Range(pb.ip).start:pb.fes.Range(pb.ip).stop]
+            p = x[pb.unknowns.range("p_pore")]
             assert abs(x[-1]) < 1e-8 * np.abs(p).max()
         assert np.all(np.abs(sev.force - red.force) < 0.1 * np.abs(red.force).max())
     # the gap is the two forms' discretization errors together; it halves (at least) with h for both
-    # (five-field: 2.7 % → 1.0 %, larger: it removes the reduced form's pore-shell stiffening, README "Quality presets")
+    # (five-field: 2.7 % → 1.0 %, larger: it removes the reduced form's pore-shell stiffening, docs/performance.md "Quality presets")
     assert gaps[1] < 0.5 * gaps[0], gaps
     if formulation == "seven-field":
         assert gaps[1] < 0.01, gaps
@@ -179,7 +179,7 @@ def test_undrained_five_field_does_not_see_the_pore_shell():
     """Nearly undrained (τ_pe = 5e3) the pore fluid barely moves, ΔV_f ≈ 0, so E_A should barely depend on the
     shell's H/R.  The five-field system sees Ψ_fl only through the P1 volume change and so it does not; the reduced
     form's pointwise Ψ_fl(J) stiffens the part of J − 1 that the P1 pressure leaves free, so its E_A follows H/R —
-    why the quality presets use the five-field system (README "Quality presets")."""
+    why the quality presets use the five-field system (docs/performance.md "Quality presets")."""
     def E_A(formulation, h_over_r):
         return simulate(Scene(h_bead=0.1, tau_ve=5e3, tau_pe=5e3, h_over_r=h_over_r, formulation=formulation,
                               **BEAD)).apparent_modulus

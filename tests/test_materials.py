@@ -35,7 +35,7 @@ def test_reference_state_stress(point_mesh, split, stress_free):
     S = evaluate(second_piola_kirchhoff(lambda C: network_energy(C, ALPHA, split), ngs.Id(2) + 0 * ngs.x), point_mesh)
     if stress_free:
         assert np.abs(S).max() < 1e-14
-    else:  # literal J^-2: isotropic residual stress -2(1-1/α)·... (MODEL-NOTES 2)
+    else:  # literal J^-2: isotropic residual stress -2(1-1/α)·... (docs/model.md, note 2)
         assert np.abs(S).max() > 1e-3
 
 

@@ -53,17 +53,18 @@ def solve(scene, maxh):
         src.Set(ngs.CF((f[0], f[1], g)))
 
     def source(trial, test):
-        return -(src.components[0] * test[0] + src.components[1] * test[1]) - src.components[2] * test[2]
+        v, q = test["u"], test["p_pore"]
+        return -(src.components[0] * v[0] + src.components[1] * v[1]) - src.components[2] * q
 
     bc = BoundarySpec(displacement_dirichlet=(WALLS, WALLS), pressure_dirichlet=WALLS,
                       prescribed=[Prescribed(0, WALLS, lambda t: 1.0, u_ex[0]),
                                   Prescribed(1, WALLS, lambda t: 1.0, u_ex[1]),
-                                  Prescribed(2, WALLS, lambda t: 1.0, p_ex)])
+                                  Prescribed(0, WALLS, lambda t: 1.0, p_ex, field="p_pore")])
     pb = Problem(scene, mesh, bc, extra_residual=source)
     pb.initialize()
     pb.advance(0.0, 1.0)  # one step Δt = 1; raises ConvergenceError on failure
     e = pb.u_cf - u_ex
-    eg = ngs.CF(tuple(ngs.grad(pb.gf.components[i]) for i in range(2)), dims=(2, 2)) - grad_u_ex
+    eg = ngs.grad(pb.unknowns.current["u"]) - grad_u_ex
     order = 8
     return (maxh,
             math.sqrt(ngs.Integrate(ngs.InnerProduct(e, e), mesh, order=order)),

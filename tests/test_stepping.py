@@ -116,7 +116,7 @@ def test_reused_jacobian_same_answer_fewer_linearizations(monkeypatch):
 @pytest.mark.parametrize("discretization,default,points", [("taylor-hood", 4, 6), ("p1-stabilized", 2, 3)])
 def test_quadrature_degree_sets_the_rule_and_barely_moves_E_A(discretization, default, points):
     """The default volume quadrature is degree 2·order_u; the old one (4·order_u, 25 / 6 points) gives the
-    same bead forces to far below the discretization error (README "Quadrature")."""
+    same bead forces to far below the discretization error (docs/performance.md "Quadrature")."""
     from ngcyto.problem import Problem
 
     kept = {}

@@ -95,7 +95,7 @@ def test_update_is_second_order_in_dt(weight):
 
 
 def test_exact_linear_weight_is_robust_for_large_steps():
-    """MODEL-NOTES 8: at Δt = 5τ the paper weight exp(−Δt/2τ) is far off, the exact-linear one is not."""
+    """docs/model.md, note 8: at Δt = 5τ the paper weight exp(−Δt/2τ) is far off, the exact-linear one is not."""
     assert abs(increment_weight(1.0, 0.2, "exact-linear") - 0.2 * (1 - math.exp(-5))) < 1e-15
     assert increment_weight(1.0, 0.2, "paper") < 0.5 * increment_weight(1.0, 0.2, "exact-linear")
     assert increment_weight(1e-9, 1.0, "exact-linear") == pytest.approx(1.0)
