@@ -15,7 +15,7 @@ import ngsolve as ngs
 from netgen.occ import Circle, OCCGeometry, Rectangle, Y
 
 from ngcyto import BoundarySpec, Experiment, Prescribed, Scene, simulate
-from ngcyto.plotting import plt
+from ngcyto.plotting import subplots
 
 
 class ShearedBlock(Experiment):
@@ -47,7 +47,7 @@ r = simulate(scene, experiment=ShearedBlock())
 print(f"peak shear force {r.shear_force.max():.5f}, after hold {r.shear_force[-1]:.5f}")
 out = Path(__file__).parent / "out"
 out.mkdir(exist_ok=True)
-fig, ax = plt.subplots(figsize=(5, 3.5))
+fig, ax = subplots(figsize=(5, 3.5))
 ax.plot(r.time, r.shear_force)
 ax.set_xlabel("t*")
 ax.set_ylabel("shear force on the top edge")

@@ -96,7 +96,7 @@ def test_unresolvable_jump_stops_with_a_named_error_instead_of_hanging():
 def test_reused_jacobian_same_answer_fewer_linearizations(monkeypatch):
     """Chord steps with the factorization at hand (Problem.newton, jacobian_reuse) reach the same
     tolerance with far fewer linearizations; a chord step that contracts too little is undone."""
-    from ngcyto import problem as problem_mod
+    from ngcyto import newton as newton_mod
 
     sc = Scene(tau_ve=1.0, tau_pe=1.0, dt=0.01, **dict(TINY, hold_time=0.1))
     chord = simulate(sc, compile="fast")
@@ -106,7 +106,7 @@ def test_reused_jacobian_same_answer_fewer_linearizations(monkeypatch):
     assert chord.stats["chord_iterations"] > chord.stats["nsteps"]
     assert chord.stats["newton_iterations"] < 0.5 * plain.stats["newton_iterations"]
     # no chord step can contract 1e30-fold: each is undone and a full iteration follows from the same state
-    monkeypatch.setattr(problem_mod, "CHORD_CONTRACTION", 1e30)
+    monkeypatch.setattr(newton_mod, "CHORD_CONTRACTION", 1e30)
     strict = simulate(sc, compile="fast")
     assert strict.stats["chord_rejections"] == strict.stats["chord_iterations"] > 0
     assert strict.stats["newton_iterations"] == plain.stats["newton_iterations"]
