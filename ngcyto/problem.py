@@ -34,7 +34,7 @@ from .formulations import FORMULATIONS, FormContext, constraint_energy, mixture_
 from .history import MaxwellHistory, as_matrix
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
 from .materials import network_energy
-from .newton import (CHORD_CONTRACTION, ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton,
+from .newton import (ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton,
                      tangent_predictor)
 from .pressure_level import PressureLevel
 from .scene import Scene
@@ -44,7 +44,7 @@ from .stabilization import stabilization_modulus, stabilization_residual
 from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff
 
 __all__ = ["Problem", "BoundarySpec", "Prescribed", "Traction", "ConvergenceError", "structure_key",
-           "RUNTIME_FIELDS", "LINEAR_SOLVERS", "resolve_linear_solver", "fresh_stats", "CHORD_CONTRACTION",
+           "RUNTIME_FIELDS", "LINEAR_SOLVERS", "resolve_linear_solver", "fresh_stats",
            "skeleton_step_energy", "constraint_energy", "mixture_step_energy"]
 
 # Scene fields that enter a built Problem only through Parameters or Python-side controls
