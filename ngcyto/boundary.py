@@ -57,3 +57,49 @@ class BoundarySpec:
     fixed_skeleton: bool = False
     pressure_dirichlet: str = ""
     mean_zero_pressure: bool = False
+
+
+class BoundaryData:
+    """A :class:`BoundarySpec` on a built space: the Dirichlet values to write at time t and the dead loads.
+
+    Each :class:`Prescribed` becomes its DOF mask and the interpolated shape there (scaled by ``amplitude(t)``
+    in :meth:`set_time`); each :class:`Traction` a ``Parameter`` amplitude on a boundary term −∫ t·v dS.
+    """
+
+    def __init__(self, bc: BoundarySpec, mesh, unknowns):
+        import ngsolve as ngs
+        import numpy as np
+
+        self.bc, self.mesh = bc, mesh
+        self.prescribed = []
+        fes = unknowns.fes
+        scratch = ngs.GridFunction(fes)
+        for pr in bc.prescribed:
+            if pr.field not in unknowns:
+                raise ValueError(f"Prescribed(field={pr.field!r}): this problem's unknowns are {unknowns.names}")
+            region = mesh.Boundaries(pr.region)
+            scratch.vec[:] = 0
+            unknowns.component_gf(scratch, pr.field, pr.component).Set(1.0 if pr.shape is None else pr.shape,
+                                                                       ngs.BND, definedon=region)
+            local = np.array(list(unknowns.component_space(pr.field, pr.component).GetDofs(region)), dtype=bool)
+            mask = np.zeros(fes.ndof, dtype=bool)
+            start = unknowns.component_range(pr.field, pr.component).start
+            mask[start:start + len(local)] = local
+            self.prescribed.append((pr, mask, scratch.vec.FV().NumPy()[mask].copy()))
+        self.tractions = [(tr, ngs.Parameter(0.0)) for tr in bc.tractions]
+
+    def add_dead_loads(self, form, test_u) -> None:
+        """−∫ amplitude(t) t·v dS on each loaded region, into ``form``."""
+        import ngsolve as ngs
+
+        for tr, par in self.tractions:
+            form += -par * ngs.InnerProduct(ngs.CF(tuple(tr.vector)), test_u) \
+                * ngs.ds(definedon=self.mesh.Boundaries(tr.region))
+
+    def set_time(self, t: float, values) -> None:
+        """Dirichlet values at time t into the coefficient array ``values``, traction amplitudes into their
+        Parameters."""
+        for pr, mask, shape in self.prescribed:
+            values[mask] = pr.amplitude(t) * shape
+        for tr, par in self.tractions:
+            par.Set(tr.amplitude(t))

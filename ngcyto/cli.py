@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from .problem import LINEAR_SOLVERS
+from .settings import LINEAR_SOLVERS
 from .scene import Scene
 
 
@@ -35,7 +35,8 @@ def _run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     try:
-        result = simulate(scene, progress=not args.quiet, compile=args.compile, vtk_dir=str(out / "fields"),
+        compile_mode = args.compile or (scene.compile if scene.compile != "none" else "fast")
+        result = simulate(scene, progress=not args.quiet, compile=compile_mode, vtk_dir=str(out / "fields"),
                           threads=args.threads, linear_solver=args.linear_solver)
     except (ConvergenceError, StepSizeError) as exc:
         print(f"ngcyto: {exc}", file=sys.stderr)
@@ -161,18 +162,19 @@ def main(argv: list[str] | None = None) -> int:
                          description="Run a scene (bead pull by default). Writes the scene as run, time series "
                                      "(CSV, NetCDF), summary.json, forces.png and VTK fields p, p_fl, p_pore into --out.",
                          formatter_class=argparse.RawDescriptionHelpFormatter,
-                         epilog="Scene TOML fields (a [scene] table; omitted fields take the paper's defaults):\n"
-                                + (Scene.__doc__ or ""))
+                         epilog="Scene TOML: one table per group; omitted fields take the paper's defaults.\n"
+                                "Fields: name = default [unit] (allowed): meaning\n\n" + Scene.describe())
     run.add_argument("scene", nargs="?", help="scene TOML file (fields of ngcyto.Scene; see docs/user-guide.md)")
     run.add_argument("--out", default="ngcyto-out", help="output directory (default: ngcyto-out)")
-    run.add_argument("--compile", choices=("none", "fast", "real"), default="fast",
-                     help="compile the forms (real needs ngscxx on PATH; default: fast)")
+    run.add_argument("--compile", choices=("none", "fast", "real"),
+                     help="compile the forms (real needs ngscxx on PATH; default: the scene's [solver] compile, "
+                          "fast if it says none)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--threads", type=_positive_int, default=os.cpu_count() or 1,
                      help="NGSolve threads (TaskManager; default: the number of cores)")
-    run.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default="auto",
+    run.add_argument("--linear-solver", choices=LINEAR_SOLVERS,
                      help="direct solver of the Newton systems (default auto: PARDISO when MKL is installed, "
-                          "pip install 'ngcyto[pardiso]', else UMFPACK)")
+                          "pip install 'ngcyto[pardiso]', else UMFPACK; default: the scene's [solver] linear_solver)")
     run.set_defaults(func=_run)
 
     sw = sub.add_parser("sweep", help="run a parameter sweep (regime diagram), resumable",

@@ -64,3 +64,21 @@ class MaxwellHistory:
     def arrays(self) -> dict:
         """The history as arrays (saved with a failed state)."""
         return dict(S_ve=self.Sve_old.vec.FV().NumPy().copy(), S_hyp=self.Shyp_old.vec.FV().NumPy().copy())
+
+    def projected_stress(self, mesh: ngs.Mesh, order: int, dx) -> ngs.CoefficientFunction:
+        """S_ve^n as a d × d CF usable anywhere (volume or boundary): the point values L2-projected elementwise
+        onto polynomials of ``order`` (the displacement's), so that the bead traction can be evaluated.  The
+        mass matrix is factored on the first call."""
+        if not hasattr(self, "_l2"):
+            self._l2 = ngs.L2(mesh, order=order) ** (self.d * self.d)
+            self._l2gf = ngs.GridFunction(self._l2)
+            uu, vv = self._l2.TnT()
+            m = ngs.BilinearForm(self._l2)
+            m += ngs.InnerProduct(ngs.CF(tuple(uu)), ngs.CF(tuple(vv))) * dx
+            m.Assemble()
+            self._l2inv = m.mat.Inverse(inverse="sparsecholesky")
+            self._l2rhs = ngs.LinearForm(ngs.InnerProduct(ngs.CF(tuple(self.Sve_old.components)),
+                                                          ngs.CF(tuple(vv))) * dx)
+        self._l2rhs.Assemble()
+        self._l2gf.vec.data = self._l2inv * self._l2rhs.vec
+        return as_matrix(self._l2gf, self.d)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import ngsolve as ngs
 
-LEVELS = ("auto", "shift", "multiplier")
+from .settings import PRESSURE_LEVELS as LEVELS
 
 
 def constant_pressure_is_null_mode(u_space: ngs.FESpace, fixed_skeleton: bool) -> bool:

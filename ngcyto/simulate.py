@@ -14,20 +14,19 @@ from .scene import Scene
 
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
-             compile: str = "none", mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
-             linear_solver: str = "auto", callback=None, problem: Problem | None = None,
-             jacobian_reuse: bool = True, threads: int | None = None) -> Result:
+             compile: str | None = None, mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
+             linear_solver: str | None = None, callback=None, problem: Problem | None = None,
+             jacobian_reuse: bool | None = None, threads: int | None = None) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.
-    compile : ``"none"``, ``"fast"`` (NGSolve Compile) or ``"real"`` (C++ compilation; needs ngscxx on PATH).
+    compile, linear_solver, jacobian_reuse : shorthand for the scene's solver settings (``scene.solver``; the one
+        place they live): ``simulate(scene, compile="fast")`` runs ``scene.replace(compile="fast")``.
     mesh : reuse a mesh (must match the experiment's geometry).
     vtk_dir : write p, p_fl, p_pore, u, J, φ at ``scene.output_times`` there (and a failed state).
     callback : ``callback(problem, t)`` after every converged step (sampling fields, custom output).
     problem : reuse a built :class:`Problem` (same :func:`~ngcyto.problem.structure_key`); its mesh,
         forms and compiled code are kept and only the runtime fields (τ's, steps, Newton) change.
-    jacobian_reuse : try the factorization at hand (chord step) before linearizing again
-        (:meth:`Problem.newton`); same tolerance, fewer linearizations.  ``False``: plain Newton.
     threads : NGSolve threads for this run (``TaskManager``; parallel assembly and residuals); ``None``
         keeps NGSolve's setting (``ngsolve.SetNumThreads``, 1 unless changed).  OpenBLAS (and MKL, when
         PARDISO is used) is held to one thread during the run either way: its pool spins between calls
@@ -38,31 +37,34 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         raise ValueError(f"threads={threads!r}: expected a positive integer (or None for NGSolve's setting)")
     from threadpoolctl import threadpool_limits
 
-    from .problem import resolve_linear_solver
+    from .solvers import resolve_linear_solver
 
+    scene = scene or Scene()
+    given = {k: v for k, v in (("compile", compile), ("linear_solver", linear_solver),
+                               ("jacobian_reuse", jacobian_reuse)) if v is not None}
+    if problem is not None:  # the built problem's structural solver settings, unless asked otherwise
+        given = {**{k: getattr(problem.scene, k) for k in ("compile", "linear_solver", "pressure_level")}, **given}
+    if given:
+        scene = scene.replace(**given)
     # resolved before the BLAS limit is entered: the PARDISO probe is what loads MKL, and threadpoolctl
     # limits only the libraries loaded when its context opens
-    linear_solver = resolve_linear_solver(linear_solver)
+    resolve_linear_solver(scene.linear_solver)
     saved = ngs.GetNumThreads()
     if threads is not None:
         ngs.SetNumThreads(threads)
     try:
         with threadpool_limits(1):  # every BLAS pool (OpenBLAS, MKL) and an OpenMP runtime if one is loaded
-            return _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver, callback, problem,
-                             jacobian_reuse)
+            return _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem)
     finally:
         if threads is not None:
             ngs.SetNumThreads(saved)
 
 
-def _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver, callback, problem,
-              jacobian_reuse) -> Result:
-    scene = scene or Scene()
+def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem) -> Result:
     experiment = experiment or EXPERIMENTS[scene.experiment]
     wall0 = _time.perf_counter()
     if problem is not None:
         problem.retarget(scene)
-        problem.jacobian_reuse = bool(jacobian_reuse)
         mesh = problem.mesh
     mesh = mesh or experiment.mesh(scene)
     adaptive = scene.dt == "adaptive"
@@ -79,8 +81,7 @@ def _simulate(scene, experiment, progress, compile, mesh, vtk_dir, linear_solver
     times = [0.0]
     with ngs.TaskManager():
         if problem is None:
-            problem = Problem(scene, mesh, experiment.boundary_spec(scene), compile=compile,
-                              linear_solver=linear_solver, jacobian_reuse=jacobian_reuse)
+            problem = Problem(scene, mesh, experiment.boundary_spec(scene))
         problem.initialize()
 
         def observe(t: float, its: int) -> dict[str, float]:

@@ -5,7 +5,7 @@ import os
 
 import ngsolve as ngs
 
-LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
+from .settings import LINEAR_SOLVERS
 
 
 def resolve_linear_solver(name: str) -> str:

@@ -25,11 +25,11 @@ from .materials import network_shear_modulus
 EQ38_FLOOR = 1e-2
 
 
-def stabilization_modulus(kind: str, C: ngs.CoefficientFunction, alpha: float, split: str) -> ngs.CoefficientFunction:
+def stabilization_modulus(kind: str, C: ngs.CoefficientFunction, alpha: float) -> ngs.CoefficientFunction:
     if kind == "filament":
         return ngs.CF(1.0)
     if kind == "eq38":
-        mu = network_shear_modulus(C, alpha, split)
+        mu = network_shear_modulus(C, alpha)
         return ngs.IfPos(mu - EQ38_FLOOR, mu, EQ38_FLOOR)
     raise ValueError(f"stabilization_modulus={kind!r}; allowed: 'filament', 'eq38'")
 

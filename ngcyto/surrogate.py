@@ -26,9 +26,13 @@ from pathlib import Path
 import numpy as np
 
 from .scene import Scene
+from .settings import field_names, meta
 
-LOG_AXES = ("tau_ve", "tau_pe", "tau_vis")
-AXIS_FIELDS = ("tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve")
+#: the fields a surrogate may vary (``sweepable`` in their metadata); the timescales among them are log axes
+AXIS_FIELDS = field_names(sweepable=True)
+LOG_AXES = tuple(f for f in AXIS_FIELDS if meta(f).unit == "a/V")
+#: the protocol a surrogate answers for at evaluation (travel and hold are inputs of the recording, not the model)
+PROTOCOL_FIELDS = ("displacement", "hold_time", "output_times")
 SERIES = ("force", "force_skeleton", "force_pore")
 # Boundaries of the 20 x 20 Darcy diagram (studies/sweeps/darcy-diagram.toml, docs/user-guide.md "Sweeps"); used
 # when a surrogate's own grid cannot give them (fewer than both timescale axes).
@@ -243,8 +247,8 @@ def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: i
 
 def _same_model(a: Scene, b: Scene) -> bool:
     """Same scene apart from the protocol and the surrogate's axes."""
-    skip = set(AXIS_FIELDS) | {"displacement", "hold_time", "output_times"}
-    da, db = a.to_dict(), b.to_dict()
+    skip = set(AXIS_FIELDS) | set(PROTOCOL_FIELDS)
+    da, db = a.identity(), b.identity()
     return all(da[k] == db[k] for k in da if k not in skip)
 
 

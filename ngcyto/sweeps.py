@@ -47,7 +47,8 @@ from typing import Any
 
 import numpy as np
 
-from .scene import Scene, load_scene
+from .scene import Scene, load_scene, structure_key
+from .settings import FIELDS, default
 
 #: per-point scalars stored in point.json and in the Dataset (besides ``label``)
 METRICS = ("apparent_modulus", "force_end_loading", "force_end_hold", "force_skeleton_end_loading",
@@ -69,9 +70,8 @@ class Axis:
     @classmethod
     def parse(cls, field: str, spec: Any) -> "Axis":
         """``[v, ...]``, ``{values = [...]}``, ``{log = [a, b], n = N}`` or ``{linear = [a, b], n = N}``."""
-        known = {f.name for f in dataclasses.fields(Scene)}
-        if field not in known:
-            raise ValueError(f"axis {field!r}: not a scene field; known fields: {sorted(known)}")
+        if field not in FIELDS:
+            raise ValueError(f"axis {field!r}: not a scene field; known fields: {sorted(FIELDS)}")
         if isinstance(spec, dict):
             kinds = [k for k in ("values", "log", "linear") if k in spec]
             extra = sorted(set(spec) - {"values", "log", "linear", "n"})
@@ -101,7 +101,7 @@ class Axis:
         if not values:
             raise ValueError(f"axis {field!r}: empty range")
         # TOML has no null: "none" stands for None in fields whose default is None (tau_vis = Darcy)
-        if next(f for f in dataclasses.fields(Scene) if f.name == field).default is None:
+        if default(field) is None:
             values = [None if isinstance(v, str) and v.lower() == "none" else v for v in values]
         if len(set(map(repr, values))) != len(values):
             raise ValueError(f"axis {field!r}: repeated values {values!r}")
@@ -203,10 +203,11 @@ class Sweep:
 
 # ---------------------------------------------------------------------------- store
 def point_key(scene: Scene) -> str:
-    """Content address of a point: SHA-256 of the scene (all fields) and the ngcyto version."""
+    """Content address of a point: SHA-256 of the fields that decide its numbers (:meth:`Scene.identity`: not
+    the solver's execution settings) and the ngcyto version."""
     from . import __version__
 
-    payload = json.dumps({"scene": scene.to_dict(), "ngcyto": __version__}, sort_keys=True, default=list)
+    payload = json.dumps({"scene": scene.identity(), "ngcyto": __version__}, sort_keys=True, default=list)
     return hashlib.sha256(payload.encode()).hexdigest()[:20]
 
 
@@ -317,14 +318,15 @@ def cached_problem(scene: Scene, compile: str = "fast"):
     import ngsolve as ngs
 
     from .experiments import EXPERIMENTS
-    from .problem import Problem, structure_key
+    from .problem import Problem
 
+    scene = scene.replace(compile=compile)
     skey = structure_key(scene)
     problem = _PROBLEMS.get(skey)
     if problem is None:
         exp = EXPERIMENTS[scene.experiment]
         with ngs.TaskManager():
-            problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile=compile)
+            problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene))
         if len(_PROBLEMS) >= 4:
             _PROBLEMS.pop(next(iter(_PROBLEMS)))
         _PROBLEMS[skey] = problem
@@ -339,7 +341,6 @@ def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str =
     """
     import ngsolve as ngs
 
-    from .problem import structure_key
     from .simulate import simulate
 
     ngs.SetNumThreads(max(1, int(threads)))
@@ -350,14 +351,15 @@ def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str =
         return dict(key=key, status="done", skipped=True)
     t0 = time.perf_counter()
     try:
-        result = simulate(scene, problem=cached_problem(scene, compile))
+        problem = cached_problem(scene, compile)
+        result = simulate(scene.replace(compile=problem.scene.compile), problem=problem)
         record = point_record(result, scene)
         record["wall_time"] = time.perf_counter() - t0
         record["key"] = key
         store.write_point(key, result, record)
         return dict(key=key, status="done", skipped=False, wall_time=record["wall_time"])
     except Exception as exc:  # recorded, not raised: one bad point must not stop a sweep
-        _PROBLEMS.pop(structure_key(scene), None)
+        _PROBLEMS.pop(structure_key(scene.replace(compile=compile)), None)
         record = dict(key=key, status="failed", error=f"{type(exc).__name__}: {exc}",
                       traceback=traceback.format_exc(), scene=scene.to_dict(), wall_time=time.perf_counter() - t0)
         store.write_failure(key, record)

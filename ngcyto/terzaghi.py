@@ -26,8 +26,6 @@ def constrained_modulus(scene: Scene) -> float:
     """Drained constrained modulus M of the mixture (units of c) for τ_ve = ∞."""
     if math.isfinite(scene.tau_ve) and scene.theta_ve > 0:
         raise ValueError("constrained_modulus: tau_ve must be inf (no relaxation) for Terzaghi's solution")
-    if scene.isochoric_split != "j-2/d":
-        raise ValueError("constrained_modulus: derived for isochoric_split='j-2/d'")
     k = scene.theta_ve if scene.viscoelastic_arrangement == "maxwell" else 1 + scene.theta_ve
     return k * (2 - 1 / scene.alpha) / 2 + 4 * scene.h_over_r / 3
 

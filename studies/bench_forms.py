@@ -25,7 +25,9 @@ from threadpoolctl import threadpool_limits
 from ngcyto import Scene, simulate
 from ngcyto.experiments import EXPERIMENTS
 from ngcyto.kinematics import deformation_gradient
-from ngcyto.problem import Problem, mixture_step_energy, skeleton_step_energy
+from ngcyto.formulations import mixture_step_energy, skeleton_step_energy
+from ngcyto.history import as_matrix
+from ngcyto.problem import Problem
 
 THREADS = int(sys.argv[sys.argv.index("--threads") + 1]) if "--threads" in sys.argv else 1
 
@@ -43,7 +45,8 @@ def median_ms(f, n=9):
 def loaded(scene, **kw):
     """A compiled Problem at the end of a short loading (history and pore pressure non-trivial)."""
     exp = EXPERIMENTS[scene.experiment]
-    pb = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile="real", **kw)
+    scene = scene.replace(compile="real", **kw)
+    pb = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene))
     simulate(scene, problem=pb)
     return pb
 
@@ -71,7 +74,7 @@ if __name__ == "__main__":
     pb = rows["pressure level: multiplier"]
     trial = pb.unknowns.trial
     F = deformation_gradient(ngs.grad(trial["u"]))
-    H = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
+    H = pb.p_decay * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
     whole_cf = mixture_step_energy(F, trial["p_pore"], pb.scene, H, pb.p_wtheta) + trial["level"] * trial["p_pore"]
     whole = ngs.BilinearForm(pb.fes, symmetric=False)
     whole += ngs.Variation(whole_cf.Compile(realcompile=True, wait=True) * pb.dxq)
@@ -87,10 +90,10 @@ if __name__ == "__main__":
     # p_decay·S_ve − p_wtheta·S_hyp, until 2026-12-16) against the one GridFunction the Problem keeps
     pb = rows["quadrature degree 4 (6 points, default)"]
     F = deformation_gradient(ngs.grad(pb.unknowns.trial["u"]))
-    H_two = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
+    H_two = pb.p_decay * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
     hist = {}
     for name, H in (("history from two GridFunctions", H_two), ("history from one GridFunction (default)",
-                                                                 pb._as_matrix(pb.history_tensor))):
+                                                                 as_matrix(pb.history_tensor, pb.d))):
         hist[name] = ngs.BilinearForm(pb.fes, symmetric=False)
         hist[name] += ngs.Variation(skeleton_step_energy(F, pb.scene, H, pb.p_wtheta).Compile(realcompile=True,
                                                                                               wait=True) * pb.dxq)
@@ -110,7 +113,7 @@ if __name__ == "__main__":
             if limited:
                 r = simulate(Scene(output_times=()), compile="fast")
             else:  # OpenBLAS with its default pool (what simulate() ran before it held it to one thread)
-                r = _simulate(scene=Scene(output_times=()), experiment=None, progress=False, compile="fast", mesh=None,
-                              vtk_dir=None, linear_solver="auto", callback=None, problem=None, jacobian_reuse=True)
+                r = _simulate(scene=Scene(output_times=(), compile="fast"), experiment=None, progress=False, mesh=None,
+                              vtk_dir=None, callback=None, problem=None)
             print(f"  {n} NGSolve thread(s), OpenBLAS {'1 thread ' if limited else 'default  '}: "
                   f"{time.perf_counter() - t0:5.1f} s  E_A {r.apparent_modulus:.7f}", flush=True)

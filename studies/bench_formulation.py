@@ -39,7 +39,8 @@ def median_ms(f, n=7):
 
 def measure(scene):
     exp = EXPERIMENTS[scene.experiment]
-    pb = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), compile=args.compile)
+    scene = scene.replace(compile=args.compile)
+    pb = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene))
     t0 = time.perf_counter()  # the run alone: meshing, form construction and compilation are outside
     r = simulate(scene, problem=pb)
     wall = time.perf_counter() - t0

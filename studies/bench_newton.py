@@ -30,7 +30,7 @@ import ngsolve as ngs
 from threadpoolctl import threadpool_limits
 
 from ngcyto import Scene, simulate
-from ngcyto.problem import resolve_linear_solver
+from ngcyto.solvers import resolve_linear_solver
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--compile", default="real", choices=("none", "fast", "real"))

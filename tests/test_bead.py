@@ -99,13 +99,12 @@ def test_p1_stabilization_at_alpha_one_is_finite(modulus):
     assert np.all(np.isfinite(r.force)) and r.apparent_modulus > 0
 
 
-@pytest.mark.parametrize("split", ["j-2/d", "j-2"])
 @pytest.mark.parametrize("arrangement", ["maxwell", "sls"])
-def test_elastic_scenes_build_no_history_and_run(split, arrangement):
+def test_elastic_scenes_build_no_history_and_run(arrangement):
     """τ_ve = ∞: no history variables; the force is that of the stiffness k Ψ_hyp."""
     from ngcyto.experiments import BeadPull
     from ngcyto import Problem
-    scene = Scene(tau_ve=math.inf, isochoric_split=split, viscoelastic_arrangement=arrangement,
+    scene = Scene(tau_ve=math.inf, viscoelastic_arrangement=arrangement,
                   **dict(COARSE, hold_time=0.04))
     exp = BeadPull()
     assert not Problem(scene, exp.mesh(scene), exp.boundary_spec(scene)).has_history
@@ -196,7 +195,7 @@ def test_auto_picks_pardiso_exactly_when_mkl_is_installed():
     """``linear_solver="auto"``: PARDISO when NGSolve can load MKL (the ``mkl`` wheel), else UMFPACK.
     (Until 2026-12-16 the probe factorized a matrix with no free DOF, which PARDISO rejects, so "auto"
     never chose it.)"""
-    from ngcyto.problem import resolve_linear_solver
+    from ngcyto.solvers import resolve_linear_solver
 
     assert resolve_linear_solver("auto") == ("pardiso" if _pardiso_installed() else "umfpack")
 

@@ -9,7 +9,7 @@ from netgen.occ import OCCGeometry, Rectangle, X
 
 from conftest import fitted_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene, simulate
-from ngcyto.problem import mixture_step_energy
+from ngcyto.formulations import mixture_step_energy
 
 G = 1e-3  # pressure gradient along the channel
 

@@ -5,9 +5,11 @@ import numpy as np
 import ngsolve as ngs
 import pytest
 
+from ngcyto.history import as_matrix
+
 from ngcyto import Scene, simulate
 from ngcyto.kinematics import deformation_gradient
-from ngcyto.problem import mixture_step_energy
+from ngcyto.formulations import mixture_step_energy
 
 TINY = dict(domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=0.05, output_times=(), dt=0.01)
 
@@ -20,12 +22,12 @@ def test_split_energy_has_the_jacobian_and_residual_of_the_whole(level):
     # stop at a loaded state with history (τ_ve = 1), clamped (the pressure level is fixed)
     sc = Scene(tau_ve=1.0, tau_pe=5e3, **TINY)
     exp = EXPERIMENTS[sc.experiment]
-    pb = Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level=level)
+    pb = Problem(sc.replace(pressure_level=level), exp.mesh(sc), exp.boundary_spec(sc))
     simulate(sc, problem=pb)
     assert pb.has_history and pb.bc.mean_zero_pressure
     trial = pb.unknowns.trial
     F = deformation_gradient(ngs.grad(trial["u"]))
-    H = pb.p_decay * pb._as_matrix(pb.Sve_old) - pb.p_wtheta * pb._as_matrix(pb.Shyp_old)
+    H = pb.p_decay * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
     whole = ngs.BilinearForm(pb.fes, symmetric=False)
     multiplier = trial["level"] * trial["p_pore"] if level == "multiplier" else 0
     whole += ngs.Variation((mixture_step_energy(F, trial["p_pore"], pb.scene, H, pb.p_wtheta) + multiplier) * pb.dxq)
@@ -59,7 +61,7 @@ def test_pinned_and_shifted_pressure_level_equals_the_multiplier(tau_pe, tau_vis
     fields = {}
     results = {}
     for level in ("shift", "multiplier"):
-        pb = Problem(sc, mesh, exp.boundary_spec(sc), pressure_level=level)
+        pb = Problem(sc.replace(pressure_level=level), mesh, exp.boundary_spec(sc))
         results[level] = simulate(sc, problem=pb)
         fields[level] = (pb.unknowns.current["p_pore"].vec.FV().NumPy().copy(),
                          ngs.Integrate(pb.p_pore_cf, mesh) / ngs.Integrate(1.0, mesh))
@@ -71,7 +73,7 @@ def test_pinned_and_shifted_pressure_level_equals_the_multiplier(tau_pe, tau_vis
     for name in ("force", "force_skeleton", "force_pore", "force_reaction"):
         np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-6, atol=1e-10)
     with pytest.raises(ValueError, match="pressure_level"):
-        Problem(sc, mesh, exp.boundary_spec(sc), pressure_level="pin")
+        Problem(sc.replace(pressure_level="pin"), mesh, exp.boundary_spec(sc))
 
 
 def test_pressure_level_auto_uses_the_multiplier_where_a_constant_pressure_is_not_a_null_mode():
@@ -87,6 +89,6 @@ def test_pressure_level_auto_uses_the_multiplier_where_a_constant_pressure_is_no
     clamped = BoundarySpec(displacement_dirichlet=("bottom|right|top|left",) * 2, mean_zero_pressure=True)
     assert Problem(sc, mesh, free_sides).pressure_level == "multiplier"
     assert Problem(sc, mesh, clamped).pressure_level == "shift"
-    assert Problem(sc, mesh, clamped, pressure_level="multiplier").pressure_level == "multiplier"
+    assert Problem(sc.replace(pressure_level="multiplier"), mesh, clamped).pressure_level == "multiplier"
     with pytest.raises(ValueError, match="null mode"):
-        Problem(sc, mesh, free_sides, pressure_level="shift")
+        Problem(sc.replace(pressure_level="shift"), mesh, free_sides)

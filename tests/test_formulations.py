@@ -36,7 +36,7 @@ def test_pinned_pressure_level_is_refused_for_the_seven_field_system():
     sc = Scene(formulation="seven-field", **BEAD, h_bead=0.2)
     exp = EXPERIMENTS[sc.experiment]
     with pytest.raises(ValueError, match="pressure_level='shift' with formulation='seven-field'"):
-        Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level="shift")
+        Problem(sc.replace(pressure_level="shift"), exp.mesh(sc), exp.boundary_spec(sc))
 
 
 CASES = [("seven-field", "taylor-hood"), ("seven-field", "p1-stabilized"), ("five-field", "taylor-hood")]
@@ -155,7 +155,7 @@ def test_five_field_pinned_level_equals_the_multiplier():
     run of the Lagrange multiplier."""
     sc = Scene(h_bead=0.2, formulation="five-field", tau_ve=1.0, **BEAD)
     exp = EXPERIMENTS[sc.experiment]
-    runs = [simulate(sc, problem=Problem(sc, exp.mesh(sc), exp.boundary_spec(sc), pressure_level=lvl))
+    runs = [simulate(sc, problem=Problem(sc.replace(pressure_level=lvl), exp.mesh(sc), exp.boundary_spec(sc)))
             for lvl in ("shift", "multiplier")]
     for key in ("force", "force_skeleton", "force_pore"):
         a, b = getattr(runs[0], key), getattr(runs[1], key)
@@ -163,16 +163,14 @@ def test_five_field_pinned_level_equals_the_multiplier():
 
 
 def test_impermeable_scene_does_not_see_the_pore_shell():
-    """τ_pe = ∞: ΔV_f ≡ 0, so E_A must not depend on the shell's H/R.  With the pointwise Ψ_fl(J) (the form before
-    2026-12-16, ``pore_shell="pointwise"``) it did: the shell stiffened the part of J − 1 the P1 pressure leaves free."""
-    def E_A(h_over_r, shell):
-        return simulate(Scene(h_bead=0.1, tau_pe=math.inf, h_over_r=h_over_r, pore_shell=shell, **BEAD)).apparent_modulus
+    """τ_pe = ∞: ΔV_f ≡ 0, so E_A must not depend on the shell's H/R.  With the pointwise Ψ_fl(J) of earlier
+    versions it did (E_A changed by > 1e-3 between these H/R: the shell stiffened the part of J − 1 the P1 pressure
+    leaves free; docs/model.md, choice 16)."""
+    def E_A(h_over_r):
+        return simulate(Scene(h_bead=0.1, tau_pe=math.inf, h_over_r=h_over_r, **BEAD)).apparent_modulus
 
-    auto = [E_A(hr, "auto") for hr in (0.077, 0.0077)]
-    pointwise = [E_A(hr, "pointwise") for hr in (0.077, 0.0077)]
+    auto = [E_A(hr) for hr in (0.077, 0.0077)]
     assert abs(auto[0] / auto[1] - 1) < 1e-4, auto
-    assert pointwise[0] / pointwise[1] - 1 > 1e-3, pointwise  # the stiffening this option removes
-    assert abs(pointwise[1] / auto[1] - 1) < abs(pointwise[0] / auto[0] - 1), (auto, pointwise)
 
 
 def test_undrained_five_field_does_not_see_the_pore_shell():

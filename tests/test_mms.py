@@ -14,7 +14,7 @@ from netgen.geom2d import unit_square
 from conftest import fitted_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene
 from ngcyto.darcy import mobility
-from ngcyto.problem import mixture_step_energy
+from ngcyto.formulations import mixture_step_energy
 
 WALLS = "bottom|right|top|left"
 A = 0.02

@@ -139,3 +139,74 @@ def test_quadrature_degree_range_depends_on_the_discretization():
         Scene(quadrature_degree=2)
     assert Scene(quadrature_degree=2, discretization="p1-stabilized").quadrature_degree == 2
     assert Scene(quadrature_degree=8.0).quadrature_degree == 8
+
+
+# ---------------------------------------------------------------------------- groups and field metadata
+def test_groups_and_flat_fields_are_one_scene(tmp_path):
+    from ngcyto.settings import Flow, Material, Solver
+
+    grouped = Scene(material=Material(tau_ve=2.0, alpha=1.05), flow=Flow(tau_pe=0.5), solver=Solver(compile="fast"))
+    flat = Scene(tau_ve=2.0, alpha=1.05, tau_pe=0.5, compile="fast")
+    assert grouped == flat and hash(grouped) == hash(flat)
+    assert flat.material.tau_ve == flat.tau_ve == 2.0 and flat.solver.compile == "fast"
+    # a flat field next to its group overrides it
+    assert Scene(material=Material(tau_ve=2.0), tau_ve=3.0).tau_ve == 3.0
+    # TOML: one table per group, round trip; the flat [scene] table of earlier versions still loads
+    text = flat.to_toml(tmp_path / "s.toml")
+    assert "[material]" in text and "[solver]" in text and "[scene]" not in text
+    assert Scene.from_toml(tmp_path / "s.toml") == flat
+    (tmp_path / "old.toml").write_text("[scene]\ntau_ve = 2.0\nalpha = 1.05\ntau_pe = 0.5\ncompile = \"fast\"\n")
+    assert Scene.from_toml(tmp_path / "old.toml") == flat
+    assert repr(flat) == "Scene(tau_ve=2.0, alpha=1.05, tau_pe=0.5, compile='fast')"
+
+
+def test_group_tables_are_checked(tmp_path):
+    with pytest.raises(ValueError, match=r"\[material\] 'tau_pe': not a field of this group; it belongs in \[flow\]"):
+        Scene.from_dict({"material": {"tau_pe": 1.0}})
+    with pytest.raises(ValueError, match="did you mean 'tau_ve'"):
+        Scene.from_dict({"material": {"tau_vee": 1.0}})
+    with pytest.raises(ValueError, match=r"material=.*expected an ngcyto.settings.Material"):
+        Scene(material={"tau_ve": 1.0})
+    (tmp_path / "broken.toml").write_text("[material\ntau_ve = 1\n")
+    with pytest.raises(ValueError, match="broken.toml: not valid TOML"):
+        Scene.from_toml(tmp_path / "broken.toml")
+    with pytest.raises(AttributeError, match="did you mean 'tau_pe'"):
+        Scene().tau_p
+
+
+def test_removed_options_load_only_with_their_remaining_value():
+    """Old scene files and sweep records carry pore_shell / isochoric_split / newton_predictor at the value that
+    remains; any other value is refused, saying why."""
+    assert Scene(pore_shell="auto", isochoric_split="j-2/d", newton_predictor="tangent") == Scene()
+    for name, value in (("pore_shell", "pointwise"), ("isochoric_split", "j-2"), ("newton_predictor", "none")):
+        with pytest.raises(ValueError, match=f"{name}: removed in ngcyto 0.2"):
+            Scene.from_dict({name: value})
+
+
+def test_field_metadata_drives_runtime_identity_and_axes():
+    from ngcyto.scene import structure_key
+    from ngcyto.settings import field_names, meta
+    from ngcyto.surrogate import AXIS_FIELDS, LOG_AXES
+
+    assert set(AXIS_FIELDS) == {"tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve"}
+    assert set(LOG_AXES) == {"tau_ve", "tau_pe", "tau_vis"}
+    assert meta("tau_pe").unit == "a/V" and meta("domain_size").unit == "a"
+    # runtime fields do not change the structure; structural ones do
+    assert structure_key(Scene(tau_pe=0.1, hold_time=3.0, newton_rtol=1e-6)) == structure_key(Scene())
+    assert structure_key(Scene(alpha=1.05)) != structure_key(Scene())
+    assert structure_key(Scene(compile="fast")) != structure_key(Scene())
+    # execution settings change cost, not the numbers: not part of a result's identity
+    assert set(field_names(execution=True)) == {"compile", "linear_solver", "pressure_level", "jacobian_reuse"}
+    assert Scene(compile="fast", linear_solver="umfpack").identity() == Scene().identity()
+    assert Scene(tau_ve=2.0).identity() != Scene().identity()
+    assert "tau_ve = 1.0 [a/V]" in Scene.describe()
+
+
+def test_paper_setting_is_one_preset():
+    paper = Scene.preset("paper")
+    assert (paper.formulation, paper.discretization, paper.stabilization_modulus, paper.dt) == \
+        ("seven-field", "p1-stabilized", "eq38", "paper")
+    # where the seven-field system does not apply the reduced form is built on the same elements
+    imp = Scene.preset("paper", tau_pe=math.inf)
+    assert (imp.formulation, imp.discretization) == ("reduced", "p1-stabilized")
+    assert Scene.from_dict({"quality": "paper", "tau_ve": 2.0}).tau_ve == 2.0

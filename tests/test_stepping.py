@@ -67,10 +67,14 @@ def test_bad_dt_is_rejected():
         Scene(dt="adaptive", dt_tolerance=0.0)
 
 
-def test_tangent_predictor_same_answer_fewer_iterations():
+def test_tangent_predictor_same_answer_fewer_iterations(monkeypatch):
+    from ngcyto.problem import Problem
+
     sc = Scene(tau_ve=1.0, tau_pe=1.0, dt=0.01, **dict(TINY, hold_time=0.1))
     with_pred = simulate(sc, compile="fast")
-    without = simulate(sc.replace(newton_predictor="none"), compile="fast")
+    with monkeypatch.context() as m:  # the plain start, built here: the old state with the boundary values moved
+        m.setattr(Problem, "predict", lambda self, t1: self.set_time(t1))
+        without = simulate(sc, compile="fast")
     np.testing.assert_allclose(with_pred.force, without.force, rtol=1e-6, atol=1e-12)
     assert with_pred.stats["newton_iterations"] < 0.7 * without.stats["newton_iterations"]
     # near tau_ve -> 0 with dt >> tau_ve the plain start stalls; the predictor converges without halving

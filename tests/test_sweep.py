@@ -149,9 +149,9 @@ def test_dask_local_cluster_runs_the_same_points(tmp_path):
 
 
 def test_a_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
-    # without the predictor the first step needs several Newton iterations: one allowed iteration and
-    # no step halving fails, 25 succeed
-    sw = Sweep(base=Scene(**TINY, newton_predictor="none", max_step_halvings=0),
+    # one Newton iteration after the tangent predictor does not reach rtol 1e-12 and, with no step halving,
+    # fails; 25 succeed
+    sw = Sweep(base=Scene(**TINY, newton_rtol=1e-12, max_step_halvings=0),
                axes=(Axis.parse("tau_ve", [1.0]), Axis.parse("newton_max_iterations", [1, 25])), compile="fast")
     ds = sweep(sw, tmp_path, workers=1, progress=False)
     st = status(tmp_path)

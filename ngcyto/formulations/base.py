@@ -20,7 +20,7 @@ def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell:
     """
     wtheta = scene.theta_ve if wtheta is None else wtheta
     C = right_cauchy_green(F)
-    psi_hyp = network_energy(C, scene.alpha, scene.isochoric_split)
+    psi_hyp = network_energy(C, scene.alpha)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
     return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r) if pore_shell else psi_skel
 

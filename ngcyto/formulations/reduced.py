@@ -38,8 +38,8 @@ class Reduced(Formulation):
         s, trial, test, old = ctx.scene, ctx.trial, ctx.test, ctx.old
         p, q = trial["p_pore"], test["p_pore"]
         # impermeable (τ_pe = ∞): ΔV_f ≡ 0, so Ψ_fl(J − 1) is 0 in the continuum; pointwise it only stiffens the
-        # part of J − 1 the P1 pressure does not constrain (Scene.pore_shell; docs: model choices)
-        shell = s.pore_shell == "pointwise" or s.has_fluid_flow
+        # part of J − 1 the P1 pressure does not constrain (E_A 2.7 % high at h_bead 0.05; docs/model.md, choice 16)
+        shell = s.has_fluid_flow
         terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=shell),
                       constraint_energy(ctx.F, p))
         if not s.has_fluid_flow:

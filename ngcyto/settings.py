@@ -1,0 +1,316 @@
+"""The groups of a scene, one frozen validated dataclass per concern, and the metadata on their fields.
+
+Every field carries what other modules need to know about it (:class:`Meta`): its group, whether a built
+:class:`~ngcyto.problem.Problem` sees it only through a ``Parameter`` or a Python-side control (``runtime``:
+one Problem, and its compiled forms, can run scenes that differ only in runtime fields), whether it changes
+the numbers at all (``execution`` fields — linear solver, compilation, pressure-level mechanism, chord steps —
+change cost, not results, and are left out of a sweep point's identity), whether a sweep or a surrogate may
+use it as an axis (``sweepable``), its unit, its allowed values and its documentation.  :mod:`ngcyto.sweeps`,
+:mod:`ngcyto.surrogate`, the Problem cache and the CLI read these instead of keeping lists of field names.
+
+Cross-group rules (a five-field system needs Taylor–Hood, h_bead ≤ h_far, …) are checked by
+:class:`~ngcyto.scene.Scene`; everything a single field can say about itself is checked here, with an error
+naming the field, the value and the allowed range.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+# choices shared with the modules that act on them (they import these; this module imports nothing of ngcyto)
+LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
+PRESSURE_LEVELS = ("auto", "shift", "multiplier")
+COMPILE_MODES = ("none", "fast", "real")
+EXPERIMENTS = ("bead-pull", "confined-compression")
+FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
+
+
+@dataclass(frozen=True)
+class Meta:
+    """What a scene field is (stored in ``dataclasses.field(metadata={"ngcyto": Meta(...)})``)."""
+
+    doc: str
+    unit: str = ""
+    runtime: bool = False
+    execution: bool = False
+    sweepable: bool = False
+    check: Callable[[str, Any], Any] | None = None
+    allowed: str = ""  # the allowed values, for documentation (the check says it in its errors)
+
+
+def param(default: Any, doc: str, *, check: Callable | None = None, unit: str = "", runtime: bool = False,
+          execution: bool = False, sweepable: bool = False) -> Any:
+    """A scene field with its metadata; ``check(name, value)`` validates and returns the normalized value."""
+    allowed = getattr(check, "allowed", "")
+    return dataclasses.field(default=default, metadata={"ngcyto": Meta(doc, unit, runtime, execution, sweepable,
+                                                                       check, allowed)})
+
+
+# ---------------------------------------------------------------------------------------------- checks
+def number(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False, allow_inf: bool = False,
+           integer: bool = False) -> Callable[[str, Any], float | int]:
+    """A number in [lo, hi] (open ends as asked), +inf if allowed, an integer if asked."""
+    lb, rb = "(" if lo_open else "[", ")" if hi_open else "]"
+
+    def check(name: str, v: Any) -> float | int:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{name}={v!r}: expected a number")
+        if integer and not float(v).is_integer():
+            raise ValueError(f"{name}={v!r}: expected an integer")
+        if math.isnan(v) or (math.isinf(v) and not (allow_inf and v > 0)):
+            raise ValueError(f"{name}={v!r}: must be finite" + (" or +inf" if allow_inf else ""))
+        if (v < lo or (lo_open and v == lo)) or (v > hi or (hi_open and v == hi)):
+            raise ValueError(f"{name}={v!r}: allowed range {lb}{lo}, {hi}{rb}")
+        return int(v) if integer else float(v)
+
+    check.allowed = f"{lb}{lo}, {hi}{rb}" + (" or inf" if allow_inf else "") + (" (integer)" if integer else "")
+    return check
+
+
+def choice(*values: str) -> Callable[[str, Any], str]:
+    def check(name: str, v: Any) -> str:
+        if v not in values:
+            raise ValueError(f"{name}={v!r}: allowed values {values}")
+        return v
+
+    check.allowed = " | ".join(repr(x) for x in values)
+    return check
+
+
+def boolean(name: str, v: Any) -> bool:
+    if not isinstance(v, bool):
+        raise ValueError(f"{name}={v!r}: expected true or false")
+    return v
+
+
+boolean.allowed = "true | false"
+
+
+def optional_positive(name: str, v: Any) -> float | None:
+    """τ_vis: a positive finite number, or None (Darcy flow)."""
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name}={v!r}: allowed range (0, inf) (finite), or omit it (None) for Darcy flow")
+    return float(v)
+
+
+optional_positive.allowed = "(0, inf), or omitted (None)"
+
+
+def step_rule(name: str, v: Any) -> float | str:
+    """Δt: ``"paper"``, ``"adaptive"`` or a positive number (≤ 10)."""
+    if isinstance(v, str):
+        if v not in ("paper", "adaptive"):
+            raise ValueError(f"{name}={v!r}: allowed 'paper', 'adaptive' or a positive number")
+        return v
+    return number(0, 10, lo_open=True)(name, v)
+
+
+step_rule.allowed = "'paper' | 'adaptive' | (0, 10]"
+
+
+def times(name: str, v: Any) -> tuple[float, ...]:
+    try:
+        out = tuple(float(t) for t in v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={v!r}: expected a list of numbers") from None
+    for t in out:
+        if not (math.isfinite(t) and t >= 0):
+            raise ValueError(f"{name} contains {t!r}: allowed range [0, inf); times after the hold are skipped")
+    return out
+
+
+times.allowed = "a list of times in [0, inf)"
+
+
+def optional_degree(name: str, v: Any) -> int | None:
+    """An even quadrature degree (its lower bound depends on the discretization: checked by the Scene)."""
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not float(v).is_integer():
+        raise ValueError(f"{name}={v!r}: allowed even degrees up to 12, or omit it for 2 × the displacement order")
+    return int(v)
+
+
+optional_degree.allowed = "even, 2 × displacement order … 12, or omitted"
+
+
+# ---------------------------------------------------------------------------------------------- groups
+class Group:
+    """Base of the groups: validates each field through its metadata's ``check``."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            meta = f.metadata["ngcyto"]
+            if meta.check is not None:
+                object.__setattr__(self, f.name, meta.check(f.name, getattr(self, f.name)))
+
+
+inf = math.inf
+
+
+@dataclass(frozen=True)
+class Material(Group):
+    """The skeleton: the filament network (Eq. 16), the Maxwell branch (Eq. 17) and the pore shell (Eq. 19)."""
+
+    tau_ve: float = param(1.0, "viscoelastic timescale τ_ve = V t_ve / a (Table 1); inf = no relaxation",
+                          check=number(0, inf, lo_open=True, allow_inf=True), unit="a/V", runtime=True, sweepable=True)
+    theta_ve: float = param(0.835, "Maxwell-to-hyperelastic stress ratio θ_ve (Eq. 17); 0 = no Maxwell branch",
+                            check=number(0, 1e3), runtime=True, sweepable=True)
+    alpha: float = param(1.012, "filament pre-stretch α ≥ 1 (Eq. 16)", check=number(1.0, 2.0), sweepable=True)
+    phi0: float = param(0.8, "initial porosity φ0 (Eq. 4a); enters only the force split of Eqs. 42–43",
+                        check=number(0, 1, lo_open=True, hi_open=True))
+    h_over_r: float = param(0.077, "pore-shell thickness ratio H/R (Eq. 19; text 0.077, Table 1 0.125: "
+                            "docs/model.md, note 1)", check=number(0, 10, lo_open=True))
+    viscoelastic_arrangement: str = param(
+        "maxwell", "'maxwell': the skeleton stress is the Maxwell branch alone (relaxes to zero); 'sls': Eq. 22 "
+        "read literally, S_hyp + S_ve (standard linear solid)", check=choice("maxwell", "sls"))
+
+
+@dataclass(frozen=True)
+class Flow(Group):
+    """The cytosol: Darcy flow (Eq. 9) or Darcy–Brinkman flow (Section 5.2)."""
+
+    tau_pe: float = param(1.0, "poroelastic timescale τ_pe = V a / (c k) (Table 1); inf = impermeable",
+                          check=number(0, inf, lo_open=True, allow_inf=True), unit="a/V", runtime=True,
+                          sweepable=True)
+    tau_vis: float | None = param(
+        None, "viscous timescale τ_vis = V μ / (c a) of the Brinkman term (Section 5.2); omitted = Darcy flow. "
+        "With a finite τ_pe it adds the perfusion velocity w with no-slip on every surface",
+        check=optional_positive, unit="a/V", runtime=True, sweepable=True)
+
+
+@dataclass(frozen=True)
+class Protocol(Group):
+    """The experiment and its loading: the bead pull of Section 4 or confined compression (Terzaghi)."""
+
+    experiment: str = param("bead-pull", "'bead-pull' (Section 4) or 'confined-compression' (1D consolidation; "
+                            "uses load, column_height, hold_time as its duration and h_bead as its element size)",
+                            check=choice(*EXPERIMENTS))
+    load: float = param(1e-4, "step traction on the drained top of the column (compressive for load > 0)",
+                        check=number(-1.0, 1.0), unit="c")
+    column_height: float = param(1.0, "height of the column (its width is a tenth of it)",
+                                 check=number(0, 1e3, lo_open=True), unit="a")
+    domain_size: float = param(100.0, "side L of the square (≥ 5 bead diameters)", check=number(5.0, 1e4), unit="a")
+    displacement: float = param(0.1, "bead travel Δx during loading at unit speed",
+                                check=number(0, 0.45, lo_open=True), unit="a")
+    hold_time: float = param(1.0, "duration of the hold after loading", check=number(0, 1e6), unit="a/V",
+                             runtime=True)
+    outer_boundary: str = param("clamped", "'clamped' (docs/model.md, note 11) or 'traction-free' (gives F = 0)",
+                                check=choice("clamped", "traction-free"))
+    output_times: tuple[float, ...] = param((0.1, 0.2), "times at which p, p_fl, p_pore are written (VTK); times "
+                                            "after the run are skipped", check=times, unit="a/V", runtime=True)
+
+
+@dataclass(frozen=True)
+class MeshSettings(Group):
+    """Element sizes and grading of the mesh."""
+
+    h_bead: float = param(0.05, "element size on the bead", check=number(0, 1.0, lo_open=True), unit="a")
+    h_far: float = param(10.0, "element size at the outer boundary", check=number(0, 1e3, lo_open=True), unit="a")
+    layer_refinement: float = param(
+        0.0, "growth rate of the element size along the shear layers y = ±a (h = h_bead + layer_refinement·|x|, "
+        "capped at h_far; 0 = plain Netgen grading; the quality presets set 0.1, docs/performance.md "
+        "\"Mesh convergence\")", check=number(0, 10))
+    symmetric: bool = param(True, "mesh the half domain y ≥ 0 with a symmetry line", check=boolean)
+
+
+@dataclass(frozen=True)
+class Numerics(Group):
+    """Spaces and formulation: which unknowns, which elements, which quadrature."""
+
+    discretization: str = param("taylor-hood", "'taylor-hood' (P2 u / P1 p) or 'p1-stabilized' (Eq. 37)",
+                                check=choice("taylor-hood", "p1-stabilized"))
+    formulation: str = param(
+        "reduced", "'reduced' (u and p_pore, the other fields eliminated exactly), 'seven-field' (the paper's "
+        "system, Eqs. 36a–e/37; Darcy only), 'five-field' (u, p, ΔV_f, p_pore; Taylor–Hood, Darcy only) or "
+        "'auto' (five-field where it applies, reduced elsewhere; set by the quality presets)",
+        check=choice(*FORMULATIONS))
+    alpha_s: float = param(0.2, "stabilization parameter α_s of Eq. 37", check=number(0, 100))
+    stabilization_modulus: str = param("filament", "modulus in Eq. 37: 'filament' (c = 1) or 'eq38' (μ_e of "
+                                       "Eq. 38, floored; the paper's)", check=choice("filament", "eq38"))
+    quadrature_degree: int | None = param(
+        None, "degree of the volume quadrature (even; omitted = 2 × the displacement order, the least on which the "
+        "history's L2 projection is regular; docs/performance.md \"Quadrature\")", check=optional_degree)
+
+
+@dataclass(frozen=True)
+class TimeStepping(Group):
+    """The time grid and the time integration of the rate equations."""
+
+    dt: float | str = param("paper", "'paper' (Eq. 41 with alpha_cfl), 'adaptive' (error-controlled, "
+                            "ngcyto.stepping) or a fixed positive step", check=step_rule, unit="a/V", runtime=True)
+    alpha_cfl: float = param(0.5, "CFL number of Eq. 41", check=number(0, 10, lo_open=True), runtime=True)
+    dt_tolerance: float = param(1e-3, "adaptive steps: allowed local error of the bead forces, relative to their "
+                                "largest magnitude so far", check=number(0, 0.1, lo_open=True), runtime=True)
+    dt_max: float = param(0.1, "adaptive steps: the largest step", check=number(0, 10, lo_open=True), unit="a/V",
+                          runtime=True)
+    loading_steps_min: int = param(10, "adaptive steps: at least this many loading steps (docs/model.md, note 6)",
+                                   check=number(2, 10000, integer=True), runtime=True)
+    hold_dt_growth: float = param(1.0, "factor by which each hold step exceeds the previous one (1 = uniform, the "
+                                  "paper; up to 2; docs/model.md, note 6)", check=number(1.0, 2.0), runtime=True)
+    time_integrator: str = param("midpoint", "'midpoint' (paper) or 'backward-euler' for the Darcy flux",
+                                 check=choice("midpoint", "backward-euler"))
+    viscoelastic_weight: str = param("paper", "weight of the increment in Eq. 40: 'paper' exp(−Δt/2τ_ve) or "
+                                     "'exact-linear' (τ/Δt)(1 − exp(−Δt/τ)) (docs/model.md, note 8)",
+                                     check=choice("paper", "exact-linear"), runtime=True)
+
+
+@dataclass(frozen=True)
+class Solver(Group):
+    """Newton and the linear algebra: the one place for solver settings."""
+
+    newton_rtol: float = param(1e-9, "Newton: residual reduction", check=number(0, 1e-2, lo_open=True), runtime=True)
+    newton_atol: float = param(1e-12, "Newton: absolute residual", check=number(0, 1e-2, lo_open=True), runtime=True)
+    newton_max_iterations: int = param(25, "Newton: iterations per step", check=number(1, 1000, integer=True),
+                                       runtime=True)
+    max_step_halvings: int = param(6, "halvings of a step whose Newton fails, before the run stops with the "
+                                   "state saved", check=number(0, 30, integer=True), runtime=True)
+    jacobian_reuse: bool = param(True, "try the factorization at hand (a chord step) before linearizing again; "
+                                 "false = plain Newton (for a scene where chord steps stall)", check=boolean,
+                                 runtime=True, execution=True)
+    linear_solver: str = param("auto", "direct solver: 'auto' (PARDISO when NGSolve finds MKL, else UMFPACK), "
+                               "'pardiso', 'umfpack', 'sparsecholesky'", check=choice(*LINEAR_SOLVERS),
+                               execution=True)
+    pressure_level: str = param("auto", "how ∫ p_pore = 0 is imposed where no boundary fixes it: 'auto', 'shift' "
+                                "or 'multiplier' (ngcyto.pressure_level)", check=choice(*PRESSURE_LEVELS),
+                                execution=True)
+    compile: str = param("none", "form compilation: 'none', 'fast' (NGSolve Compile) or 'real' (C++; needs ngscxx)",
+                         check=choice(*COMPILE_MODES), execution=True)
+
+
+#: group attribute name on a Scene → its dataclass, in TOML table order
+GROUPS: dict[str, type] = {"material": Material, "flow": Flow, "protocol": Protocol, "mesh": MeshSettings,
+                           "numerics": Numerics, "time": TimeStepping, "solver": Solver}
+
+
+def _index() -> dict[str, tuple[str, dataclasses.Field]]:
+    return {f.name: (g, f) for g, cls in GROUPS.items() for f in dataclasses.fields(cls)}
+
+
+#: flat field name → (group name, dataclasses.Field); every field name is unique across groups
+FIELDS: dict[str, tuple[str, dataclasses.Field]] = _index()
+
+
+def meta(name: str) -> Meta:
+    """The metadata of the scene field ``name``."""
+    return FIELDS[name][1].metadata["ngcyto"]
+
+
+def field_names(*, runtime: bool | None = None, execution: bool | None = None,
+                sweepable: bool | None = None) -> tuple[str, ...]:
+    """Scene field names, filtered by their metadata (``None`` = either)."""
+    out = []
+    for name in FIELDS:
+        m = meta(name)
+        if all(want is None or getattr(m, key) == want
+               for key, want in (("runtime", runtime), ("execution", execution), ("sweepable", sweepable))):
+            out.append(name)
+    return tuple(out)
+
+
+def default(name: str) -> Any:
+    return FIELDS[name][1].default
