@@ -23,7 +23,7 @@ from .settings import (EXPERIMENTS, FIELDS, FORMULATIONS, GROUPS, Flow, Material
 
 __all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "PAPER_SETTING", "EXPERIMENTS", "FORMULATIONS",
            "load_scene", "builtin_scenes", "structure_key", "Material", "Flow", "Protocol", "MeshSettings",
-           "Numerics", "TimeStepping", "Solver"]
+           "Numerics", "TimeStepping", "Solver", "toml_tables"]
 
 # Mesh and time-stepping presets (error and cost measured by studies/presets.py, docs/performance.md "Quality
 # presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for steps far longer
@@ -65,7 +65,7 @@ REMOVED_FIELDS: dict[str, tuple[Any, str]] = {
     "isochoric_split": ("j-2/d", "the paper's literal J^-2 split leaves the pre-stretched reference stressed "
                         "(docs/model.md, note 2)"),
     "newton_predictor": ("tangent", "starting from the old state needed ~2x the Newton iterations and failed at "
-                         "tau_ve <~ 1e-3 (docs/performance.md \"Tangent predictor\")"),
+                         "tau_ve <~ 1e-3 (docs/user-guide.md \"Time steps\")"),
 }
 
 
@@ -282,6 +282,11 @@ class Scene:
         return cls(**flat)
 
     @classmethod
+    def from_toml_text(cls, text: str) -> "Scene":
+        """A scene from TOML text (what :meth:`to_toml` returns; grouped tables or the flat ``[scene]``)."""
+        return cls.from_dict(toml_tables(tomllib.loads(text)))
+
+    @classmethod
     def from_toml(cls, path: str | Path) -> "Scene":
         """A scene TOML file: one table per group, or the flat ``[scene]`` table of earlier versions."""
         try:
@@ -289,9 +294,8 @@ class Scene:
                 data = tomllib.load(fh)
         except tomllib.TOMLDecodeError as err:
             raise ValueError(f"{path}: not valid TOML: {err}") from None
-        legacy = data.pop("scene", {})
         try:
-            return cls.from_dict({**legacy, **data})
+            return cls.from_dict(toml_tables(data))
         except ValueError as err:
             raise ValueError(f"{path}: {err}") from None
 
@@ -318,6 +322,13 @@ class Scene:
                 unit = f" [{m.unit}]" if m.unit else ""
                 out.append(f"  {f.name} = {f.default!r}{unit}  ({m.allowed}): {m.doc}")
         return "\n".join(out)
+
+
+def toml_tables(data: dict[str, Any]) -> dict[str, Any]:
+    """A scene file's tables as :meth:`Scene.from_dict` takes them: the flat ``[scene]`` table of earlier
+    versions merged with the group tables."""
+    data = dict(data)
+    return {**data.pop("scene", {}), **data}
 
 
 def structure_key(scene: Scene) -> tuple:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scene import Scene
+from .scene import Scene, toml_tables
 from .settings import field_names, meta
 
 #: the fields a surrogate may vary (``sweepable`` in their metadata); the timescales among them are log axes
@@ -138,7 +138,7 @@ class Surrogate:
             ds = ds.load()
         if "ngcyto_surrogate" not in ds.attrs:
             raise ValueError(f"{str(path)!r} is not an ngcyto surrogate (pack a sweep with `python -m ngcyto.surrogate pack`)")
-        base_data = tomllib.loads(ds.attrs["base_scene_toml"])["scene"]
+        base_data = toml_tables(tomllib.loads(ds.attrs["base_scene_toml"]))
         # surrogates packed before the field existed were meshed with Netgen's plain grading: say so,
         # rather than let the missing key read as today's default
         base_data.setdefault("layer_refinement", 0.0)

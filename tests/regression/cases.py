@@ -19,8 +19,9 @@ COARSE = dict(h_bead=0.2, h_far=10.0, hold_time=0.5, newton_rtol=1e-12, newton_a
 def _baseline(regime: str) -> dict:
     import tomllib
 
+    # the fields the shipped scene file sets, flat (its tables are the scene's groups)
     text = (resources.files("ngcyto") / "scenes" / f"regime-{regime}.toml").read_text()
-    fields = dict(tomllib.loads(text)["scene"])
+    fields = {k: v for table in tomllib.loads(text).values() for k, v in table.items()}
     fields.update(COARSE)
     if regime == "I":  # relaxes at once: a short hold at the scene's own step
         fields.update(dt=2e-3, hold_time=0.2)

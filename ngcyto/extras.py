@@ -1,0 +1,20 @@
+"""Optional dependencies: imported where used, with an error that says which extra installs them."""
+from __future__ import annotations
+
+import importlib
+
+#: module → (the extra that installs it, what ngcyto needs it for)
+EXTRAS = {
+    "dask.distributed": ("cluster", "sweeps on a Dask cluster (dask_scheduler / --dask-local)"),
+    "pint": ("units", "recordings and parameters in physical units (ngcyto fit)"),
+}
+
+
+def require(module: str):
+    """Import ``module`` or raise ImportError naming the extra to install (``pip install 'ngcyto[extra]'``)."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        extra, purpose = EXTRAS[module]
+        raise ImportError(f"{purpose} needs {module.split('.')[0]}: pip install 'ngcyto[{extra}]' "
+                          f"({exc})") from None
