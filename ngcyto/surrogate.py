@@ -224,7 +224,7 @@ def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: i
     covers it, else one from the cache, else built now (an n × n sweep with a progress bar) and cached."""
     try:
         default = default or default_surrogate()
-        if default.covers(base.displacement, base.hold_time) and _same_model(default.base, base):
+        if default.covers(base.displacement, base.hold_time) and same_model(default.base, base):
             return default
     except ValueError:
         pass
@@ -245,7 +245,7 @@ def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: i
     return Surrogate.load(packed)
 
 
-def _same_model(a: Scene, b: Scene) -> bool:
+def same_model(a: Scene, b: Scene) -> bool:
     """Same scene apart from the protocol and the surrogate's axes."""
     skip = set(AXIS_FIELDS) | set(PROTOCOL_FIELDS)
     da, db = a.identity(), b.identity()

@@ -36,7 +36,6 @@ import json
 import math
 import os
 import shutil
-import sys
 import time
 import tomllib
 import traceback
@@ -47,8 +46,9 @@ from typing import Any
 
 import numpy as np
 
-from .scene import Scene, load_scene, structure_key
+from .scene import Scene, load_scene
 from .settings import FIELDS, default
+from .workers import cached_problem, die_with_parent, forget_problem, main_hidden, resolve_compile, worker_threads
 
 #: per-point scalars stored in point.json and in the Dataset (besides ``label``)
 METRICS = ("apparent_modulus", "force_end_loading", "force_end_hold", "force_skeleton_end_loading",
@@ -205,7 +205,7 @@ class Sweep:
 def point_key(scene: Scene) -> str:
     """Content address of a point: SHA-256 of the fields that decide its numbers (:meth:`Scene.identity`: not
     the solver's execution settings) and the ngcyto version."""
-    from . import __version__
+    from .version import __version__
 
     payload = json.dumps({"scene": scene.identity(), "ngcyto": __version__}, sort_keys=True, default=list)
     return hashlib.sha256(payload.encode()).hexdigest()[:20]
@@ -276,15 +276,6 @@ def _json_default(o):
 
 
 # ---------------------------------------------------------------------------- one point (runs in a worker)
-_PROBLEMS: dict = {}  # per-process cache: structure_key -> Problem (forms and compiled code reused)
-
-
-def resolve_compile(mode: str) -> str:
-    """``auto`` → ``real`` when the ngscxx compiler wrapper is available, else ``fast``."""
-    if mode != "auto":
-        return mode
-    exe_dir = Path(sys.executable).parent
-    return "real" if (shutil.which("ngscxx") or (exe_dir / "ngscxx").exists()) else "fast"
 
 
 def point_record(result, scene: Scene) -> dict:
@@ -309,28 +300,6 @@ def point_record(result, scene: Scene) -> dict:
             rec["label_error"] = str(exc)
     rec["scene"] = scene.to_dict()
     return rec
-
-
-def cached_problem(scene: Scene, compile: str = "fast"):
-    """This process's built :class:`~ngcyto.problem.Problem` for ``scene``'s structure (built on first
-    use, then reused: mesh, forms and compiled code).  At most 4 are kept — a swept or fitted α builds
-    one per value."""
-    import ngsolve as ngs
-
-    from .experiments import EXPERIMENTS
-    from .problem import Problem
-
-    scene = scene.replace(compile=compile)
-    skey = structure_key(scene)
-    problem = _PROBLEMS.get(skey)
-    if problem is None:
-        exp = EXPERIMENTS[scene.experiment]
-        with ngs.TaskManager():
-            problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene))
-        if len(_PROBLEMS) >= 4:
-            _PROBLEMS.pop(next(iter(_PROBLEMS)))
-        _PROBLEMS[skey] = problem
-    return problem
 
 
 def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str = "fast") -> dict:
@@ -359,25 +328,11 @@ def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str =
         store.write_point(key, result, record)
         return dict(key=key, status="done", skipped=False, wall_time=record["wall_time"])
     except Exception as exc:  # recorded, not raised: one bad point must not stop a sweep
-        _PROBLEMS.pop(structure_key(scene.replace(compile=compile)), None)
+        forget_problem(scene, compile)
         record = dict(key=key, status="failed", error=f"{type(exc).__name__}: {exc}",
                       traceback=traceback.format_exc(), scene=scene.to_dict(), wall_time=time.perf_counter() - t0)
         store.write_failure(key, record)
         return dict(key=key, status="failed", error=record["error"])
-
-
-# ---------------------------------------------------------------------------- execution
-def _die_with_parent() -> None:
-    """Worker initializer: on Linux, SIGKILL this worker when the parent dies (no orphans that
-    keep computing points a resumed sweep will compute again)."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-        import signal
-
-        try:
-            ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        except OSError:
-            pass
 
 
 def status(directory: str | Path) -> dict[str, Any]:
@@ -457,50 +412,6 @@ def sweep(definition: "Sweep | str | Path | None" = None, out: str | Path = "ngc
     return ds
 
 
-THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-
-
-class _worker_threads:
-    """Set the BLAS/OpenMP thread counts that spawned workers inherit (the sparse direct solver's
-    BLAS otherwise starts one thread per core in every worker and oversubscribes the machine:
-    measured 7× slower factorizations with 2 workers on 2 cores)."""
-
-    def __init__(self, threads: int):
-        self.threads, self.saved = str(threads), {}
-
-    def __enter__(self):
-        for k in THREAD_ENV:
-            self.saved[k] = os.environ.get(k)
-            os.environ[k] = self.threads
-
-    def __exit__(self, *exc):
-        for k, v in self.saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-
-
-class _main_hidden:
-    """Spawned workers re-execute the parent's ``__main__`` file unless it is guarded by
-    ``if __name__ == "__main__"`` — a study script (or notebook export) calling :func:`sweep` would
-    run again in every worker.  The workers only need :func:`run_point`, importable from ngcyto, so
-    while they start the main module's ``__file__`` and ``__spec__`` are hidden from
-    ``multiprocessing`` (which then skips re-running it)."""
-
-    def __enter__(self):
-        self.main = sys.modules.get("__main__")
-        self.saved = {a: getattr(self.main, a) for a in ("__file__", "__spec__") if hasattr(self.main, a)}
-        if "__file__" in self.saved:
-            del self.main.__file__
-        if self.main is not None:
-            self.main.__spec__ = None
-
-    def __exit__(self, *exc):
-        for a, v in self.saved.items():
-            setattr(self.main, a, v)
-
-
 def run_scenes(scenes, out: str | Path, *, workers: int = 2, threads: int = 1, compile: str = "fast",
                report=None, retry_failed: bool = False, max_pool_restarts: int = 5) -> Store:
     """Compute a list of scenes — any set, not a product of axes — into the store ``out`` the way
@@ -521,7 +432,7 @@ def run_scenes(scenes, out: str | Path, *, workers: int = 2, threads: int = 1, c
 
 
 def _run_local(todo, out, nworkers, threads, mode, report, store, max_restarts) -> None:
-    with _worker_threads(threads), _main_hidden():
+    with worker_threads(threads), main_hidden():
         _run_local_pool(todo, out, nworkers, threads, mode, report, store, max_restarts)
 
 
@@ -534,7 +445,7 @@ def _run_local_pool(todo, out, nworkers, threads, mode, report, store, max_resta
     while todo:
         broken = False
         with ProcessPoolExecutor(max_workers=nworkers, mp_context=mp.get_context("spawn"),
-                                 initializer=_die_with_parent) as pool:
+                                 initializer=die_with_parent) as pool:
             futs = {pool.submit(run_point, s.to_dict(), str(out), threads, mode): k for k, s in todo}
             answered = set()
             for f in as_completed(futs):
@@ -562,7 +473,7 @@ def _run_dask(todo, out, scheduler, dask_local, threads, mode, report) -> None:
     if scheduler:  # remote workers: start them with OMP_NUM_THREADS etc. set (docs/user-guide.md, "Sweeps")
         client = Client(scheduler)
     else:
-        with _worker_threads(threads), _main_hidden():
+        with worker_threads(threads), main_hidden():
             cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
                                    dashboard_address=None)
         client = Client(cluster)

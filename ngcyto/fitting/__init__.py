@@ -1,0 +1,35 @@
+"""Fit the poroviscoelastic model to a measured force-relaxation curve (the inverse of :func:`simulate`).
+
+Model of the data: F(t) = S · F*(t*; θ) + b, with F* the model's bead force (Eqs. 42–43) for the
+ramp-and-hold of the recording in nondimensional time t* = (t − t_start) V / a, θ the free
+nonlinear parameters (τ_ve, τ_pe, τ_vis in log10, α), S the force scale (S = π a² c g, see
+:mod:`ngcyto.recording`) and b an unknown force offset.  S and b enter linearly and are eliminated
+in closed form for every θ (variable projection), so the searches below run over θ only.
+
+Stages
+------
+1. **Global** — on a surrogate (:mod:`ngcyto.surrogate`): every θ on a grid 4× finer than the
+   surrogate's; the best point of each regime region within 25 σ² of the best is polished on the
+   surrogate and simulated directly, and the best direct fit starts the local stage.
+   If a profile (stage 3) later meets a better point, the local stage restarts there.
+2. **Local** — ``scipy.optimize.least_squares`` (trust-region reflective, finite differences of
+   0.01 decade) with direct simulations, from the global optimum; removes the interpolation error.
+3. **Uncertainty** — profile likelihood: for each free parameter, the best RSS with that parameter
+   held on a grid and the others re-optimized; the 95 % interval is where
+   (RSS − RSS_min) / σ̂² ≤ χ²₁(0.95), σ̂² = RSS_min / (n − p).  Profiles are computed on the
+   surrogate *corrected* by the direct simulation at the optimum (m_s(θ) + [m_d(θ̂) − m_s(θ̂)]),
+   which is exact at θ̂ and carries the surrogate's shape elsewhere.  An interval that reaches the end
+   of the explored range is reported as a one-sided bound, or as "not identifiable" if both ends are
+   reached (e.g. τ_ve deep in the elastic regime, where the curve does not depend on it).
+   Without a surrogate: Wald intervals from the local Jacobian (flagged in the report).
+4. **Regime** — the label I–VII of the fitted (τ_ve, τ_pe) from the surrogate's straight-line
+   boundaries (Eq. 46 / Fig. 6), and its probability: the profile likelihood
+   exp(−ΔRSS / 2σ̂²) integrated over each region with a flat prior in log τ.
+5. **Lumped models** — standard linear solid, Jeffreys and power law (:mod:`ngcyto.lumped`) fitted
+   to the same curve, compared by AIC/BIC with the poroviscoelastic fit.
+"""
+from .api import fit
+from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError
+from .result import FitResult
+
+__all__ = ["fit", "FitResult", "FitError", "FREE_CHOICES", "DEFAULT_BOUNDS"]

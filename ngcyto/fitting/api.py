@@ -1,0 +1,309 @@
+"""The fit itself: checks the request, picks the surrogate, runs the stages and assembles the result."""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..recording import Recording, dimensional_parameters, force_scale, read_recording
+from ..scene import Scene
+from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, same_model, surrogate_for,
+                         to_coordinate)
+from .intervals import fitted_apparent_modulus, profiles, regime_probability, wald
+from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError, Objective
+from .result import FitResult
+from .stages import global_start, local_stage
+
+MAX_RESTARTS = 2  # local-stage restarts from a better point found by the profiles
+
+
+def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None, distance=None, ramp_start=0.0,
+        time_unit: str | None = None, force_unit: str | None = None, displacement_unit: str | None = None,
+        free: tuple[str, ...] | list[str] = ("tau_ve", "tau_pe", "scale"), fixed: dict[str, Any] | None = None,
+        stiffness=None, base: Scene | None = None, surrogate: Surrogate | str | Path | None = "auto",
+        local: bool = True, max_simulations: int = 40, geometry_factor: float = 1.0, confidence: float = 0.95,
+        lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "fast",
+        workers: int | None = None, progress: bool = False) -> FitResult:
+    """Fit the model to a force-relaxation recording (see :mod:`ngcyto.fitting` for the method).
+
+    data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
+        ``diameter`` and ``radius``; the model's unit of length is the diameter — ``speed``,
+        ``distance``, ``ramp_start`` and the ``*_unit`` arguments are passed to
+        :func:`~ngcyto.recording.read_recording`).
+    free : parameters to fit, among ``tau_ve, tau_pe, tau_vis, alpha, scale`` (``scale`` = the force
+        scale, i.e. the stiffness c); the others are fixed at ``fixed`` / ``base``.
+    fixed : scene fields to fix (nondimensional, e.g. ``{"alpha": 1.05, "theta_ve": 0.5}``).
+    stiffness : c (a quantity such as ``"100 Pa"``), required when ``scale`` is not free.
+    base : the scene supplying mesh, steps and fixed physics (default: the surrogate's base).
+    surrogate : ``"auto"`` (the shipped default if it covers the recording's protocol, else one built
+        on first use and cached), a path or :class:`~ngcyto.surrogate.Surrogate`, or ``None`` (no global
+        stage: start from ``initial`` and use Wald intervals).
+    local : refine with direct simulations (``max_simulations`` at most); ``False`` = surrogate only
+        (seconds instead of a minute; the estimate then carries the surrogate's interpolation error).
+    workers : processes for the direct simulations (default: one per free timescale, at most one per
+        core; each runs one NGSolve thread, which is faster than threads at this problem size).
+    geometry_factor : g in F = π a² c g F* (2D-to-3D; unknown to a 2D model, 1 by default).
+    """
+    clock = _Clock(progress)
+    rec = data if isinstance(data, Recording) else read_recording(
+        data, diameter=diameter, radius=radius, speed=speed, distance=distance, ramp_start=ramp_start,
+        time_unit=time_unit, force_unit=force_unit, displacement_unit=displacement_unit)
+    if isinstance(data, Recording) and (diameter is not None or radius is not None):
+        raise FitError("the bead size is given twice: the Recording carries its diameter; drop diameter/radius")
+    free, fixed, fixed_scale, area = _check_request(rec, free, fixed, stiffness, confidence, geometry_factor,
+                                                    max_simulations)
+    warnings: list[str] = []
+    sur, fit_base = _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress)
+    names = [p for p in free if p != "scale"]
+    bounds = _bounds(sur, names, fit_base, warnings)
+    if workers is None:
+        workers = max(1, min(len(names), os.cpu_count() or 1))
+    obj = Objective(rec, fit_base, names, fixed_scale, sur, bounds, compile, workers=workers)
+    if local and names:
+        obj.start_workers()
+    try:
+        x0 = np.array([float(to_coordinate(k, dict(initial or {}).get(k, getattr(fit_base, k)))) for k in names])
+        x0 = np.clip(x0, obj.lo, obj.hi)
+        clock.mark("start")
+        sur_idx = [i for i, k in enumerate(names) if sur is not None and k in sur.axes]
+        x_glob = x0
+        if sur_idx:
+            per_axis = int(np.clip(4 * max(len(sur.axes[names[i]]) for i in sur_idx), 5,
+                                   61 if len(sur_idx) <= 2 else 15))
+            x_glob = global_start(obj, names, sur_idx, x0, per_axis, local, n_params=len(names) + 2)
+        clock.mark("global")
+        clock.say(f"global stage done: {', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_glob))}")
+        est = _estimate(obj, rec, names, sur, sur_idx, x_glob, fixed_scale, local, max_simulations, confidence,
+                        warnings, clock)
+        clock.mark("local_and_uncertainty")
+        wald_names = [k for k in free if k not in est.intervals]
+        if wald_names and est.sigma2 > 0:
+            est.intervals.update(wald(obj, est.x_hat, est.m_hat, est.S_hat, names, wald_names, est.sigma2,
+                                      confidence))
+        clock.mark("wald")
+        return _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lumped, warnings,
+                         geometry_factor, confidence, clock)
+    finally:
+        obj.close()
+
+
+class _Clock:
+    """Stage times of a fit and its progress messages."""
+
+    def __init__(self, progress: bool):
+        self.progress, self.t0, self.marks = progress, _time.perf_counter(), {}
+
+    def say(self, msg: str) -> None:
+        if self.progress:
+            print(f"ngcyto fit: {msg} ({_time.perf_counter() - self.t0:.0f} s)", file=sys.stderr, flush=True)
+
+    def mark(self, name: str) -> None:
+        self.marks[name] = _time.perf_counter()
+
+
+def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max_simulations):
+    """Validate what to fit; returns (free, fixed, fixed force scale or None, force scale per unit c)."""
+    free = tuple(dict.fromkeys(free))
+    bad = [p for p in free if p not in FREE_CHOICES]
+    if bad or not free:
+        raise FitError(f"free={list(free)!r}: choose among {FREE_CHOICES}")
+    if not (0.5 <= confidence < 1):
+        raise FitError(f"confidence={confidence!r}: allowed range [0.5, 1)")
+    if not (math.isfinite(geometry_factor) and geometry_factor > 0):
+        raise FitError(f"geometry_factor={geometry_factor!r}: must be positive and finite")
+    if isinstance(max_simulations, bool) or not isinstance(max_simulations, int) or max_simulations < 1:
+        raise FitError(f"max_simulations={max_simulations!r}: expected an integer ≥ 1")
+    fixed = dict(fixed or {})
+    clash = sorted(set(fixed) & set(free))
+    if clash:
+        raise FitError(f"{clash} are both free and fixed")
+    area = force_scale(rec.diameter, 1.0, geometry_factor)  # S per unit stiffness c
+    fixed_scale = None
+    if "scale" not in free:
+        if stiffness is None:
+            raise FitError("the force scale is fixed (scale not in free) but no stiffness c was given "
+                           "(e.g. stiffness='100 Pa')")
+        from ..recording import quantity
+
+        c = quantity(stiffness, name="stiffness", dimension="[pressure]").to("Pa").magnitude
+        fixed_scale = c * area
+    elif stiffness is not None:
+        raise FitError("stiffness is given but scale is free: drop one of them")
+    return free, fixed, fixed_scale, area
+
+
+def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress):
+    """The surrogate of the global stage (or None) and the scene the fit varies."""
+    dx, hold = rec.nondimensional_displacement, rec.nondimensional_hold
+    sur = None
+    if isinstance(surrogate, Surrogate):
+        sur = surrogate
+    elif isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
+        sur = Surrogate.load(surrogate)
+    elif surrogate == "default":
+        sur = default_surrogate()
+    # the shipped surrogate, loaded once: the default base and the first candidate of "auto"
+    shipped = default_surrogate() if sur is None and (base is None or surrogate == "auto") else None
+    proto_base = base or (sur.base if sur is not None else shipped.base)
+    try:
+        proto_base = proto_base.replace(displacement=dx, hold_time=hold, output_times=(), **fixed)
+    except ValueError as exc:
+        raise FitError(f"the recording's protocol or a fixed value is outside the model's range: {exc} "
+                       f"(displacement = distance/diameter = {dx:.4g}, hold = {hold:.4g} in units of a/V, "
+                       "a the bead diameter)") from None
+    if "tau_vis" in free and proto_base.tau_vis is None:
+        # a free τ_vis means Brinkman flow (Section 5.2): start from ``initial`` or 1e-6
+        proto_base = proto_base.replace(tau_vis=float((initial or {}).get("tau_vis", 1e-6)))
+    if surrogate == "auto":
+        sur_base = proto_base.replace(hold_time=_nice_ceiling(hold), tau_vis=None)
+        sur = surrogate_for(sur_base, progress=progress, default=shipped)
+    if sur is not None and not sur.covers(dx, hold):
+        raise FitError(f"surrogate {sur.source!r} was built for displacement {sur.base.displacement:g} and hold "
+                       f"{sur.base.hold_time:g}; the recording needs displacement {dx:.4g} and hold ≥ {hold:.4g} "
+                       "(use surrogate='auto' to build a matching one)")
+    return sur, proto_base
+
+
+def _bounds(sur, names, fit_base, warnings) -> dict[str, tuple[float, float]]:
+    """Search bounds of the free parameters (the surrogate's range where it has the axis)."""
+    bounds = {k: sur.bounds(k) if (sur is not None and k in sur.axes) else DEFAULT_BOUNDS[k] for k in names}
+    if sur is not None:
+        if not same_model(sur.base, fit_base.replace(**{k: getattr(sur.base, k) for k in names})):
+            warnings.append("the surrogate's fixed physics or numerics differ from the fitted scene: the global stage "
+                            "and the profiles are approximate away from the optimum")
+        missing = [k for k in names if k not in sur.axes]
+        if missing:
+            warnings.append(f"{missing} are not surrogate axes: held at their initial values in the global stage; "
+                            "their intervals are Wald intervals")
+    return bounds
+
+
+@dataclass
+class _Estimate:
+    """The state of a fit after the local stage and the profiles."""
+
+    x_hat: np.ndarray
+    m_hat: np.ndarray
+    S_hat: float
+    b_hat: float
+    rss_hat: float
+    sigma2: float
+    p: int
+    intervals: dict
+    profiles: dict
+    uncertainty_time: float
+
+
+def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_simulations, confidence,
+              warnings, clock) -> _Estimate:
+    """Stages 2 and 3: the local stage and the profiles, repeated from a better point if a profile finds one."""
+    from scipy.stats import chi2
+
+    n = rec.time.size
+    p = len(names) + (1 if fixed_scale is None else 0) + 1
+    if n - p < 5:
+        raise FitError(f"{n} samples for {p} parameters: too few to estimate the noise")
+    q = float(chi2.ppf(confidence, 1))
+    converged, t_unc = None, 0.0
+    for attempt in range(MAX_RESTARTS + 1):
+        if local and names:
+            clock.say(f"local stage: direct simulations (at most {max_simulations - obj.simulations} more, "
+                      f"{obj.workers} worker(s))")
+            x_hat, converged = local_stage(obj, x_start, max_simulations)
+        else:
+            x_hat = x_start
+        m_hat = obj.direct_curve(x_hat) if (local or sur is None or not names) \
+            else obj.surrogate_curves(x_hat[None])[0]
+        obj.correction = np.zeros_like(obj.t)
+        if local and sur is not None:
+            obj.correction = m_hat - obj.surrogate_curves(x_hat[None, :], corrected=False)[0]
+        S, b, rss = obj.project(m_hat[None, :])
+        est = _Estimate(x_hat, m_hat, float(S[0]), float(b[0]), float(rss[0]), float(rss[0]) / (n - p), p, {}, {}, 0)
+        t_u = _time.perf_counter()
+        clock.say(f"{obj.simulations} simulations so far; profile likelihoods")
+        x_better, rss_better = None, est.rss_hat
+        if sur is not None and est.sigma2 > 0:
+            est.intervals, est.profiles, x_better, rss_better = profiles(
+                obj, names, sur_idx, x_hat, est.S_hat, est.rss_hat, est.sigma2, q, fixed_scale is None)
+        t_unc += _time.perf_counter() - t_u
+        if x_better is None or rss_better > est.rss_hat - 0.5 * est.sigma2:
+            break
+        if attempt == MAX_RESTARTS or (local and obj.simulations >= max_simulations):
+            warnings.append("a profile found a better fit than the estimate "
+                            f"(ΔRSS/σ² = {(rss_better - est.rss_hat) / est.sigma2:.1f}) and no restart is left; "
+                            "the intervals are centred on the profile's best point")
+            break
+        clock.say(f"a profile found a better point ({', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_better))}); "
+                  "restarting the local stage there")
+        warnings.append(f"restart {attempt + 1}: the local stage stopped in a flat or local minimum; "
+                        "restarted from the best point of the profiles")
+        x_start = x_better
+    if local and names and not converged:
+        warnings.append(f"the local stage stopped at its budget of {max_simulations} simulations "
+                        "(max_simulations); the estimate is the best point found")
+    est.uncertainty_time = t_unc
+    return est
+
+
+def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lumped, warnings, geometry_factor,
+              confidence, clock) -> FitResult:
+    """Stages 4 and 5 (regime, lumped models) and the result in physical units."""
+    from ..analysis import boundary_label
+
+    fitted = {k: float(from_coordinate(k, v)) for k, v in zip(names, est.x_hat)}
+    scene = fit_base.replace(**fitted)
+    boundaries = sur.boundaries if sur is not None else DARCY_BOUNDARIES
+    regime = boundary_label(scene.tau_ve, scene.tau_pe, boundaries)
+    regime_probability_, regime_grid = {regime: 1.0}, {}
+    if sur is not None and est.sigma2 > 0:
+        regime_probability_, regime_grid = regime_probability(obj, est.x_hat, names, est.sigma2, boundaries, scene,
+                                                              est.intervals)
+    lumped_fits = []
+    if lumped:
+        from ..lumped import MODELS, fit_lumped
+
+        tt = rec.time - rec.ramp_start
+        lumped_fits = [fit_lumped(mdl, tt, rec.force, rec.speed, rec.loading_duration) for mdl in MODELS]
+    clock.mark("regime_and_lumped")
+    estimates = dict(fitted)
+    for k in ("tau_ve", "tau_pe", "alpha") + (("tau_vis",) if scene.tau_vis is not None else ()):
+        estimates.setdefault(k, getattr(scene, k))
+    estimates["scale"] = fixed_scale if fixed_scale is not None else est.S_hat * obj.y_unit
+    estimates["offset"] = est.b_hat * obj.y_unit
+    estimates["apparent_modulus"] = E_star = fitted_apparent_modulus(obj, est.x_hat)
+    c = estimates["scale"] / area
+    dimensional = dict(c=c, E_A=c * E_star, **dimensional_parameters(
+        diameter=rec.diameter, speed=rec.speed, stiffness=c, tau_ve=scene.tau_ve, tau_pe=scene.tau_pe,
+        tau_vis=scene.tau_vis))
+    if "scale" in est.intervals:
+        iv = est.intervals["scale"]
+        iv["c_low"] = None if iv["low"] is None else iv["low"] / area
+        iv["c_high"] = None if iv["high"] is None else iv["high"] / area
+    m = clock.marks
+    timings = dict(global_stage=m["global"] - m["start"],
+                   local_stage=m["local_and_uncertainty"] - m["global"] - est.uncertainty_time,
+                   uncertainty=est.uncertainty_time + m["wald"] - m["local_and_uncertainty"],
+                   regime_and_lumped=m["regime_and_lumped"] - m["wald"], total=_time.perf_counter() - clock.t0,
+                   simulation=obj.simulation_time)
+    return FitResult(recording=rec, scene=scene, free=free, estimates=estimates, intervals=est.intervals,
+                     dimensional=dimensional, regime=regime, regime_probability=regime_probability_,
+                     model_force=(est.S_hat * est.m_hat + est.b_hat) * obj.y_unit, rss=est.rss_hat * obj.y_unit ** 2,
+                     noise=math.sqrt(est.sigma2) * obj.y_unit, n_parameters=est.p, lumped=lumped_fits,
+                     profiles=est.profiles, timings=timings, simulations=obj.simulations, warnings=warnings,
+                     geometry_factor=geometry_factor, confidence=confidence, boundaries=dict(boundaries),
+                     surrogate_source=sur.source if sur is not None else "", regime_grid=regime_grid)
+
+
+def _nice_ceiling(x: float) -> float:
+    """Smallest of 1, 2, 5 × 10^k that is ≥ x (so nearby holds share a cached surrogate)."""
+    k = math.floor(math.log10(x))
+    for m in (1, 2, 5, 10):
+        if m * 10 ** k >= x * (1 - 1e-12):
+            return float(f"{m * 10 ** k:.12g}")
+    return float(10 ** (k + 1))

@@ -1,0 +1,235 @@
+"""Stage 3 and 4 of a fit: profile-likelihood and Wald intervals, the regime's probability, E_A at the fit."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..surrogate import from_coordinate, to_coordinate
+from .objective import Objective, fd_points, points_on_grid, regime_labels, surrogate_rss
+from .stages import polish_surrogate
+
+PROFILE_POINTS = 25
+_STATUS = {(True, True): "identified", (False, True): "upper bound", (True, False): "lower bound",
+           (False, False): "not identifiable"}
+SCALE_SPAN = 1.0  # decades either side of Ŝ explored by the scale profile
+
+
+def _profile_interval(at, grid: np.ndarray, coarse: np.ndarray, x_hat: float, rss_hat: float, sigma2: float,
+                      q: float) -> tuple[dict[str, Any], np.ndarray]:
+    """Confidence interval from a profile: the connected set {ΔRSS/σ² ≤ q} around ``x_hat``.
+
+    ``coarse`` is the profile RSS on ``grid``; each crossing found between two grid points is then
+    solved to 1e-4 (Brent) with the profile function ``at``, so the interval does not depend on the
+    grid spacing.  A side that reaches the end of the grid is unbounded (None)."""
+    from scipy.optimize import brentq
+
+    rss_min = min(rss_hat, float(np.nanmin(coarse)))
+    delta = (np.asarray(coarse, float) - rss_min) / sigma2
+    g, d = grid, np.where(np.isfinite(delta), delta, np.inf)
+    i0 = int(np.argmin(d))  # the profile's best point (== the estimate unless the local stage stopped early)
+    lo_i = i0
+    while lo_i > 0 and d[lo_i - 1] <= q:
+        lo_i -= 1
+    hi_i = i0
+    while hi_i < len(g) - 1 and d[hi_i + 1] <= q:
+        hi_i += 1
+
+    def crossing(inside: int, outside: int) -> float:
+        f = (lambda v: (at(v) - rss_min) / sigma2 - q)
+        a, b = g[inside], g[outside]
+        try:
+            if f(a) < 0 < f(b):
+                return float(brentq(f, a, b, xtol=1e-4))
+        except ValueError:
+            pass
+        if d[inside] <= q < d[outside] and np.isfinite(d[outside]):
+            return float(a + (q - d[inside]) * (b - a) / (d[outside] - d[inside]))
+        return float(a)
+
+    low = crossing(lo_i, lo_i - 1) if lo_i > 0 else None
+    high = crossing(hi_i, hi_i + 1) if hi_i < len(g) - 1 else None
+    iv = dict(low=low, high=high, status=_STATUS[(low is not None, high is not None)], range=(float(g[0]), float(g[-1])))
+    return iv, delta
+
+
+def profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, scale_free):
+    """Profile-likelihood intervals of every surrogate-axis parameter (and of the scale), and the best
+    full parameter vector any profile met (a better fit than ``x_hat`` means the local stage stopped
+    early)."""
+    intervals: dict[str, dict[str, Any]] = {}
+    profiles: dict[str, dict[str, list]] = {}
+    best = {"x": None, "rss": rss_hat}
+
+    def keep(x, r):
+        if r < best["rss"]:
+            best.update(x=np.array(x, float), rss=float(r))
+        return r
+
+    for i in sur_idx:
+        others = [j for j in sur_idx if j != i]
+        k = names[i]
+
+        def at(v, i=i, others=others):
+            return keep(*_profile_point(obj, others, {i: v}, x_hat))
+
+        grid = np.unique(np.r_[np.linspace(obj.lo[i], obj.hi[i], PROFILE_POINTS), x_hat[i]])
+        coarse = np.array([at(g) for g in grid])
+        warm, xs = _warm_profile(obj, grid, i, others, x_hat)
+        for x, r in zip(xs, warm):
+            keep(x, r)
+        coarse = np.minimum(coarse, warm)
+        iv, delta = _profile_interval(at, grid, coarse, x_hat[i], rss_hat, sigma2, q)
+        conv = (lambda v, k=k: None if v is None else float(from_coordinate(k, v)))
+        intervals[k] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
+                            range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
+        profiles[k] = dict(value=[conv(g) for g in grid], delta=delta.tolist())
+    if scale_free:
+        sign = float(np.sign(S_hat)) or 1.0
+
+        def at_scale(v):
+            return keep(*_profile_point(obj, sur_idx, {}, x_hat, scale=sign * 10 ** v))
+
+        s_hat = math.log10(abs(S_hat))
+        grid = np.unique(np.r_[s_hat + np.linspace(-SCALE_SPAN, SCALE_SPAN, PROFILE_POINTS), s_hat])
+        iv, delta = _profile_interval(at_scale, grid, np.array([at_scale(g) for g in grid]), s_hat, rss_hat, sigma2, q)
+        conv = (lambda v: None if v is None else float(sign * 10 ** v * obj.y_unit))
+        intervals["scale"] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
+                                  range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
+        profiles["scale"] = dict(value=[conv(g) for g in grid], delta=delta.tolist())
+    return intervals, profiles, best["x"], best["rss"]
+
+
+def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarray, scale=None):
+    """(x, RSS) of the profile with ``fixed`` held: the best of a 7-point-per-axis grid over ``idx`` and the
+    estimate itself, polished by least squares on the corrected surrogate."""
+    x = np.array(x_hat, float)
+    for i, v in fixed.items():
+        x[i] = v
+    if idx:
+        X = np.vstack([x[None, :], points_on_grid(x, idx, obj.lo[idx], obj.hi[idx], 7)])
+        x = X[int(np.argmin(surrogate_rss(obj, X, scale)))]
+    return polish_surrogate(obj, x, idx, fixed, scale)
+
+
+def _warm_profile(obj, grid, i, others, x_hat) -> np.ndarray:
+    """Profile by continuation from the optimum outwards (catches what a coarse grid start misses)."""
+    out = np.full(grid.size, np.inf)
+    xs = [None] * grid.size
+    i_hat = int(np.argmin(np.abs(grid - x_hat[i])))
+    for order in (range(i_hat, grid.size), range(i_hat, -1, -1)):
+        x = x_hat.copy()
+        for j in order:
+            x, r = polish_surrogate(obj, x, others, {i: grid[j]})
+            if r < out[j]:
+                out[j], xs[j] = r, x.copy()
+    return out, xs
+
+
+def _wald_variances(A: np.ndarray, rcond: float = 1e-8) -> np.ndarray:
+    """diag((AᵀA)⁻¹) with columns scaled to unit norm first; a direction the data do not constrain
+    (singular value below ``rcond`` × the largest) gives an infinite variance to every parameter it
+    involves — a pseudo-inverse would silently give it zero, i.e. a zero-width interval."""
+    norms = np.linalg.norm(A, axis=0)
+    out = np.full(A.shape[1], np.inf)
+    ok = norms > 0
+    if not ok.any():
+        return out
+    U, sv, Vt = np.linalg.svd(A[:, ok] / norms[ok], full_matrices=False)
+    weak = sv < rcond * sv.max()
+    with np.errstate(divide="ignore"):
+        inv2 = np.where(weak, np.inf, 1.0 / sv ** 2)
+    V2 = Vt.T ** 2
+    diag = np.where((V2[:, weak] > 1e-12).any(axis=1), np.inf, V2[:, ~weak] @ inv2[~weak]) if weak.any() \
+        else V2 @ inv2
+    out[ok] = diag / norms[ok] ** 2
+    return out
+
+
+def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[str, dict[str, Any]]:
+    """Wald intervals from the Jacobian of the residual in (θ, S, b) (θ by forward differences of
+    0.01 in the fit coordinates, with direct simulations)."""
+    from scipy.stats import norm
+
+    pts = fd_points(obj, x_hat)
+    J = np.column_stack([S_hat * (c - m_hat) / (p[i] - x_hat[i])
+                         for i, (c, p) in enumerate(zip(obj.direct_curves(pts), pts))]) if pts else np.empty((obj.t.size, 0))
+    cols = [J]
+    full_names = list(names)
+    if obj.fixed_scale is None:
+        cols.append(m_hat[:, None])
+        full_names.append("scale")
+    cols.append(np.ones((obj.t.size, 1)))
+    A = np.hstack(cols)
+    var = sigma2 * _wald_variances(A)
+    z = float(norm.ppf(0.5 + confidence / 2))
+    out = {}
+    for k in wanted:
+        i = full_names.index(k)
+        sd = math.sqrt(var[i]) if math.isfinite(var[i]) else math.inf
+        if k == "scale":
+            c = S_hat * obj.y_unit
+            ok = math.isfinite(sd)
+            out[k] = dict(low=c - z * sd * obj.y_unit if ok else None, high=c + z * sd * obj.y_unit if ok else None,
+                          status="identified" if ok else "not identifiable", method="wald", range=[None, None])
+            continue
+        lo, hi = x_hat[i] - z * sd, x_hat[i] + z * sd
+        low = None if lo <= obj.lo[i] else float(from_coordinate(k, lo))
+        high = None if hi >= obj.hi[i] else float(from_coordinate(k, hi))
+        out[k] = dict(low=low, high=high, status=_STATUS[(low is not None, high is not None)], method="wald",
+                      range=[float(from_coordinate(k, obj.lo[i])), float(from_coordinate(k, obj.hi[i]))])
+    return out
+
+
+def regime_probability(obj, x_hat, names, sigma2, boundaries, scene, intervals):
+    """P(label) ∝ ∫ exp(−ΔRSS/2σ²) d log τ over each region (other parameters at their estimates).
+
+    The integration box spans each identified τ's interval widened threefold about the estimate
+    (beyond it the weight is < e^(−8)), the whole surrogate range for a τ that is only bounded."""
+    from ..analysis import boundary_label
+
+    idx = [names.index(k) for k in ("tau_ve", "tau_pe") if k in names and k in obj.surrogate.axes]
+    if not idx:
+        return {boundary_label(scene.tau_ve, scene.tau_pe, boundaries): 1.0}, {}
+    n = 81 if len(idx) == 2 else 401
+    lo, hi = obj.lo[idx].copy(), obj.hi[idx].copy()
+    for j, i in enumerate(idx):
+        iv = intervals.get(names[i], {})
+        if iv.get("status") == "identified":
+            a, b = np.log10(iv["low"]), np.log10(iv["high"])
+            lo[j] = max(lo[j], min(x_hat[i], a) - 3 * abs(x_hat[i] - a) - 0.05)
+            hi[j] = min(hi[j], max(x_hat[i], b) + 3 * abs(b - x_hat[i]) + 0.05)
+    X = points_on_grid(x_hat, idx, lo, hi, n)
+    rss = surrogate_rss(obj, X)
+    logw = -(rss - rss.min()) / (2 * sigma2)
+    w = np.exp(logw - logw.max())
+    w /= w.sum()
+    probs: dict[str, float] = {}
+    for lab, wi in zip(regime_labels(obj, names, X, boundaries), w):
+        probs[lab] = probs.get(lab, 0.0) + float(wi)
+    grid = dict(names=[names[i] for i in idx], axes=[np.linspace(a, b, n).tolist() for a, b in zip(lo, hi)],
+                delta=((rss - rss.min()) / sigma2).reshape([n] * len(idx)).tolist())
+    s = obj.surrogate
+    if "tau_ve" in s.axes and "tau_pe" in s.axes and s.apparent_modulus.ndim == 2:
+        grid["map"] = dict(tau_ve=s.axes["tau_ve"].tolist(), tau_pe=s.axes["tau_pe"].tolist(),
+                           apparent_modulus=s.apparent_modulus.tolist(),
+                           order=[k for k in s.axes if k in ("tau_ve", "tau_pe")])
+    return {k: v for k, v in sorted(probs.items())}, grid
+
+
+def fitted_apparent_modulus(obj: Objective, x_hat: np.ndarray) -> float:
+    """E_A* (Eq. 45) at the estimate: from its direct simulation, else interpolated on the surrogate."""
+    E = obj.simulated_modulus(x_hat)
+    if E is not None:
+        return float(E)
+    s = obj.surrogate
+    if s is not None:
+        from scipy.interpolate import RegularGridInterpolator
+
+        grid = tuple(to_coordinate(k, v) for k, v in s.axes.items())
+        c = np.clip(obj.surrogate_coords(x_hat[None, :])[0], [g[0] for g in grid], [g[-1] for g in grid])
+        return float(RegularGridInterpolator(grid, s.apparent_modulus, method="linear")([c])[0])
+    obj.direct_curve(x_hat)
+    return float(obj.simulated_modulus(x_hat))
+

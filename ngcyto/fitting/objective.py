@@ -1,0 +1,210 @@
+"""The objective of a fit: the recording, the protocol and the two model evaluators (surrogate, simulation)."""
+from __future__ import annotations
+
+import time as _time
+
+import numpy as np
+
+from ..recording import Recording
+from ..scene import Scene
+from ..surrogate import Surrogate, from_coordinate, to_coordinate
+from ..workers import cached_problem, die_with_parent, spawning
+
+FREE_CHOICES = ("tau_ve", "tau_pe", "tau_vis", "alpha", "scale")
+DEFAULT_BOUNDS = {"tau_ve": (1e-4, 5e3), "tau_pe": (1e-4, 5e3), "tau_vis": (1e-8, 1e-2), "alpha": (1.0, 1.1)}
+FD_STEP = 0.01  # forward-difference step of the local Jacobian (fit coordinates)
+
+
+class FitError(ValueError):
+    """A fit that cannot be set up (bad combination of free/fixed parameters, surrogate mismatch)."""
+
+
+# ---------------------------------------------------------------------------- the objective
+class Objective:
+    """Data, protocol and the two model evaluators (surrogate and direct simulation)."""
+
+    def __init__(self, rec: Recording, base: Scene, names: list[str], fixed_scale: float | None,
+                 surrogate: Surrogate | None, bounds: dict[str, tuple[float, float]], compile: str,
+                 workers: int = 1):
+        self.rec = rec
+        self.base = base
+        self.names = names
+        self.t = rec.nondimensional_time
+        self.y_unit = float(np.max(np.abs(rec.force))) or 1.0
+        self.y = rec.force / self.y_unit
+        self.fixed_scale = None if fixed_scale is None else fixed_scale / self.y_unit
+        self.surrogate = surrogate
+        self.lo = np.array([to_coordinate(k, bounds[k][0]) for k in names], float)
+        self.hi = np.array([to_coordinate(k, bounds[k][1]) for k in names], float)
+        self.compile = compile
+        self.correction = np.zeros_like(self.t)
+        self.simulations = 0
+        self.simulation_time = 0.0
+        self._cache: dict[tuple, tuple[np.ndarray, float]] = {}
+        self.workers = workers
+        self._pool = None
+
+    # ------------------------------------------------------------------ evaluation
+    def _to_data_times(self, model_t: np.ndarray, curves: np.ndarray) -> np.ndarray:
+        from scipy.interpolate import PchipInterpolator
+
+        out = np.zeros(curves.shape[:-1] + self.t.shape)
+        inside = self.t > 0
+        tt = np.minimum(self.t[inside], model_t[-1])
+        out[..., inside] = PchipInterpolator(model_t, curves, axis=-1)(tt)
+        return out
+
+    def surrogate_coords(self, X: np.ndarray) -> np.ndarray:
+        """Surrogate coordinates of fit points X (m, len(names)); fixed axes at the base's value."""
+        s = self.surrogate
+        X = np.atleast_2d(X)
+        cols = []
+        for k in s.axes:
+            if k in self.names:
+                cols.append(X[:, self.names.index(k)])
+            else:
+                cols.append(np.full(X.shape[0], float(to_coordinate(k, getattr(self.base, k)))))
+        return np.column_stack(cols)
+
+    def surrogate_curves(self, X: np.ndarray, corrected: bool = True) -> np.ndarray:
+        """Surrogate curves at the data times for fit points X (m, len(names)).
+
+        Interpolated in parameter space on the surrogate's own time grid, then in time: PCHIP on the
+        few model times is 3x cheaper than on the data times, and a spline in parameter space would
+        overshoot where E_A changes by decades between nodes (measured: up to 12x the peak force)."""
+        s = self.surrogate
+        curves = self._to_data_times(s.time, s.evaluate(self.surrogate_coords(X)))
+        return curves + self.correction if corrected else curves
+
+    def scene_at(self, x: np.ndarray) -> Scene:
+        changes = {k: float(from_coordinate(k, v)) for k, v in zip(self.names, x)}
+        return self.base.replace(**changes)
+
+    def start_workers(self) -> None:
+        """Start the worker processes (one NGSolve/BLAS thread each) and let them build the Problem
+        (mesh, forms, compiled code) while the parent runs the global stage."""
+        if self.workers <= 1 or self._pool is not None:
+            return
+        from concurrent.futures import ProcessPoolExecutor
+
+        with spawning(1) as context:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context, initializer=die_with_parent)
+            for _ in range(self.workers):
+                self._pool.submit(build_problem, self.base.to_dict(), self.compile)
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+            self._pool = None
+
+    def direct_curves(self, X) -> list[np.ndarray]:
+        """Model curves at the data times for the fit points X, simulated (in parallel if workers > 1)
+        unless cached."""
+        X = [np.asarray(x, float) for x in X]
+        todo = []
+        for x in X:
+            if self.key(x) not in self._cache and all(self.key(x) != self.key(y) for y in todo):
+                todo.append(x)
+        if todo:
+            t0 = _time.perf_counter()
+            scenes = [self.scene_at(x).to_dict() for x in todo]
+            if self._pool is not None:  # the workers hold the built Problem: use them even for one point
+                outs = list(self._pool.map(simulate_force, scenes, [self.compile] * len(scenes)))
+            else:
+                outs = [simulate_force(sc, self.compile) for sc in scenes]
+            for x, (tm, force, E) in zip(todo, outs):
+                self._cache[self.key(x)] = (self._to_data_times(tm, force[None, :])[0], E)
+            self.simulations += len(todo)
+            self.simulation_time += _time.perf_counter() - t0
+        return [self._cache[self.key(x)][0] for x in X]
+
+    def direct_curve(self, x: np.ndarray) -> np.ndarray:
+        return self.direct_curves([x])[0]
+
+    @staticmethod
+    def key(x) -> tuple:
+        return tuple(np.round(np.asarray(x, float), 10))
+
+    def simulated_modulus(self, x) -> float | None:
+        """E_A* (Eq. 45) of a point already simulated, else None."""
+        hit = self._cache.get(self.key(x))
+        return None if hit is None else float(hit[1])
+
+    # ------------------------------------------------------------------ variable projection
+    def project(self, M: np.ndarray, scale: np.ndarray | None = None):
+        """(S, b, rss) of y ≈ S m + b for each row m of M (S fixed to ``scale`` or self.fixed_scale if given)."""
+        M = np.atleast_2d(M)
+        y = self.y
+        ym = y.mean()
+        mm = M.mean(axis=1)
+        fixed = self.fixed_scale if scale is None else scale
+        if fixed is None:
+            dm = M - mm[:, None]
+            var = np.einsum("ij,ij->i", dm, dm)
+            cov = dm @ (y - ym)
+            S = np.where(var > 1e-300, cov / np.where(var > 1e-300, var, 1.0), 0.0)
+        else:
+            S = np.broadcast_to(np.asarray(fixed, float), mm.shape).copy()
+        b = ym - S * mm
+        R = y[None, :] - S[:, None] * M - b[:, None]
+        return S, b, np.einsum("ij,ij->i", R, R)
+
+    def residual(self, m: np.ndarray, scale=None) -> np.ndarray:
+        S, b, _ = self.project(m[None, :], scale)
+        return self.y - S[0] * m - b[0]
+
+
+def build_problem(scene_data: dict, compile: str) -> bool:
+    import ngsolve as ngs
+
+    ngs.SetNumThreads(1)
+    cached_problem(Scene.from_dict(scene_data), compile)
+    return True
+
+
+def simulate_force(scene_data: dict, compile: str) -> tuple[np.ndarray, np.ndarray, float]:
+    """(t*, F*, E_A*) of one scene (runs in a worker process or in the parent)."""
+    from ..simulate import simulate
+
+    scene = Scene.from_dict(scene_data)
+    result = simulate(scene, problem=cached_problem(scene, compile))
+    return result.time, result.force, float(result.apparent_modulus)
+
+
+# ---------------------------------------------------------------------------- stages
+def grid(lo: np.ndarray, hi: np.ndarray, per_axis: int) -> np.ndarray:
+    axes = [np.linspace(a, b, per_axis) for a, b in zip(lo, hi)]
+    return np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+
+
+def points_on_grid(x_ref: np.ndarray, idx: list[int], lo: np.ndarray, hi: np.ndarray, per_axis: int) -> np.ndarray:
+    """Copies of ``x_ref`` with coordinates ``idx`` on a regular grid over [lo, hi] (per_axis points each)."""
+    G = grid(lo, hi, per_axis)
+    X = np.repeat(np.asarray(x_ref, float)[None, :], G.shape[0], axis=0)
+    X[:, idx] = G
+    return X
+
+
+def surrogate_rss(obj: Objective, X: np.ndarray, scale=None) -> np.ndarray:
+    """Projected RSS of the (corrected) surrogate at every row of X, in chunks that bound the memory."""
+    return np.concatenate([obj.project(obj.surrogate_curves(X[s:s + 2048]), scale)[2] for s in range(0, len(X), 2048)])
+
+
+def regime_labels(obj: Objective, names: list[str], X: np.ndarray, boundaries: dict[str, float]) -> np.ndarray:
+    """Regime I–VII of every row of X (fit coordinates; a τ that is not fitted is the base's)."""
+    from ..analysis import boundary_label
+
+    cols = {k: from_coordinate(k, X[:, names.index(k)]) if k in names else np.full(len(X), getattr(obj.base, k))
+            for k in ("tau_ve", "tau_pe")}
+    return np.array([boundary_label(a, b, boundaries) for a, b in zip(cols["tau_ve"], cols["tau_pe"])])
+
+
+def fd_points(obj: Objective, x: np.ndarray) -> list[np.ndarray]:
+    """x + FD_STEP e_i for each coordinate (− FD_STEP where + would leave the bounds)."""
+    pts = []
+    for i in range(len(x)):
+        xp = np.array(x, float)
+        xp[i] += FD_STEP if xp[i] + FD_STEP <= obj.hi[i] else -FD_STEP
+        pts.append(xp)
+    return pts
+

@@ -1,0 +1,171 @@
+"""The result of a fit: estimates, intervals, physical parameters, the report and its files."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..recording import Recording, units
+from ..scene import Scene
+
+
+# ---------------------------------------------------------------------------- result
+@dataclass
+class FitResult:
+    """Everything a fit found.  Nondimensional values are the scene's (Table 1); ``dimensional`` holds
+    the SI values; intervals are at ``confidence``.
+
+    estimates : {"tau_ve", "tau_pe", ("tau_vis"), "alpha", "scale" (N per unit F*), "offset" (N)}.
+    intervals : {free name: {"low", "high", "status", "method"}} in the parameter's own units (None =
+        unbounded on that side within the explored range, which ``range`` gives).
+    regime, regime_probability : label I–VII of the estimate and the probability of each label.
+    """
+
+    recording: Recording
+    scene: Scene
+    free: tuple[str, ...]
+    estimates: dict[str, float]
+    intervals: dict[str, dict[str, Any]]
+    dimensional: dict[str, float]
+    regime: str
+    regime_probability: dict[str, float]
+    model_force: np.ndarray
+    rss: float
+    noise: float
+    n_parameters: int
+    lumped: list = field(default_factory=list)
+    profiles: dict[str, dict[str, list]] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    simulations: int = 0
+    warnings: list[str] = field(default_factory=list)
+    geometry_factor: float = 1.0
+    confidence: float = 0.95
+    boundaries: dict[str, float] = field(default_factory=dict)
+    surrogate_source: str = ""
+    regime_grid: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def information_criteria(self) -> dict[str, float]:
+        from ..lumped import information_criteria
+
+        return information_criteria(self.rss, self.recording.time.size, self.n_parameters)
+
+    # ------------------------------------------------------------------ report
+    def table(self) -> str:
+        ureg = units()
+        fu = self.recording.force_unit
+        lines = [f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
+                 f"model: 2D poroviscoelastic bead pull, free {', '.join(self.free)}; "
+                 f"{self.simulations} direct simulations; RSS-based noise σ = "
+                 f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}",
+                 f"units: lengths on the bead diameter a = {ureg.Quantity(self.recording.diameter, 'm').to_compact():~.4g}, "
+                 f"times on a/V = {self.recording.time_scale:.4g} s, stresses on c", ""]
+        lines.append(f"{'parameter':<11}{'estimate':>12}  {int(round(self.confidence * 100))} % interval"
+                     f"{'':<14}{'dimensional':<}")
+        dims = self.dimensional
+        rows = [("tau_ve", "t_ve", "s"), ("tau_pe", "k", "m^2/(Pa s)"), ("tau_vis", "mu", "Pa s"),
+                ("alpha", None, None), ("scale", "c", "Pa")]
+        for name, dname, dunit in rows:
+            if name not in self.estimates:
+                continue
+            est = self.estimates[name]
+            iv = self.intervals.get(name)
+            if iv is None:
+                rng = "fixed"
+            else:
+                lo = "" if iv["low"] is None else f"{iv['low']:.3g}"
+                hi = "" if iv["high"] is None else f"{iv['high']:.3g}"
+                rng = {"identified": f"[{lo}, {hi}]", "lower bound": f"> {lo}", "upper bound": f"< {hi}",
+                       "not identifiable": "not identifiable"}[iv["status"]]
+            dim = ""
+            if dname:
+                q = ureg.Quantity(dims[dname], dunit)
+                q = q.to("um**2/(Pa*s)") if dname == "k" else q.to_compact()
+                dim = f"{dname} = {q:~.3gP}"
+            shown = est if name != "scale" else ureg.Quantity(est, "N").to(fu).magnitude
+            if name == "scale" and iv and iv["status"] == "identified":
+                f = ureg.Quantity(1.0, "N").to(fu).magnitude
+                rng = f"[{iv['low'] * f:.3g}, {iv['high'] * f:.3g}] {fu}"
+            if iv is not None and iv["status"] != "identified":
+                # the curve only bounds this parameter: the point estimate is not a result
+                lines.append(f"{name:<11}{'(' + format(shown, '.3g') + ')':>12}  {rng:<26}{dim} "
+                             "[bound: estimate not meaningful]")
+                continue
+            lines.append(f"{name:<11}{shown:>12.4g}  {rng:<26}{dim}")
+        off = ureg.Quantity(self.estimates["offset"], "N").to(fu).magnitude
+        lines.append(f"{'offset':<11}{off:>12.4g}  {fu}")
+        lines.append(f"{'E_A':<11}{self.estimates['apparent_modulus']:>12.4g}  (model units; "
+                     f"E_A = {ureg.Quantity(dims['E_A'], 'Pa').to_compact():~.3g})")
+        probs = ", ".join(f"{k} {v:.0%}" for k, v in sorted(self.regime_probability.items(), key=lambda kv: -kv[1])
+                          if v >= 0.005)
+        lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; {probs})"]
+        ic = self.information_criteria
+        lines += ["", f"{'model':<22}{'k':>3}{'RSS/n':>12}{'AIC':>11}{'ΔAIC':>8}{'BIC':>11}"]
+        entries = [("poroviscoelastic", self.n_parameters, self.rss, ic["aic"], ic["bic"])]
+        entries += [(f.model, f.k, f.rss, f.aic, f.bic) for f in self.lumped]
+        best = min(e[3] for e in entries)
+        f2 = ureg.Quantity(1.0, "N").to(fu).magnitude ** 2
+        for name, k, rss, aic, bic in entries:
+            lines.append(f"{name:<22}{k:>3}{rss * f2 / self.recording.time.size:>12.3g}{aic:>11.1f}"
+                         f"{aic - best:>8.1f}{bic:>11.1f}")
+        lines += ["", "note: the model is 2D; t_ve and the curve shape are quantitative, the stiffness c (and k, mu, "
+                  f"E_A, which use it) only up to the 2D-to-3D geometry factor g = {self.geometry_factor:g} "
+                  "(paper Section 6.1)."]
+        lines += [f"warning: {w}" for w in self.warnings]
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dict(source=self.recording.source, free=list(self.free), estimates=self.estimates,
+                    intervals=self.intervals, dimensional=self.dimensional, regime=self.regime,
+                    regime_probability=self.regime_probability, boundaries=self.boundaries,
+                    rss=self.rss, noise=self.noise, n=int(self.recording.time.size), k=self.n_parameters,
+                    information_criteria=self.information_criteria, lumped=[f.to_dict() for f in self.lumped],
+                    profiles=self.profiles, timings=self.timings, simulations=self.simulations,
+                    confidence=self.confidence, geometry_factor=self.geometry_factor, warnings=self.warnings,
+                    surrogate=self.surrogate_source,
+                    length_unit="bead diameter",
+                    protocol=dict(diameter_m=self.recording.diameter, radius_m=self.recording.radius, speed_m_per_s=self.recording.speed,
+                                  distance_m=self.recording.distance, ramp_start_s=self.recording.ramp_start),
+                    note="2D model: absolute stiffness only up to the 2D-to-3D geometry factor (Section 6.1)")
+
+    def save(self, directory: str | Path) -> dict[str, Path]:
+        """Write ``scene.toml`` (the fitted scene), ``fit.json`` and ``fit.png`` into ``directory``.
+
+        Everything is rendered first into a temporary directory next to it and then moved into place
+        file by file (atomic renames), so a failure never leaves a half-written report."""
+        out = Path(directory)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".fit-", dir=out.parent))
+        try:
+            header = (f"# fitted by ngcyto fit to {self.recording.source or 'a recording'}\n"
+                      f"# free: {', '.join(self.free)}; regime {self.regime}\n")
+            (tmp / "scene.toml").write_text(header + self.scene.to_toml())
+            (tmp / "fit.json").write_text(json.dumps(self.to_dict(), indent=2, default=_json_default))
+            from ..plotting import plot_fit
+
+            plot_fit(self, tmp / "fit.png")
+            out.mkdir(parents=True, exist_ok=True)
+            written = {}
+            for name in ("scene.toml", "fit.json", "fit.png"):
+                os.replace(tmp / name, out / name)
+                written[name] = out / name
+            return written
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, tuple):
+        return list(o)
+    raise TypeError(f"not JSON serializable: {type(o)}")
+

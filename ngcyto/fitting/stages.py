@@ -1,0 +1,100 @@
+"""Stages 1 and 2 of a fit: the global start on the surrogate and the local least-squares with simulations."""
+from __future__ import annotations
+
+import numpy as np
+
+import math
+
+from .objective import Objective, fd_points, points_on_grid, regime_labels, surrogate_rss
+
+CANDIDATE_WINDOW = 25.0  # regime candidates within this many σ² of the best surrogate RSS are simulated
+
+
+def polish_surrogate(obj: Objective, x0: np.ndarray, idx: list[int], fixed: dict[int, float],
+                      scale=None) -> tuple[np.ndarray, float]:
+    """Minimize the (corrected) surrogate RSS over coordinates ``idx`` with the others at ``fixed``."""
+    from scipy.optimize import least_squares
+
+    x = np.array(x0, float)
+    for i, v in fixed.items():
+        x[i] = v
+    if not idx:
+        return x, float(surrogate_rss(obj, x[None, :], scale)[0])
+
+    def fun(z):
+        xx = x.copy()
+        xx[idx] = z
+        return obj.residual(obj.surrogate_curves(xx[None, :])[0], scale)
+
+    z0 = np.clip(x[idx], obj.lo[idx], obj.hi[idx])
+    sol = least_squares(fun, z0, bounds=(obj.lo[idx], obj.hi[idx]), diff_step=1e-4, xtol=1e-8, ftol=1e-10,
+                        max_nfev=200)
+    x[idx] = sol.x
+    return x, float(2 * sol.cost)
+
+
+def global_start(obj, names, sur_idx, x0, per_axis, local, n_params) -> np.ndarray:
+    """Start of the local stage: the best surrogate point of every regime region (I–VII, by the
+    surrogate's boundaries) whose RSS is within ``CANDIDATE_WINDOW`` σ² of the best, each polished on
+    the surrogate, then simulated directly (side by side) — the best direct RSS wins.
+
+    Where the RSS is flat across a boundary (e.g. τ_pe from 30 to 5000 in regime II moves the curve
+    by less than the noise) the surrogate's interpolation error alone would decide the start, and a
+    local search from the wrong side stalls; one candidate per region removes that."""
+    X = points_on_grid(x0, sur_idx, obj.lo[sur_idx], obj.hi[sur_idx], per_axis)
+    rss = surrogate_rss(obj, X)
+    best = int(np.argmin(rss))
+    sigma2 = rss[best] / max(obj.t.size - n_params, 1)
+    labels = regime_labels(obj, names, X, obj.surrogate.boundaries)
+    candidates = []
+    for lab in sorted(set(labels)):
+        sel = np.flatnonzero(labels == lab)
+        j = sel[np.argmin(rss[sel])]
+        if rss[j] <= rss[best] + CANDIDATE_WINDOW * sigma2:
+            candidates.append(polish_surrogate(obj, X[j], sur_idx, {})[0])
+    if not local or len(candidates) == 1:
+        return candidates[0] if len(candidates) == 1 else polish_surrogate(obj, X[best], sur_idx, {})[0]
+    curves = obj.direct_curves(candidates)
+    direct = [obj.project(c[None, :])[2][0] for c in curves]
+    return candidates[int(np.argmin(direct))]
+
+
+def local_stage(obj: Objective, x0: np.ndarray, max_simulations: int):
+    """Least squares with direct simulations; returns (x, converged within the budget).
+
+    The Jacobian is by forward differences of ``FD_STEP`` (in the fit coordinates: 0.01 decade for a
+    timescale) whose simulations run side by side in the worker processes."""
+    from scipy.optimize import least_squares
+
+    class _Budget(Exception):
+        pass
+
+    best = {"x": np.array(x0, float), "rss": math.inf}
+
+    def check(points):
+        new = [p for p in points if obj.key(p) not in obj._cache]
+        if new and obj.simulations + len(new) > max_simulations:
+            raise _Budget
+
+    def fun(z):
+        check([z])
+        r = obj.residual(obj.direct_curve(z))
+        rss = float(r @ r)
+        if rss < best["rss"]:
+            best.update(x=np.array(z, float), rss=rss)
+        return r
+
+    def jac(z):
+        pts = fd_points(obj, z)
+        check([z] + pts)
+        curves = obj.direct_curves([z] + pts)
+        r0 = obj.residual(curves[0])
+        return np.column_stack([(obj.residual(c) - r0) / (p[i] - z[i]) for i, (c, p) in enumerate(zip(curves[1:], pts))])
+
+    z0 = np.clip(x0, obj.lo + 1e-9, obj.hi - 1e-9)
+    try:
+        sol = least_squares(fun, z0, jac=jac, bounds=(obj.lo, obj.hi), xtol=2e-3, ftol=1e-6, gtol=1e-10)
+        return sol.x, sol.status > 0
+    except _Budget:
+        return best["x"], False
+
