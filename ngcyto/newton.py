@@ -54,6 +54,19 @@ class ConvergenceError(RuntimeError):
         super().__init__(msg)
 
 
+def save_failed_state(directory: str | None, t: float, state: np.ndarray, scene_toml: str, **arrays) -> str:
+    """Write the last converged state of a failed run (``state``, the scene, history ``arrays``) as
+    ``ngcyto-failed-state-t<t>.npz`` in ``directory`` (default: the temporary directory); returns the path."""
+    import os
+    import tempfile
+
+    directory = directory or tempfile.gettempdir()
+    os.makedirs(directory, exist_ok=True)
+    path = os.path.join(directory, f"ngcyto-failed-state-t{t:.6g}.npz")
+    np.savez(path, state=state, time=t, scene_toml=scene_toml, **arrays)
+    return path
+
+
 @dataclass(frozen=True)
 class NewtonControls:
     """Tolerances and limits of one Newton solve (the scene's ``newton_*`` fields)."""

@@ -1,28 +1,14 @@
 """The composer: one discretized poroviscoelastic problem on a given mesh (reference configuration).
 
-:class:`Problem` puts the pieces together and branches on none of them:
-
-* the unknowns by name (:mod:`ngcyto.unknowns`): the displacement ``u`` (a ``VectorH1``) and what the
-  formulation adds;
-* the formulation (:mod:`ngcyto.formulations`): its unknowns, energies, residual terms, the pressure the P1
-  stabilization acts on, and its state quantities;
-* the Maxwell history (:mod:`ngcyto.history`), the pressure level (:mod:`ngcyto.pressure_level`), the P1
-  stabilization (:mod:`ngcyto.stabilization`), the boundary conditions (:mod:`ngcyto.boundary`);
-* Newton (:mod:`ngcyto.newton`), a function of the form, the state and a hook.
-
-The unknowns a scene builds ("model only what a scene requires"): finite τ_pe (Darcy): u, p_pore; τ_pe = ∞:
-u, p; Brinkman: + w; five-field: u, p, ΔV_f, p_pore; seven-field: + w; finite τ_ve and θ_ve > 0: + the
-history S_ve^n, S_hyp^n at integration points (not unknowns).
-
-How the planned extensions plug in: an axisymmetric or 3D geometry is a kinematics function
-(``deformation_gradient``) and a measure (``dx`` weighted by 2πr) chosen by the geometry, handed to the same
-formulations; a loading protocol is the ``amplitude`` of a :class:`~ngcyto.boundary.Prescribed`; a material
-law is the energy function the formulation's ``skeleton_step_energy`` calls.
+:class:`Problem` puts the pieces together and branches on none of them: the named unknowns
+(:mod:`ngcyto.unknowns`), the formulation the scene resolves to (:mod:`ngcyto.formulations`: its unknowns,
+energies, residual terms and state quantities), the Maxwell history (:mod:`ngcyto.history`), the pressure
+level (:mod:`ngcyto.pressure_level`), the P1 stabilization (:mod:`ngcyto.stabilization`), the boundary data
+(:mod:`ngcyto.boundary`), reactions (:mod:`ngcyto.reactions`) and Newton (:mod:`ngcyto.newton`).  Which
+unknowns each scene builds, and how geometries, protocols and laws plug in: docs/architecture.md.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from typing import Callable
 
 import numpy as np
@@ -34,7 +20,8 @@ from .formulations import FORMULATIONS, FormContext
 from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
 from .materials import network_energy
-from .newton import ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, tangent_predictor
+from .newton import (ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
+                     tangent_predictor)
 from .pressure_level import PressureLevel
 from .reactions import Reactions
 from .scene import Scene, structure_key
@@ -303,18 +290,10 @@ class Problem:
             return
         self.restore(state)
         if depth >= self.scene.max_step_halvings:
-            path = self.save_state(failure_dir, t0)
+            path = save_failed_state(failure_dir, t0, self.snapshot(), self.scene.to_toml(),
+                                     **(self.history.arrays() if self.has_history else {}))
             raise ConvergenceError(t0, t1 - t0, hist, path, hint=self.failure_hint)
         self.stats["step_halvings"] += 1
         tm = 0.5 * (t0 + t1)
         self.advance(t0, tm, depth + 1, failure_dir)
         self.advance(tm, t1, depth + 1, failure_dir)
-
-    def save_state(self, directory: str | None, t: float) -> str:
-        """Write the state, the history and the scene to ``directory`` (a failed step): the path."""
-        directory = directory or tempfile.gettempdir()
-        os.makedirs(directory, exist_ok=True)
-        path = os.path.join(directory, f"ngcyto-failed-state-t{t:.6g}.npz")
-        extra = self.history.arrays() if self.has_history else {}
-        np.savez(path, state=self.snapshot(), time=t, scene_toml=self.scene.to_toml(), **extra)
-        return path
