@@ -38,6 +38,7 @@ from ngcyto import Scene, simulate  # noqa: E402
 from ngcyto.analysis import REGIMES, classify  # noqa: E402
 from ngcyto.fields import FieldSnapshots  # noqa: E402
 from ngcyto.observables import apparent_modulus  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv or "QUICK" in __import__("os").environ
 OUT = Path(__file__).parent / "out" / ("quick-baseline" if QUICK else "baseline")  # quick runs never overwrite the full one
@@ -122,3 +123,7 @@ for row in rows:
     print(f"{row['regime']:6s} {row['arrangement']:8s} {row['label']:5s} {row['apparent_modulus']:9.5f} "
           f"{row['fraction_relaxed']:8.3f} {row['skeleton_relaxed']:7.3f} {row['pore_pressure_ratio']:8.3f} "
           f"{row['fluid_pressure_ratio']:7.3f} {row.get('E_A_change_h2', np.nan):8.4f} {row.get('E_A_change_dt2', np.nan):8.4f}")
+
+# %%
+write_headline("baseline_regimes", QUICK, labels={f"{r['regime']}/{r['arrangement']}": r["label"] for r in rows},
+               apparent_modulus={f"{r['regime']}/{r['arrangement']}": r["apparent_modulus"] for r in rows})

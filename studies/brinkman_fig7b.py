@@ -21,6 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ngcyto import Scene, simulate  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
@@ -66,3 +67,7 @@ ax.set_title("τ_ve = 200 (Fig. 7b)")
 ax.legend()
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}brinkman_fig7b.png", dpi=110)
+
+# %%
+write_headline("brinkman_fig7b", QUICK, tau_pe=list(TAU_PES),
+               apparent_modulus={("darcy" if tv is None else f"{tv:g}"): list(curves[tv]) for tv in TAU_VIS})

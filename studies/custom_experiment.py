@@ -16,6 +16,7 @@ from netgen.occ import Circle, OCCGeometry, Rectangle, Y
 
 from ngcyto import BoundarySpec, Experiment, Prescribed, Scene, simulate
 from ngcyto.plotting import subplots
+from _headline import write_headline  # noqa: E402
 
 
 class ShearedBlock(Experiment):
@@ -53,3 +54,7 @@ ax.set_xlabel("t*")
 ax.set_ylabel("shear force on the top edge")
 fig.tight_layout()
 fig.savefig(out / f"{'quick-' if QUICK else ''}custom_shear.png", dpi=110)
+
+# %%
+write_headline("custom_experiment", QUICK, peak_shear_force=float(r.shear_force.max()),
+               shear_force_after_hold=float(r.shear_force[-1]))

@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ngcyto import Scene, simulate  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
@@ -63,3 +64,7 @@ with open(OUT / f"{TAG}domain_size.csv", "w") as fh:
 L1, L2 = SIZES[-2], SIZES[-1]
 measured = results[L2].apparent_modulus / results[L1].apparent_modulus
 print(f"E_A(L={L2:g}) / E_A(L={L1:g}) = {measured:.4f}; 2D linear expectation {expected_ratio(L1, L2):.4f}")
+
+# %%
+write_headline("domain_size", QUICK, sizes=list(SIZES), apparent_modulus=[results[L].apparent_modulus for L in SIZES],
+               ratio_measured=measured, ratio_expected_2d_linear=expected_ratio(L1, L2))

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ngcyto import Scene
 from ngcyto.sweeps import Axis, Store, Sweep, sweep
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 OUT = Path(__file__).parent / "out"
@@ -69,3 +70,6 @@ for name, sw in (("corners", corners), ("theta", theta), ("auto", auto), ("h_bea
 (OUT / f"{TAG}extremes.csv").write_text("\n".join(rows) + "\n")
 print("\n".join(rows))
 print(f"{len(rows) - 1} points, {failed} not converged")
+
+# %%
+write_headline("extremes", QUICK, points=len(rows) - 1, not_converged=failed)

@@ -36,6 +36,7 @@ from ngcyto import Scene, fit, simulate  # noqa: E402
 from ngcyto.recording import Recording, force_scale  # noqa: E402
 from ngcyto.surrogate import Surrogate, default_surrogate  # noqa: E402
 from ngcyto.sweeps import Axis, Sweep, sweep  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 DRAWS = int(sys.argv[sys.argv.index("--draws") + 1]) if "--draws" in sys.argv else (2 if QUICK else 10)
@@ -207,3 +208,6 @@ for ax, (key, truth_of, log) in zip(axes, (("tau_ve", lambda r: float(r["tau_ve_
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}fit_synthetic.png", dpi=120)
 print(f"wrote {csv_path}, {OUT / f'{TAG}fit_synthetic.png'}")
+
+# %%
+write_headline("fit_synthetic", QUICK, summary=summary)

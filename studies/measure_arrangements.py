@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ngcyto import Scene, simulate
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 REGIMES = ["I", "II", "III", "IV", "V", "VI", "VII"]
@@ -37,3 +38,7 @@ out.mkdir(exist_ok=True)
 np.savetxt(out / ("arrangements_quick.csv" if QUICK else "arrangements.csv"), np.array([r[2:] for r in rows]), delimiter=",",
            header="E_A,F_load,F_end,relaxed,F_sk_load,F_pore_load,wall", comments="")
 # rows are in the order maxwell I..VII, sls I..VII
+
+# %%
+write_headline("measure_arrangements", QUICK,
+               apparent_modulus={f"{r[1]}/{r[0]}": r[2] for r in rows}, relaxed={f"{r[1]}/{r[0]}": r[5] for r in rows})

@@ -36,6 +36,7 @@ import numpy as np  # noqa: E402
 from ngcyto import Scene, simulate  # noqa: E402
 from ngcyto.analysis import BASELINE_POINTS  # noqa: E402
 from ngcyto.observables import apparent_modulus  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 TAG = "quick-" if QUICK else ""
@@ -98,3 +99,6 @@ axs[0][0].legend(fontsize=6)
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}mesh_convergence.png", dpi=120)
 print(f"wrote {OUT / f'{TAG}mesh_convergence.csv'}, {OUT / f'{TAG}mesh_convergence.png'}")
+
+# %%
+write_headline("mesh_convergence", QUICK, rows=rows)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 
 from ngcyto import Scene, simulate
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 out = Path(__file__).parent / "out"
@@ -43,3 +44,10 @@ for tau_pe in TAU_PES:
         sel = [r for r in rows if r[0] == tau_pe and r[1] == h]
         ref = sel[0][3]
         print(tau_pe, h, {r[2]: round((r[3] - ref) / ref, 4) for r in sel[1:]})
+
+# %%
+write_headline("p1_vs_taylor_hood", QUICK,
+               relative_to_taylor_hood={f"{tp:g}/{h:g}/{r[2]}": (r[3] - ref[3]) / ref[3]
+                                        for tp in TAU_PES for h in meshes
+                                        for ref in [next(x for x in rows if x[0] == tp and x[1] == h)]
+                                        for r in rows if r[0] == tp and r[1] == h and r is not ref})

@@ -31,6 +31,7 @@ from ngcyto import Scene  # noqa: E402
 from ngcyto.analysis import BASELINE_POINTS  # noqa: E402
 from ngcyto.scene import QUALITY_PRESETS, REDUCED_QUALITY_PRESETS  # noqa: E402
 from ngcyto.sweeps import point_key, run_scenes  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 OUT = Path(__file__).parent / "out"
@@ -169,3 +170,6 @@ ax.set_title("quality presets (stars: five-field via 'auto'; squares: the reduce
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}presets.png", dpi=120)
 print(f"wrote {OUT / f'{TAG}presets.csv'}, {OUT / f'{TAG}presets.png'}")
+
+# %%
+write_headline("presets", QUICK, summary=summary)

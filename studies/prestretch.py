@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ngcyto import Scene, simulate  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
@@ -50,3 +51,6 @@ ax.legend()
 ax.set_title("effect of pre-stretch (Fig. 8), τ_ve = 100")
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}prestretch.png", dpi=110)
+
+# %%
+write_headline("prestretch", QUICK, rows=[list(r[:3]) for r in rows])

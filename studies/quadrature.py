@@ -18,6 +18,7 @@ from pathlib import Path
 from ngcyto import Scene
 from ngcyto.analysis import BASELINE_POINTS
 from ngcyto.sweeps import point_key, run_scenes
+from _headline import write_headline  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 QUALITY = sys.argv[sys.argv.index("--quality") + 1] if "--quality" in sys.argv else ("draft" if QUICK else "standard")
@@ -63,3 +64,5 @@ if __name__ == "__main__":
         w.writeheader()
         w.writerows(rows)
     print(f"written {out_csv}")
+    write_headline("quadrature", QUICK, max_relative_change={d: max(abs(r["relative_change"]) for r in rows
+                                                                 if r["discretization"] == d) for d, _, _ in CASES})

@@ -73,6 +73,7 @@ plot_sweep(brinkman_dir, darcy=darcy_b_dir)
 # ## Boundaries, baseline points and label agreement
 # %%
 from ngcyto.sweeps import load_sweep  # noqa: E402
+from _headline import write_headline  # noqa: E402
 
 report = {}
 for name, d in (("darcy", darcy_dir), ("darcy (Brinkman grid)", darcy_b_dir), ("brinkman", brinkman_dir)):
@@ -139,3 +140,8 @@ x0, x1 = col_lo["reference"], col_lo["h/2"]
 rows.append(f"# gE_ve = 1e-3 crossing: {x0:.4g} (reference), {x1:.4g} (h/2)")
 print(f"I | II crossing at τ_pe = 5e3: τ_ve = {x0:.4g} (reference), {x1:.4g} (h/2)")
 (OUT / f"{TAG}regime_diagram_column{SUFFIX}.csv").write_text("\n".join(rows) + "\n")
+
+# %%
+write_headline("regime_diagram", QUICK, baseline_regions={k: v["baseline_regions"] for k, v in report.items()},
+               failed={k: v["failed"] for k, v in report.items()},
+               label_agreement={k: v["label_agreement"] for k, v in report.items()})

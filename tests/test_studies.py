@@ -1,4 +1,8 @@
-"""Every study runs as a script in quick mode and writes its outputs (dolfinx/PorePy style)."""
+"""Every study runs as a script in quick mode, and its test asserts the headline numbers it writes
+(``studies/_headline.py``), as scikit-fem's tests do for its examples.  Quick mode runs coarse meshes: the
+checks are the study's claims (a direction, an ordering, a label, convergence), with the tolerance a coarse
+mesh allows stated where it is looser than the full study's."""
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -6,7 +10,7 @@ from pathlib import Path
 import pytest
 
 STUDIES = Path(__file__).parent.parent / "studies"
-SCRIPTS = sorted(p.name for p in STUDIES.glob("*.py") if not p.name.startswith("bench_"))
+SCRIPTS = sorted(p.name for p in STUDIES.glob("*.py") if not p.name.startswith(("bench_", "_")))
 
 
 def test_every_study_is_registered():
@@ -16,11 +20,96 @@ def test_every_study_is_registered():
                             "mesh_convergence.py", "quadrature.py"}
 
 
+def _increasing(xs):
+    return all(b > a for a, b in zip(xs, xs[1:]))
+
+
+def check_baseline_regimes(h):
+    # each Fig. 5 baseline is classified as its own regime by its force curve
+    assert all(label == case.split("/")[0] for case, label in h["labels"].items()), h["labels"]
+
+
+def check_brinkman_fig7b(h):
+    darcy, brinkman = h["apparent_modulus"]["darcy"], h["apparent_modulus"]["0.0001"]
+    assert _increasing(darcy) and _increasing(brinkman), h  # E_A rises from the drained to the undrained limit
+    assert abs(brinkman[-1] / darcy[-1] - 1) < 0.01, h  # undrained: no flow, so no viscous drag on it
+
+
+def check_custom_experiment(h):
+    assert 0 < h["shear_force_after_hold"] < h["peak_shear_force"], h  # the block relaxes during the hold
+
+
+def check_domain_size(h):
+    assert all(b < a for a, b in zip(h["apparent_modulus"], h["apparent_modulus"][1:])), h  # E_A falls with L
+    # the planar 1/ln L law of a linear medium; 15 % on the quick mesh (h_bead 0.2, L ≤ 40)
+    assert abs(h["ratio_measured"] / h["ratio_expected_2d_linear"] - 1) < 0.15, h
+
+
+def check_extremes(h):
+    assert h["points"] > 0 and h["not_converged"] == 0, h
+
+
+def check_fit_synthetic(h):
+    for line in h["summary"]:  # every draw's interval contains the truth, and the label is right
+        assert line["tau_ve_coverage"] == 1 and line["tau_pe_coverage"] == 1 and line["c_coverage"] == 1, line
+        assert line["c_median_error"] < 0.05 and line["label_correct"] == 1, line
+
+
+def check_measure_arrangements(h):
+    E, relaxed = h["apparent_modulus"], h["relaxed"]
+    for regime in {k.split("/")[0] for k in E}:  # the standard linear solid keeps S_hyp: stiffer, relaxes less
+        assert E[f"{regime}/sls"] > E[f"{regime}/maxwell"], h
+        assert relaxed[f"{regime}/sls"] <= relaxed[f"{regime}/maxwell"], h
+
+
+def check_mesh_convergence(h):
+    for layer in {r["layer_refinement"] for r in h["rows"]}:
+        E = [r["force"] for r in h["rows"] if r["layer_refinement"] == layer]
+        assert all(abs(b / a - 1) < 0.05 for a, b in zip(E, E[1:])), h  # < 5 % per halving on the quick meshes
+
+
+def check_p1_vs_taylor_hood(h):
+    d = h["relative_to_taylor_hood"]
+    for key in [k for k in d if k.endswith("/filament")]:  # Eq. 37 removes part of the locking of plain P1/P1
+        assert abs(d[key]) < abs(d[key + "/alpha_s=0"]), d
+
+
+def check_presets(h):
+    s = h["summary"]
+    assert s["standard"]["max_error"] < s["draft"]["max_error"], s  # the finer preset is the more accurate
+
+
+def check_prestretch(h):
+    for tau_pe in {r[0] for r in h["rows"]}:  # Fig. 8: pre-stretch stiffens, β = E_A / E_A(α = 1) > 1
+        assert _increasing([r[2] for r in h["rows"] if r[0] == tau_pe]), h
+
+
+def check_quadrature(h):
+    # the default degree (2 × the displacement order) changes E_A by less than 1e-5 against the old one
+    assert all(v < 1e-5 for v in h["max_relative_change"].values()), h
+
+
+def check_regime_diagram(h):
+    # the quick 4 × 4 grid cannot place the boundaries (its label agreement is ~20 %); it checks that every
+    # point converged and that regime V's baseline lies in region V
+    assert all(n == 0 for n in h["failed"].values()), h
+    assert h["baseline_regions"]["darcy"]["V"] == "V", h
+
+
 @pytest.mark.parametrize("script", SCRIPTS)
-def test_study_runs_quick(script):
+def test_study_runs_quick_and_states_its_headline(script):
+    name = script[:-3]
+    path = STUDIES / "out" / "quick-headlines" / f"{name}.json"
+    path.unlink(missing_ok=True)
     proc = subprocess.run([sys.executable, str(STUDIES / script), "--quick"], capture_output=True, text=True,
                           timeout=900, cwd=STUDIES)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert path.exists(), f"{script} wrote no headline (studies/_headline.py)"
+    globals()[f"check_{name}"](json.loads(path.read_text()))
+
+
+def test_every_study_has_a_headline_check():
+    assert all(f"check_{s[:-3]}" in globals() for s in SCRIPTS)
 
 
 def test_studies_are_jupytext_percent_scripts():
