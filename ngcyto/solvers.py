@@ -23,8 +23,8 @@ def resolve_linear_solver(name: str) -> str:
         os.environ.setdefault("MKL_THREADING_LAYER", "SEQUENTIAL")
         from netgen.geom2d import unit_square
 
-        # maxh 0.2: 17 interior DOFs.  The probe used maxh 0.5 until 2026-12-16, which has no free DOF:
-        # PARDISO rejects an empty matrix ("phase 12: -1"), so "auto" never chose it even with MKL installed
+        # maxh 0.2: 17 interior DOFs.  At maxh 0.5 there is no free DOF, and PARDISO rejects an empty matrix
+        # ("phase 12: -1"): "auto" would never choose it even with MKL installed
         m = ngs.Mesh(unit_square.GenerateMesh(maxh=0.2))
         fes = ngs.H1(m, order=1, dirichlet=".*")
         u, v = fes.TnT()
