@@ -23,6 +23,8 @@ BEAD = "bead"
 OUTER = "outer"
 #: symmetry line y = 0 of the half domain (u_y = 0, no flux)
 SYMMETRY = "sym"
+#: the axis r = 0 of an axisymmetric domain (u_r = 0; the weight 2πr vanishes there)
+AXIS = "axis"
 
 BEAD_DIAMETER = 1.0
 
@@ -99,6 +101,61 @@ def bead_domain(
                     mp.RestrictH(x=sx * x, y=y, z=0.0, h=h)
             x += 0.5 * h  # two restriction points per element keep the size between them
     mesh = ngs.Mesh(geo.GenerateMesh(mp=mp))
+    if order > 1:
+        mesh.Curve(order)
+    return mesh
+
+
+def axisymmetric_bead_domain(
+    domain_size: float = 100.0,
+    h_bead: float = 0.05,
+    h_far: float = 10.0,
+    outer_shape: str = "box",
+    order: int = 1,
+    grading: float = 0.3,
+    layer_refinement: float = 0.0,
+) -> ngs.Mesh:
+    """Meridian section (mesh x = r ≥ 0, mesh y = z) of a spherical bead of diameter 1 at the origin inside a
+    cylinder of diameter and height ``domain_size`` (``outer_shape="box"``) or a sphere of diameter
+    ``domain_size`` (``"sphere"``).  The bead moves along z, so there is no symmetry about z = 0: the section
+    is the whole half-plane part.  Boundaries :data:`BEAD` (the half circle), :data:`OUTER`, :data:`AXIS`.
+
+    ``layer_refinement`` > 0 restricts the element size along the cylinder r = a/2 (a the bead diameter, the
+    surface the bead drags its shear layer along) to ``h_bead + layer_refinement * |z|``, as in
+    :func:`bead_domain`.
+    """
+    if not (h_bead > 0 and h_far >= h_bead):
+        raise ValueError(f"need 0 < h_bead <= h_far, got h_bead={h_bead}, h_far={h_far}")
+    if not (layer_refinement >= 0 and math.isfinite(layer_refinement)):
+        raise ValueError(f"layer_refinement={layer_refinement!r}: allowed range [0, inf)")
+    if not domain_size > 4 * BEAD_DIAMETER:
+        raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
+    if outer_shape not in ("box", "sphere"):
+        raise ValueError(f"outer_shape={outer_shape!r}: allowed values ('box', 'sphere')")
+    half = domain_size / 2
+    r = BEAD_DIAMETER / 2
+    right = Rectangle(half, domain_size).Face().Move((0, -half, 0))  # the half-plane r >= 0 of the section
+    outer = right if outer_shape == "box" else Circle((0, 0), half).Face() * right
+    face = outer - Circle((0, 0), r).Face()
+    for e in face.edges:
+        c = e.center
+        if abs(c.x) < 1e-12 * domain_size:
+            e.name = AXIS
+        elif math.hypot(c.x, c.y) < r * (1 + 1e-9):
+            e.name = BEAD
+            e.maxh = h_bead
+        else:
+            e.name = OUTER
+    face.faces.name = "cytoplasm"
+    mp = MeshingParameters(maxh=h_far, grading=grading)
+    if layer_refinement > 0:
+        z = 0.0
+        while z <= half:
+            h = min(h_far, h_bead + layer_refinement * z)
+            for sz in ((1.0, -1.0) if z > 0 else (1.0,)):
+                mp.RestrictH(x=r, y=sz * z, z=0.0, h=h)
+            z += 0.5 * h
+    mesh = ngs.Mesh(OCCGeometry(face, dim=2).GenerateMesh(mp=mp))
     if order > 1:
         mesh.Curve(order)
     return mesh

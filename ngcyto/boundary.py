@@ -88,12 +88,14 @@ class BoundaryData:
             self.prescribed.append((pr, mask, scratch.vec.FV().NumPy()[mask].copy()))
         self.tractions = [(tr, ngs.Parameter(0.0)) for tr in bc.tractions]
 
-    def add_dead_loads(self, form, test_u) -> None:
-        """−∫ amplitude(t) t·v dS on each loaded region, into ``form``."""
+    def add_dead_loads(self, form, test_u, weighted=lambda cf: cf) -> None:
+        """−∫ amplitude(t) t·v dS on each loaded region, into ``form`` (``test_u`` and ``weighted`` from the
+        coordinate system: the traction vector has the components of ``test_u``, padded with zeros)."""
         import ngsolve as ngs
 
         for tr, par in self.tractions:
-            form += -par * ngs.InnerProduct(ngs.CF(tuple(tr.vector)), test_u) \
+            t = tuple(tr.vector) + (0.0,) * (test_u.dim - len(tr.vector))
+            form += weighted(-par * ngs.InnerProduct(ngs.CF(t), test_u)) \
                 * ngs.ds(definedon=self.mesh.Boundaries(tr.region))
 
     def set_time(self, t: float, values) -> None:

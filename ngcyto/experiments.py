@@ -19,7 +19,7 @@ import math
 import numpy as np
 import ngsolve as ngs
 
-from geometry import BASE, BEAD, OUTER, SIDE, SYMMETRY, TOP, bead_domain, column
+from geometry import AXIS, BASE, BEAD, OUTER, SIDE, SYMMETRY, TOP, axisymmetric_bead_domain, bead_domain, column
 
 from .observables import apparent_modulus, bead_forces, bead_pressures
 from .boundary import BoundarySpec, Prescribed, Traction
@@ -81,26 +81,36 @@ class BeadPull(Experiment):
     name = "bead-pull"
 
     def mesh(self, scene):
+        if scene.geometry == "axisymmetric":
+            return axisymmetric_bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.outer_shape,
+                                            order=scene.displacement_order, layer_refinement=scene.layer_refinement)
         return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=scene.displacement_order,
                            layer_refinement=scene.layer_refinement)
 
     def boundary_spec(self, scene):
-        """Bead: u = (Δx(t), 0); outer: clamped or traction-free; symmetry line: u_y = 0, no flux."""
+        """Bead: u = Δx(t) e_pull; outer: clamped or traction-free; the symmetry line (planar) or the axis
+        (axisymmetric): the normal component 0, no flux.  Brinkman's w: no-slip on the bead and the outer wall."""
         outer = f"|{OUTER}" if scene.outer_boundary == "clamped" else ""
-        sym = f"|{SYMMETRY}" if scene.symmetric else ""
+        walls = f"{BEAD}|{OUTER}"
+        if scene.geometry == "axisymmetric":  # pulled along z (component 1); u_r = w_r = 0 on the axis
+            pull, line = 1, f"|{AXIS}"
+        else:  # pulled along x; u_y = w_y = 0 on the symmetry line
+            pull, line = 0, f"|{SYMMETRY}" if scene.symmetric else ""
+        along, across = BEAD + outer, BEAD + outer + line
         ramp = scene.displacement
         return BoundarySpec(
-            displacement_dirichlet=(BEAD + outer, BEAD + outer + sym),
-            prescribed=[Prescribed(0, BEAD, lambda t: min(t, ramp))],
-            # Brinkman: no-slip on the bead and the outer wall; w_y = 0 on the symmetry line
-            velocity_dirichlet=(f"{BEAD}|{OUTER}", f"{BEAD}|{OUTER}" + sym),
+            displacement_dirichlet=(along, across) if pull == 0 else (across, along),
+            prescribed=[Prescribed(pull, BEAD, lambda t: min(t, ramp))],
+            velocity_dirichlet=(walls, walls + line) if pull == 0 else (walls + line, walls),
             # with the whole boundary clamped and no flux, the pressure level is free (docs/model.md, note 13)
             mean_zero_pressure=scene.outer_boundary == "clamped",
         )
 
     def observe(self, problem, scene, t):
         out = {"bead_displacement": min(t, scene.displacement)}
-        out.update(bead_forces(problem, BEAD, scene.symmetric))
+        out.update(bead_forces(problem, BEAD, scene.symmetric and scene.geometry == "planar"))
+        if scene.resolved_bead_force == "total":  # the paper's split stays in force_skeleton / force_pore
+            out["force_split"], out["force"] = out["force"], out["force_reaction"]
         out.update(bead_pressures(problem, BEAD))
         return out
 
@@ -123,9 +133,10 @@ class ConfinedCompression(Experiment):
                             tractions=[Traction(TOP, lambda t: load if t > 0 else 0.0, (0.0, -1.0))])
 
     def observe(self, problem, scene, t):
-        mesh = problem.mesh
-        width = ngs.Integrate(1.0, mesh, ngs.BND, definedon=mesh.Boundaries(TOP))
-        uy_top = ngs.Integrate(problem.u_cf[1], mesh, ngs.BND, definedon=mesh.Boundaries(TOP)) / width
+        mesh, weighted = problem.mesh, problem.coords.weighted
+        top = mesh.Boundaries(TOP)
+        width = ngs.Integrate(weighted(ngs.CF(1.0)), mesh, ngs.BND, definedon=top)
+        uy_top = ngs.Integrate(weighted(problem.u_cf[1]), mesh, ngs.BND, definedon=top) / width
         return {"settlement": -uy_top}
 
 

@@ -43,6 +43,63 @@ def network_energy(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d
     return psi - 0.5 * d * (1 - 1.0 / alpha) ** 2
 
 
+def filament_direction_rule(d: int, degree: int) -> tuple[list[tuple[float, ...]], list[float]]:
+    """Directions uniformly distributed on the unit circle (d = 2) or sphere (d = 3) and their weights, for the
+    isotropic network: a rule exact for polynomials (trigonometric on the circle) of ``degree``, one direction of
+    each antipodal pair (a and −a are the same filament), weights summing to d — the number of families of the
+    coordinate-axis network, so that both networks have the same stiffness scale.
+
+    Circle: the trapezoid rule on [0, π) with degree // 2 + 3 points (spectrally accurate for a periodic
+    integrand; two points more than exactness for the degree needs, which brings the stress error at degree 27
+    from 1.1e-6 to 1.3e-7).  Sphere: Lebedev's rule of that degree (``scipy.integrate.lebedev_rule``).  The error of the
+    stress, measured against a degree-131 rule for stretches up to 1.5: docs/model.md "Isotropic network".
+    """
+    import numpy as np
+
+    if d == 2:
+        n = degree // 2 + 3
+        angles = np.pi * np.arange(n) / n
+        return [(float(np.cos(t)), float(np.sin(t))) for t in angles], [2.0 / n] * n
+    if d != 3:
+        raise ValueError(f"filament directions in {d} dimensions: 2 or 3 only")
+    from scipy.integrate import lebedev_rule
+
+    x, w = lebedev_rule(degree)
+    keep = []
+    for k in range(x.shape[1]):  # the first non-zero coordinate positive: one point of each pair
+        v = x[:, k]
+        first = v[np.argmax(np.abs(v) > 1e-12)]
+        if first > 0:
+            keep.append(k)
+    w = 2 * w[keep]
+    return [tuple(float(c) for c in x[:, k]) for k in keep], list(3.0 * w / w.sum())
+
+
+def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: int = 27) -> ngs.CoefficientFunction:
+    """The Köry filament energy ½(λ − 1/α)² of Eq. 16 averaged over filament directions distributed uniformly
+    on the unit sphere (circle in 2D), weighted to d families (:func:`filament_direction_rule`), minus its
+    reference value: an isotropic network, symmetric about any axis (the axisymmetric bead needs one)."""
+    d = C.dims[0]
+    Cbar = isochoric_cauchy_green(C)
+    directions, weights = filament_direction_rule(d, degree)
+    psi = 0
+    for a0, w in zip(directions, weights):
+        psi = psi + (0.5 * w) * (_family_stretch(Cbar, a0) - 1.0 / alpha) ** 2
+    return psi - 0.5 * sum(weights) * (1 - 1.0 / alpha) ** 2
+
+
+#: the scene's choice of network (``Scene.network``)
+NETWORKS = ("axes", "isotropic")
+
+
+def scene_network_energy(C: ngs.CoefficientFunction, scene) -> ngs.CoefficientFunction:
+    """Ψ_hyp of the scene's network: the paper's coordinate-axis families (:func:`network_energy`) or the
+    isotropic network (:func:`isotropic_network_energy` with ``scene.network_quadrature``)."""
+    if scene.resolved_network == "isotropic":
+        return isotropic_network_energy(C, scene.alpha, scene.network_quadrature)
+    return network_energy(C, scene.alpha)
+
+
 def pore_fluid_energy(J: ngs.CoefficientFunction, h_over_r: float) -> ngs.CoefficientFunction:
     """Pore-fluid shell energy Ψ_fl(ΔV_f) of Eq. 19 with ΔV_f = J − 1 (Eq. 26).
 

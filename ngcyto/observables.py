@@ -19,19 +19,17 @@ tweezers feel; they are positive while the bead is pushed in +x.  In NGSolve
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import ngsolve as ngs
 
 
 def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
     """x-components of the Eqs. 42–43 forces and the total traction on ``bead``."""
-    mesh = problem.mesh
-    d = problem.d
+    mesh, coords = problem.mesh, problem.coords
+    k = coords.pull_component
     # evaluate volume quantities from the adjacent element; the normal is taken outside
     # BoundaryFromVolumeCF so that it is the boundary normal (pointing into the medium)
-    n = ngs.specialcf.normal(d)
+    n = coords.vector(ngs.specialcf.normal(mesh.dim))
     vol = ngs.BoundaryFromVolumeCF
     P = vol(problem.total_first_piola())
     cof = vol(problem.J_cf * ngs.Inv(problem.F_cf).trans)  # Nanson: n da = J F^{-T} N dA
@@ -39,24 +37,25 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
     p_pore = vol(problem.p_pore_cf)
     Pn = P * n
     cof_n = cof * n
-    scale = (2.0 if symmetric else 1.0) / math.pi
+    scale = coords.force_scale(symmetric)
     region = mesh.Boundaries(bead)
 
     def integral(cf):
-        return scale * float(ngs.Integrate(cf, mesh, ngs.BND, definedon=region, order=2 * problem.order_u + 2))
+        return scale * float(ngs.Integrate(coords.weighted(cf), mesh, ngs.BND, definedon=region,
+                                           order=2 * problem.order_u + 2))
 
-    f_sk_integral = -integral((1 - phi) * Pn[0])
-    f_sk = scale * problem.weighted_reaction(0, bead, 1 - phi)
-    f_pore = integral(phi * p_pore * cof_n[0])
+    f_sk_integral = -integral((1 - phi) * Pn[k])
+    f_sk = scale * problem.weighted_reaction(k, bead, 1 - phi)
+    f_pore = integral(phi * p_pore * cof_n[k])
     f_vis = 0.0
     if getattr(problem, "brinkman", False):
         from .brinkman import viscous_traction
 
         tv = viscous_traction(vol(problem.F_cf), vol(problem.grad_w_cf), problem.scene.tau_vis, n)
-        f_vis = -integral(phi * tv[0])  # Eq. 43 F_vis with n̂ = −n
+        f_vis = -integral(phi * tv[k])  # Eq. 43 F_vis with n̂ = −n
         f_pore += f_vis
-    f_tr = -integral(Pn[0])
-    f_react = scale * problem.reaction(0, bead)
+    f_tr = -integral(Pn[k])
+    f_react = scale * problem.reaction(k, bead)
     return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_traction=f_tr,
                 force_reaction=f_react, force_viscous=f_vis, force_skeleton_integral=f_sk_integral,
                 force_integral=f_sk_integral + f_pore)
@@ -85,13 +84,13 @@ def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: i
 
 def bead_pressures(problem, bead: str) -> dict[str, float]:
     """Mean |p|, |p_fl| and |p_pore| over the bead surface (for the regime signatures)."""
-    mesh = problem.mesh
+    mesh, weighted = problem.mesh, problem.coords.weighted
     region = mesh.Boundaries(bead)
     vol = ngs.BoundaryFromVolumeCF
-    length = ngs.Integrate(1.0, mesh, ngs.BND, definedon=region)
+    length = ngs.Integrate(weighted(ngs.CF(1.0)), mesh, ngs.BND, definedon=region)
     out = {}
     for name, cf in (("skeleton_pressure_bead", problem.p_cf), ("pore_fluid_pressure_bead", problem.p_fl_cf),
                      ("pore_pressure_bead", problem.p_pore_cf)):
-        out[name] = float(ngs.Integrate(ngs.sqrt(vol(cf) ** 2), mesh, ngs.BND, definedon=region,
+        out[name] = float(ngs.Integrate(weighted(ngs.sqrt(vol(cf) ** 2)), mesh, ngs.BND, definedon=region,
                                         order=2 * problem.order_u + 2)) / length
     return out

@@ -23,7 +23,7 @@ import ngsolve as ngs
 from .settings import PRESSURE_LEVELS as LEVELS
 
 
-def constant_pressure_is_null_mode(u_space: ngs.FESpace, fixed_skeleton: bool) -> bool:
+def constant_pressure_is_null_mode(u_space: ngs.FESpace, fixed_skeleton: bool, coords=None) -> bool:
     """Whether p_pore + const leaves every free equation unchanged: the pressure enters them only through ∇p
     and −p (J − 1), whose u-derivative tested with a free v is −∫ cof F : ∇v = −∮ cof F N·v, zero for every
     state if it is zero at the reference, ∫ div v dX (measured: ≤ 2e-15 of the largest entry for the bead
@@ -31,7 +31,8 @@ def constant_pressure_is_null_mode(u_space: ngs.FESpace, fixed_skeleton: bool) -
     if fixed_skeleton:
         return True
     v = u_space.TestFunction()
-    g = ngs.LinearForm(ngs.Trace(ngs.grad(v)) * ngs.dx(bonus_intorder=2)).Assemble()
+    div_v = ngs.Trace(ngs.grad(v)) if coords is None else coords.weighted(ngs.Trace(coords.grad(v)))
+    g = ngs.LinearForm(div_v * ngs.dx(bonus_intorder=2)).Assemble()
     g = np.abs(g.vec.FV().NumPy())
     free = np.array(list(u_space.FreeDofs()), dtype=bool)
     return not free.any() or float(np.max(g[free])) <= 1e-8 * float(np.max(g))
@@ -46,16 +47,18 @@ class PressureLevel:
     shift (``shifted_fields``); ``allows_shift = False`` refuses the shift.
     """
 
-    def __init__(self, requested: str, mean_zero: bool, formulation, u_space: ngs.FESpace, fixed_skeleton: bool):
+    def __init__(self, requested: str, mean_zero: bool, formulation, u_space: ngs.FESpace, fixed_skeleton: bool,
+                 coords=None):
         if requested not in LEVELS:
             raise ValueError(f"pressure_level={requested!r}: allowed values {LEVELS}")
         if not formulation.allows_shift and requested == "shift":
             raise ValueError(f"pressure_level='shift' with formulation={formulation.name!r}: {formulation.shift_refusal}")
         self.formulation = formulation
+        self.weighted = (lambda cf: cf) if coords is None else coords.weighted
         self.mode = None
         if mean_zero:
             null_mode = requested != "multiplier" and formulation.allows_shift \
-                and constant_pressure_is_null_mode(u_space, fixed_skeleton)
+                and constant_pressure_is_null_mode(u_space, fixed_skeleton, coords)
             if requested == "shift" and not null_mode:
                 raise ValueError("pressure_level='shift': a constant pore pressure is not a null mode of this problem "
                                  "(the displacement is free on part of the boundary), so ∫ p_pore dX = 0 is a real "
@@ -88,7 +91,7 @@ class PressureLevel:
         pts = np.array([v.point for v in mesh.vertices])  # P1 DOFs = vertices
         freedofs[pdofs.start + int(np.argmax(np.einsum("ij,ij->i", pts, pts)))] = False
         # mean(p) = w · p with w_i = ∫ φ_i dX / |Ω| (the P1 basis is a partition of unity)
-        mass = ngs.LinearForm(unknowns.test["p_pore"] * ngs.dx).Assemble().vec.FV().NumPy()
+        mass = ngs.LinearForm(self.weighted(unknowns.test["p_pore"]) * ngs.dx).Assemble().vec.FV().NumPy()
         self._pressure = pdofs
         self._shifted = [pdofs] + [unknowns.range(f) for f in self.formulation.shifted_fields]
         self._weights = mass[pdofs] / np.sum(mass[pdofs])

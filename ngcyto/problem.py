@@ -16,10 +16,11 @@ import ngsolve as ngs
 from ngsolve.comp import IntegrationRuleSpace
 
 from .boundary import BoundaryData, BoundarySpec, Prescribed, Traction
+from .coordinates import coordinates
 from .formulations import FORMULATIONS, FormContext
 from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
-from .materials import network_energy
+from .materials import scene_network_energy
 from .newton import (ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
                      tangent_predictor)
 from .pressure_level import PressureLevel
@@ -49,7 +50,8 @@ class Problem:
     def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, extra_residual: Callable | None = None):
         self.scene, self.mesh, self.bc = scene, mesh, bc
         self.linear_solver = resolve_linear_solver(scene.linear_solver)
-        self.d = mesh.dim
+        self.coords = coordinates(scene.geometry, mesh)
+        self.d = self.coords.dim  # of F, C and the stresses (3 for an axisymmetric body on a 2D mesh)
         self.order_u = scene.displacement_order
         self.taylor_hood = scene.discretization == "taylor-hood"
         self.formulation = FORMULATIONS[scene.resolved_formulation](scene, bc)
@@ -73,7 +75,7 @@ class Problem:
         unknowns.add("u", ngs.VectorH1(self.mesh, order=self.order_u, **dirichlet))
         self.formulation.add_unknowns(unknowns, self.order_u, self.taylor_hood)
         self.level = PressureLevel(self.scene.pressure_level, self.bc.mean_zero_pressure, self.formulation,
-                                   unknowns.space("u"), self.bc.fixed_skeleton)
+                                   unknowns.space("u"), self.bc.fixed_skeleton, self.coords)
         self.pressure_level = self.level.mode
         self.level.add_unknowns(unknowns)
         self.fes = unknowns.build()
@@ -90,23 +92,23 @@ class Problem:
         self.p_decay, self.p_wtheta = ngs.Parameter(1.0), ngs.Parameter(s.theta_ve)
         self.p_dt_tau, self.p_dt = ngs.Parameter(0.0), ngs.Parameter(0.0)
         self.theta = 0.5 if s.time_integrator == "midpoint" else 1.0
-        self.psi_hyp = lambda Cx: network_energy(Cx, s.alpha)
+        self.psi_hyp = lambda Cx: scene_network_energy(Cx, s)
         self.has_history = s.has_history
         self.history = MaxwellHistory(self.irs, self.d) if self.has_history else None
 
     def _form_context(self) -> FormContext:
-        un = self.unknowns
-        F = deformation_gradient(ngs.grad(un.trial["u"]))
-        grad_u_old = ngs.grad(un.old["u"])
-        F_theta = deformation_gradient(self.theta * ngs.grad(un.trial["u"]) + (1 - self.theta) * grad_u_old)
-        return FormContext(scene=self.scene, bc=self.bc, unknowns=un, F=F, F_theta=F_theta,
+        un, grad = self.unknowns, self.coords.grad
+        F = deformation_gradient(grad(un.trial["u"]))
+        grad_u_old = grad(un.old["u"])
+        F_theta = deformation_gradient(self.theta * grad(un.trial["u"]) + (1 - self.theta) * grad_u_old)
+        return FormContext(scene=self.scene, bc=self.bc, unknowns=un, coords=self.coords, F=F, F_theta=F_theta,
                            J_old=jacobian(deformation_gradient(grad_u_old)),
                            history=self.history.tensor if self.has_history else None,
                            wtheta=self.p_wtheta, dt=self.p_dt, dt_tau=self.p_dt_tau, theta=self.theta)
 
     def _build_form(self, extra_residual: Callable | None) -> None:
         """Σ Variation(energy) + residual terms + element-boundary terms + dead loads, on one BilinearForm."""
-        s, un, mode = self.scene, self.unknowns, self.scene.compile
+        s, un, mode, weighted = self.scene, self.unknowns, self.scene.compile, self.coords.weighted
         ctx = self._form_context()
         terms = self.formulation.terms(ctx)
         level_energy = self.level.energy(un.trial)
@@ -122,11 +124,11 @@ class Problem:
         residual = sum(residuals[1:], residuals[0]) if residuals else None
         self.a = a = ngs.BilinearForm(self.fes, symmetric=False)
         for e in energies:
-            a += ngs.Variation(_compiled(e, mode) * self.dxq)
+            a += ngs.Variation(_compiled(weighted(e), mode) * self.dxq)
         if residual is not None:
-            a += _compiled(residual, mode) * self.dxq
+            a += _compiled(weighted(residual), mode) * self.dxq
         if terms.boundary is not None:
-            a += _compiled(terms.boundary, mode) * ngs.dx(element_boundary=True)
+            a += _compiled(weighted(terms.boundary), mode) * ngs.dx(element_boundary=True)
     def _build_dirichlet(self) -> None:
         un = self.unknowns
         self.freedofs = ngs.BitArray(self.fes.FreeDofs())
@@ -136,12 +138,12 @@ class Problem:
         self.level.pin(un, self.freedofs)
         self.free = np.array(list(self.freedofs), dtype=bool)
         self.boundary_data = BoundaryData(self.bc, self.mesh, un)
-        self.boundary_data.add_dead_loads(self.a, un.test["u"])
+        self.boundary_data.add_dead_loads(self.a, self.coords.vector(un.test["u"]), self.coords.weighted)
 
     def _build_state_cfs(self) -> None:
         """CFs of the current state (fields, stresses) for observables and output."""
         cur = self.unknowns.current
-        self.F_cf = F = deformation_gradient(ngs.grad(cur["u"]))
+        self.F_cf = F = deformation_gradient(self.coords.grad(cur["u"]))
         self.C_cf = right_cauchy_green(F)
         self.J_cf = J = jacobian(F)
         self.u_cf, self.p_pore_cf = cur["u"], cur["p_pore"]
@@ -150,7 +152,7 @@ class Problem:
         self.phi_cf = porosity(J, self.scene.phi0)
         self.S_hyp_cf = second_piola_kirchhoff(self.psi_hyp, self.C_cf)
         if self.brinkman:
-            self.w_cf, self.grad_w_cf = cur["w"], ngs.grad(cur["w"])
+            self.w_cf, self.grad_w_cf = self.coords.vector(cur["w"]), self.coords.grad(cur["w"])
         if self.has_history:
             self.history.S_hyp_flat = _compiled(self.S_hyp_cf.Reshape((self.d * self.d,)), self.scene.compile)
             self.Sve_old, self.Shyp_old, self.history_tensor = (self.history.Sve_old, self.history.Shyp_old,

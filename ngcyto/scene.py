@@ -147,6 +147,19 @@ class Scene:
                 why = " (a lower degree cannot carry the history's L2 projection)" if v < lo else ""
                 raise ValueError(f"quadrature_degree={v!r}: allowed even degrees {lo}, {lo + 2}, …, 12 for "
                                  f"discretization={self.discretization!r}{why}")
+        if self.geometry == "axisymmetric":
+            if self.network == "axes":
+                raise ValueError("network='axes': the coordinate-axis families are not symmetric about the pull axis z, "
+                                 "so an axisymmetric scene cannot carry them; use network='isotropic' (or 'auto')")
+            if self.formulation == "seven-field":
+                raise ValueError("formulation='seven-field': the paper's system is built for the planar scene; an "
+                                 "axisymmetric scene runs 'reduced', 'five-field' or 'auto'")
+        elif self.outer_shape == "sphere":
+            raise ValueError("outer_shape='sphere': a spherical container is for geometry='axisymmetric'; the planar "
+                             "scene's outer boundary is the square ('box')")
+        if self.stabilization_modulus == "eq38" and self.resolved_network != "axes":
+            raise ValueError("stabilization_modulus='eq38': μ_e of Eq. 38 is the coordinate-axis network's; use "
+                             "'filament' with network='isotropic'")
         if self.h_bead > self.h_far:
             raise ValueError(f"h_bead={self.h_bead!r}: must not exceed h_far={self.h_far!r}")
         if self.h_far > self.domain_size / 4:
@@ -162,6 +175,20 @@ class Scene:
     def displacement_order(self) -> int:
         """Polynomial order of the displacement (and of the geometry): 2 for Taylor–Hood, 1 for P1."""
         return 2 if self.discretization == "taylor-hood" else 1
+
+    @property
+    def resolved_network(self) -> str:
+        """The network built: ``network``, with ``"auto"`` → ``"axes"`` planar, ``"isotropic"`` axisymmetric."""
+        if self.network != "auto":
+            return self.network
+        return "isotropic" if self.geometry == "axisymmetric" else "axes"
+
+    @property
+    def resolved_bead_force(self) -> str:
+        """``bead_force`` with ``"auto"`` → ``"paper"`` planar, ``"total"`` axisymmetric."""
+        if self.bead_force != "auto":
+            return self.bead_force
+        return "total" if self.geometry == "axisymmetric" else "paper"
 
     @property
     def has_fluid_flow(self) -> bool:

@@ -24,6 +24,12 @@ LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")
 EXPERIMENTS = ("bead-pull", "confined-compression")
+GEOMETRIES = ("planar", "axisymmetric")
+OUTER_SHAPES = ("box", "sphere")
+NETWORKS = ("auto", "axes", "isotropic")
+#: the degrees scipy's Lebedev rules exist for (the isotropic network's direction quadrature)
+LEBEDEV_DEGREES = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31, 35, 41, 47, 53, 59, 65, 71, 77, 83, 89,
+                   95, 101, 107, 113, 119, 125, 131)
 FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
 
 
@@ -126,6 +132,16 @@ def times(name: str, v: Any) -> tuple[float, ...]:
 times.allowed = "a list of times in [0, inf)"
 
 
+def lebedev_degree(name: str, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not float(v).is_integer() \
+            or int(v) not in LEBEDEV_DEGREES:
+        raise ValueError(f"{name}={v!r}: allowed degrees {LEBEDEV_DEGREES} (those with a Lebedev rule)")
+    return int(v)
+
+
+lebedev_degree.allowed = "3, 5, …, 31, 35, 41, …, 131 (Lebedev degrees)"
+
+
 def optional_degree(name: str, v: Any) -> int | None:
     """An even quadrature degree (its lower bound depends on the discretization: checked by the Scene)."""
     if v is None:
@@ -168,6 +184,13 @@ class Material(Group):
     viscoelastic_arrangement: str = param(
         "maxwell", "'maxwell': the skeleton stress is the Maxwell branch alone (relaxes to zero); 'sls': Eq. 22 "
         "read literally, S_hyp + S_ve (standard linear solid)", check=choice("maxwell", "sls"))
+    network: str = param(
+        "auto", "filament families: 'axes' (the paper's, along the coordinate axes), 'isotropic' (directions uniform "
+        "on the sphere/circle, weighted to d families; symmetric about any axis) or 'auto' (axes planar, isotropic "
+        "axisymmetric)", check=choice(*NETWORKS))
+    network_quadrature: int = param(
+        27, "degree of the isotropic network's direction quadrature (Lebedev on the sphere: 27 = 133 directions, "
+        "stress error < 1e-6 up to stretch 1.5; docs/model.md \"Isotropic network\")", check=lebedev_degree)
 
 
 @dataclass(frozen=True)
@@ -187,6 +210,12 @@ class Flow(Group):
 class Protocol(Group):
     """The experiment and its loading: the bead pull of Section 4 or confined compression (Terzaghi)."""
 
+    geometry: str = param("planar", "'planar' (the paper's plane-strain model: forces per unit depth) or "
+                          "'axisymmetric' (a spherical bead pulled along the axis z of a body of revolution, "
+                          "meshed in the meridian half-plane r ≥ 0)", check=choice(*GEOMETRIES))
+    outer_shape: str = param("box", "outer boundary: 'box' (the square; a cylinder of diameter and height L when "
+                             "axisymmetric) or 'sphere' (a sphere of diameter L; axisymmetric only)",
+                             check=choice(*OUTER_SHAPES))
     experiment: str = param("bead-pull", "'bead-pull' (Section 4) or 'confined-compression' (1D consolidation; "
                             "uses load, column_height, hold_time as its duration and h_bead as its element size)",
                             check=choice(*EXPERIMENTS))
@@ -199,6 +228,11 @@ class Protocol(Group):
                                 check=number(0, 0.45, lo_open=True), unit="a")
     hold_time: float = param(1.0, "duration of the hold after loading", check=number(0, 1e6), unit="a/V",
                              runtime=True)
+    bead_force: str = param(
+        "auto", "what 'force' (and E_A, Eq. 45) is: 'paper' — F_sk + F_pore of Eqs. 42–43, the φ-weighted split; "
+        "'total' — the total force on the bead (the mixture's reaction: what a trap measures; E_A = 3G in the "
+        "Stokes–Kelvin limit); 'auto' — paper planar, total axisymmetric (docs/model.md \"Forces in three dimensions\")",
+        check=choice("auto", "paper", "total"))
     outer_boundary: str = param("clamped", "'clamped' (docs/model.md, note 11) or 'traction-free' (gives F = 0)",
                                 check=choice("clamped", "traction-free"))
     output_times: tuple[float, ...] = param((0.1, 0.2), "times at which p, p_fl, p_pore are written (VTK); times "
@@ -215,7 +249,8 @@ class MeshSettings(Group):
         0.0, "growth rate of the element size along the shear layers y = ±a (h = h_bead + layer_refinement·|x|, "
         "capped at h_far; 0 = plain Netgen grading; the quality presets set 0.1, docs/performance.md "
         "\"Mesh convergence\")", check=number(0, 10))
-    symmetric: bool = param(True, "mesh the half domain y ≥ 0 with a symmetry line", check=boolean)
+    symmetric: bool = param(True, "planar: mesh the half domain y ≥ 0 with a symmetry line (an axisymmetric "
+                            "bead has no symmetry about z = 0: the whole meridian section is meshed)", check=boolean)
 
 
 @dataclass(frozen=True)

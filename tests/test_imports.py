@@ -39,10 +39,10 @@ ROOT = Path(__file__).parent.parent
 LAYERS = [
     # 0: settings, pure physics and numerics with no ngcyto dependency
     {"settings", "extras", "version", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
-     "newton", "unknowns", "lumped", "analysis", "geometry"},
+     "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates"},
     # 1: laws, the scene, recordings, solver helpers
     {"materials", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
-     "terzaghi"},
+     "terzaghi", "moduli"},
     {"formulations"},  # 2
     {"problem"},  # 3: the composer
     {"observables", "experiments", "stepping", "result", "plotting", "fields"},  # 4

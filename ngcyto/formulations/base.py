@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 import ngsolve as ngs
 
 from ..kinematics import jacobian, right_cauchy_green
-from ..materials import network_energy, pore_fluid_energy
+from ..materials import pore_fluid_energy, scene_network_energy
 from ..scene import Scene
 from ..viscoelastic import step_energy
 
@@ -20,7 +20,7 @@ def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell:
     """
     wtheta = scene.theta_ve if wtheta is None else wtheta
     C = right_cauchy_green(F)
-    psi_hyp = network_energy(C, scene.alpha)
+    psi_hyp = scene_network_energy(C, scene)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
     return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r) if pore_shell else psi_skel
 
@@ -45,6 +45,9 @@ class FormContext:
     """What a formulation builds its terms from: the scene, the unknowns (trial, test, previous values by
     name), the kinematics of the trial displacement and the step Parameters.
 
+    coords : :mod:`ngcyto.coordinates` — take every gradient and vector field through it (``coords.grad_scalar(q)``,
+        ``coords.grad(w)``, ``coords.vector(w)``), never ``ngs.grad`` directly, so that a formulation holds in any
+        geometry.
     F : deformation gradient of the trial displacement; F_theta : at θ u + (1 − θ) u^n; J_old : J of u^n.
     history : the frozen Maxwell history H of Eq. 40 (a matrix CF) or ``None``.
     wtheta, dt, dt_tau : Parameters wθ (Eq. 40), Δt and Δt/τ_pe, set every step.
@@ -54,6 +57,7 @@ class FormContext:
     scene: Scene
     bc: object
     unknowns: object
+    coords: object  # the coordinate system (ngcyto.coordinates): gradients and vectors of the mesh fields
     F: ngs.CoefficientFunction
     F_theta: ngs.CoefficientFunction
     J_old: ngs.CoefficientFunction

@@ -48,11 +48,12 @@ class FiveField(VolumeChangeFormulation):
     def terms(self, ctx: FormContext) -> Terms:
         s, trial, old = ctx.scene, ctx.trial, ctx.old
         p_pore, dvf = trial["p_pore"], trial["dvf"]
-        grad_p_theta = ctx.theta * ngs.grad(p_pore) + (1 - ctx.theta) * ngs.grad(old["p_pore"])
+        grad = ctx.coords.grad_scalar
+        grad_p_theta = ctx.theta * grad(p_pore) + (1 - ctx.theta) * grad(old["p_pore"])
         q = ctx.test["p_pore"]
         # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it); a third energy so the
         # costly ones see few proxy components (Terms)
         return Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
                      constraint_energy(ctx.F, trial["p"]),
                      energies=[(trial["p"] - p_pore) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)],
-                     residuals=[darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, ngs.grad(q), ctx.dt_tau)])
+                     residuals=[darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, grad(q), ctx.dt_tau)])

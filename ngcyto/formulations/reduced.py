@@ -36,6 +36,7 @@ class Reduced(Formulation):
 
     def terms(self, ctx: FormContext) -> Terms:
         s, trial, test, old = ctx.scene, ctx.trial, ctx.test, ctx.old
+        grad, vec, grad_vec = ctx.coords.grad_scalar, ctx.coords.vector, ctx.coords.grad
         p, q = trial["p_pore"], test["p_pore"]
         # impermeable (τ_pe = ∞): ΔV_f ≡ 0, so Ψ_fl(J − 1) is 0 in the continuum; pointwise it only stiffens the
         # part of J − 1 the P1 pressure does not constrain (E_A 2.7 % high at h_bead 0.05; docs/model.md, choice 16)
@@ -46,14 +47,14 @@ class Reduced(Formulation):
             return terms
         if s.has_brinkman:
             w, wt = trial["w"], test["w"]
-            w_theta = ctx.theta * w + (1 - ctx.theta) * old["w"]
+            w_theta = ctx.theta * vec(w) + (1 - ctx.theta) * vec(old["w"])
             terms.residuals += [(ctx.J_old - 1) * q,
-                                brinkman_flux_residual(ngs.grad(q), ctx.J_old, ctx.F_theta, w_theta, ctx.dt),
-                                brinkman_residual(ctx.F, ngs.grad(p), w, ngs.grad(w), wt, ngs.grad(wt),
+                                brinkman_flux_residual(grad(q), ctx.J_old, ctx.F_theta, w_theta, ctx.dt),
+                                brinkman_residual(ctx.F, grad(p), vec(w), grad_vec(w), vec(wt), grad_vec(wt),
                                                   self.p_tau_pe, self.p_tau_vis, ctx.dt)]
         else:
-            grad_p_theta = ctx.theta * ngs.grad(p) + (1 - ctx.theta) * ngs.grad(old["p_pore"])
-            terms.residuals.append(darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, ngs.grad(q), ctx.dt_tau))
+            grad_p_theta = ctx.theta * grad(p) + (1 - ctx.theta) * grad(old["p_pore"])
+            terms.residuals.append(darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, grad(q), ctx.dt_tau))
         return terms
 
     def stabilized_pressure(self, ctx):
@@ -62,7 +63,8 @@ class Reduced(Formulation):
         # consistent per-step form stabilizes the pressure increment.  Stabilizing p itself added a pressure
         # Laplacian at *every step*: the solution then depended on the number of steps (a zero-length step
         # changed it) and adaptive steps could not converge.
-        return ngs.grad(ctx.trial["p_pore"]) - ngs.grad(ctx.old["p_pore"]), ngs.grad(ctx.test["p_pore"])
+        grad = ctx.coords.grad_scalar
+        return grad(ctx.trial["p_pore"]) - grad(ctx.old["p_pore"]), grad(ctx.test["p_pore"])
 
     def state(self, current, F, J):
         p_fl = pore_fluid_pressure(J, self.scene.h_over_r)

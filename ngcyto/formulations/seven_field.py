@@ -28,10 +28,11 @@ class SevenField(VolumeChangeFormulation):
 
     def terms(self, ctx: FormContext) -> Terms:
         s, trial, test, old = ctx.scene, ctx.trial, ctx.test, ctx.old
-        fields = dict(p=trial["p"], dvf=trial["dvf"], p_pore=trial["p_pore"], w=trial["w"],
-                      grad_p_pore=ngs.grad(trial["p_pore"]),
-                      w_theta=ctx.theta * trial["w"] + (1 - ctx.theta) * old["w"], dvf_old=old["dvf"])
-        tests = dict(p=test["p"], dvf=test["dvf"], grad_dvf=ngs.grad(test["dvf"]), p_pore=test["p_pore"], w=test["w"])
+        grad, vec = ctx.coords.grad_scalar, ctx.coords.vector
+        fields = dict(p=trial["p"], dvf=trial["dvf"], p_pore=trial["p_pore"], w=vec(trial["w"]),
+                      grad_p_pore=grad(trial["p_pore"]),
+                      w_theta=ctx.theta * vec(trial["w"]) + (1 - ctx.theta) * vec(old["w"]), dvf_old=old["dvf"])
+        tests = dict(p=test["p"], dvf=test["dvf"], grad_dvf=grad(test["dvf"]), p_pore=test["p_pore"], w=vec(test["w"]))
         terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
                       constraint_energy(ctx.F, trial["p"]),
                       residuals=[seven_field_residual(ctx.F, ctx.F_theta, fields, tests, s.h_over_r, ctx.dt,
@@ -48,7 +49,8 @@ class SevenField(VolumeChangeFormulation):
         # perturbation acts on p itself.  On the increment (as in the reduced form) nothing holds p's checkerboard
         # mode, which then alternates from step to step: adaptive steps stopped at the first step of regimes II,
         # V and VII on the draft mesh (error estimate 0.06–0.15)
-        return ngs.grad(ctx.trial["p"]), ngs.grad(ctx.test["p"])
+        grad = ctx.coords.grad_scalar
+        return grad(ctx.trial["p"]), grad(ctx.test["p"])
 
     def set_step(self, dt):
         self.p_inv_tau_pe.Set(1 / self.scene.tau_pe)

@@ -1,0 +1,57 @@
+"""Small-strain moduli of the skeleton, obtained from the energies by differentiation.
+
+G is ∂²Ψ/∂γ² at γ = 0 for the simple shear F = I + γ e_1⊗e_2 (for the coordinate-axis network: shear along
+the filament axes; an isotropic network has the same G in every plane), K the drained bulk modulus
+∂²Ψ/∂ε² for the dilation F = (1 + ε)^(1/d) I, per unit reference volume.  The skeleton's elastic stiffness
+is that of k Ψ_hyp + Ψ_fl with k = θ_ve (Maxwell arrangement: the branch alone, unrelaxed) or 1 + θ_ve
+(standard linear solid); the network is isochoric, so K comes from the pore shell alone (4H/3R).
+
+These calibrate the bead force: a rigid sphere of radius R moved by U in an infinite incompressible elastic
+medium of shear modulus G feels 6πGRU (Stokes–Kelvin), so with F = force / (π a²) and a = 2R the apparent
+modulus of Eq. 45 is E_A = 3G, the Young's modulus (docs/model.md "Forces in three dimensions").
+"""
+from __future__ import annotations
+
+import ngsolve as ngs
+
+from .kinematics import jacobian, right_cauchy_green
+from .materials import pore_fluid_energy, scene_network_energy
+
+
+def _second_derivative(energy_of_F, F_of_t, d: int) -> float:
+    from netgen.geom2d import unit_square
+
+    t = ngs.Parameter(0.0)  # Diff with respect to a Parameter: automatic differentiation at t = 0
+    psi = energy_of_F(F_of_t(t))
+    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=2.0))
+    return float(psi.Diff(t).Diff(t)(mesh(0.3, 0.3)))
+
+
+def small_strain_moduli(scene, dim: int | None = None) -> dict[str, float]:
+    """``G``, drained bulk ``K``, constrained (uniaxial-strain) ``M`` along the pull axis, drained Poisson ratio
+    ``nu`` and Young's modulus ``E`` (``E = 3G`` when incompressible, as ``E_incompressible``) of the scene's
+    skeleton at rest, in units of c.  ``dim``: the
+    dimension of F (default 3 for an axisymmetric scene, 2 planar)."""
+    d = dim or (3 if scene.geometry == "axisymmetric" else 2)
+    k = scene.theta_ve if scene.viscoelastic_arrangement == "maxwell" else 1 + scene.theta_ve
+
+    def energy(F):
+        return k * scene_network_energy(right_cauchy_green(F), scene) + pore_fluid_energy(jacobian(F), scene.h_over_r)
+
+    def shear(t):
+        rows = [[1.0 if i == j else 0.0 for j in range(d)] for i in range(d)]
+        return ngs.CF(tuple(t if (i, j) == (0, 1) else rows[i][j] for i in range(d) for j in range(d)), dims=(d, d))
+
+    def dilation(t):
+        return (1 + t) ** (1.0 / d) * ngs.Id(d)
+
+    def uniaxial(t):  # stretch along the second axis (y planar, z axisymmetric: the pull and column axis)
+        return ngs.CF(tuple((1 + t) if i == j == 1 else float(i == j) for i in range(d) for j in range(d)),
+                      dims=(d, d))
+
+    G = _second_derivative(energy, shear, d)
+    K = _second_derivative(energy, dilation, d)
+    M = _second_derivative(energy, uniaxial, d)
+    nu = (3 * K - 2 * G) / (2 * (3 * K + G)) if d == 3 else (K - G) / (K + G)
+    E = 9 * K * G / (3 * K + G) if d == 3 else 4 * K * G / (K + G)
+    return dict(G=G, K=K, M=M, nu=nu, E=E, E_incompressible=3 * G)

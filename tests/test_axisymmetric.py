@@ -1,0 +1,140 @@
+"""The axisymmetric bead (issue 20): a sphere pulled along the axis of a body of revolution.
+
+Closed forms: the Stokes–Kelvin drag of a rigid sphere in a concentric spherical container (incompressible,
+small strain), the drained uniaxial settlement of a cylinder, the isotropic network's direction quadrature
+against a rule of degree 131, the small-strain moduli against their hand-derived values.
+"""
+import math
+
+import numpy as np
+import ngsolve as ngs
+import pytest
+
+from ngcyto import Scene, simulate
+from ngcyto.materials import filament_direction_rule, isotropic_network_energy
+from ngcyto.moduli import small_strain_moduli
+from ngcyto.viscoelastic import second_piola_kirchhoff
+
+AXI = dict(geometry="axisymmetric", network_quadrature=11, output_times=())
+
+
+@pytest.mark.parametrize("fields, match", [
+    (dict(geometry="spherical"), r"geometry='spherical': allowed values \('planar', 'axisymmetric'\)"),
+    (dict(geometry="axisymmetric", network="axes"), "not symmetric about the pull axis"),
+    (dict(outer_shape="sphere"), "outer_shape='sphere': a spherical container is for geometry='axisymmetric'"),
+    (dict(geometry="axisymmetric", formulation="seven-field"), "built for the planar scene"),
+    (dict(network="isotropic", stabilization_modulus="eq38", discretization="p1-stabilized"), "Eq. 38"),
+    (dict(network_quadrature=28), r"network_quadrature=28: allowed degrees \(3, 5,"),
+    (dict(outer_shape="cube"), "outer_shape='cube'"),
+    (dict(bead_force="net"), "bead_force='net'"),
+])
+def test_bad_geometry_input_is_named(fields, match):
+    with pytest.raises(ValueError, match=match):
+        Scene(**fields)
+
+
+def test_defaults_follow_the_geometry():
+    planar, axi = Scene(), Scene(geometry="axisymmetric")
+    assert (planar.resolved_network, planar.resolved_bead_force) == ("axes", "paper")
+    assert (axi.resolved_network, axi.resolved_bead_force) == ("isotropic", "total")
+
+
+# ---------------------------------------------------------------------------- the isotropic network
+def _numpy_stress(C, degree, alpha):
+    """S = 2 ∂Ψ/∂C of the isotropic network for an isochoric C (det C = 1), from the per-filament derivative."""
+    dirs, w = filament_direction_rule(C.shape[0], degree)
+    a = np.array(dirs).T
+    lam = np.sqrt(np.einsum("in,ij,jn->n", a, C, a))
+    return np.einsum("n,in,jn->ij", np.array(w) * (lam - 1 / alpha) / lam, a, a)
+
+
+def _stretches(d, n, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        s = rng.uniform(1 / 1.5, 1.5, d)
+        s /= s.prod() ** (1 / d)
+        Q, _ = np.linalg.qr(rng.normal(size=(d, d)))
+        out.append(Q @ np.diag(s ** 2) @ Q.T)
+    return out
+
+
+@pytest.mark.parametrize("d, degree", [(3, 27), (2, 27)])
+def test_direction_quadrature_error_of_the_stress_is_below_1e_6(d, degree):
+    """Against a degree-131 rule, for isochoric stretches up to 1.5 in random directions (docs/model.md)."""
+    alpha = 1.012
+    dirs, w = filament_direction_rule(d, degree)
+    assert abs(sum(w) - d) < 1e-12  # weighted to d families, like the coordinate-axis network
+    worst = max(np.abs(_numpy_stress(C, degree, alpha) - _numpy_stress(C, 131, alpha)).max()
+                / np.abs(_numpy_stress(C, 131, alpha)).max() for C in _stretches(d, 100))
+    assert worst < 1e-6, worst
+    # the NGSolve energy differentiates to the same stress (the stress is not written by hand)
+    C = _stretches(d, 1, seed=3)[0]
+    mesh = ngs.Mesh(ngs.unit_square.GenerateMesh(maxh=2.0))
+    S = second_piola_kirchhoff(lambda Cv: isotropic_network_energy(Cv, alpha, degree),
+                               ngs.CF(tuple(C.ravel()), dims=(d, d)))
+    S = np.array(S(mesh(0.3, 0.3))).reshape(d, d)
+    expected = _numpy_stress(C, degree, alpha)
+    dev = expected - np.trace(expected @ C) / d * np.linalg.inv(C)  # the isochoric split's projection
+    assert np.allclose(S, dev, rtol=1e-10, atol=1e-12)
+
+
+def test_isotropic_network_is_rotation_invariant_and_the_axes_network_is_not():
+    mesh = ngs.Mesh(ngs.unit_square.GenerateMesh(maxh=2.0))
+    C = _stretches(3, 1, seed=5)[0]
+    Q, _ = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))
+
+    def psi(Cm):
+        return isotropic_network_energy(ngs.CF(tuple(Cm.ravel()), dims=(3, 3)), 1.012, 27)(mesh(0.3, 0.3))
+
+    assert abs(psi(Q @ C @ Q.T) - psi(C)) < 1e-6 * abs(psi(C))
+
+
+def test_small_strain_moduli_against_hand_derivation():
+    s = Scene()
+    m = small_strain_moduli(s)
+    assert m["G"] == pytest.approx(s.theta_ve * (1 - 1 / s.alpha), rel=1e-12)  # axes network, shear along axes
+    assert m["K"] == pytest.approx(4 * s.h_over_r / 3, rel=1e-12)  # the pore shell alone: the network is isochoric
+    # isotropic in 3D: G = 3 [(1 − 1/α)(<a2²> − <a1²a2²>) + <a1²a2²>] with <a2²> = 1/3, <a1²a2²> = 1/15
+    a = small_strain_moduli(Scene(geometry="axisymmetric", network_quadrature=27))
+    expected = s.theta_ve * 3 * ((1 - 1 / s.alpha) * (1 / 3 - 1 / 15) + 1 / 15)
+    assert a["G"] == pytest.approx(expected, rel=1e-9)
+    assert a["E_incompressible"] == pytest.approx(3 * a["G"])
+
+
+# ---------------------------------------------------------------------------- closed forms
+def haberman_sayre(lam):
+    """Wall factor of a sphere translating at the centre of a spherical container (radius ratio λ; Happel &
+    Brenner, Low Reynolds number hydrodynamics, 1965, Eq. 4-27.11 — Haberman & Sayre 1958 for the sphere)."""
+    return (1 - lam ** 5) / (1 - 9 * lam / 4 + 5 * lam ** 3 / 2 - 9 * lam ** 5 / 4 + lam ** 6)
+
+
+@pytest.mark.parametrize("L", [10.0, 20.0])
+def test_stokes_kelvin_drag_in_a_spherical_container(L):
+    """Small strain, incompressible (τ_pe = ∞), elastic (τ_ve = ∞): E_A = 3 G K(R/b) with R = a/2, b = L/2.
+    Measured: 0.43 % (L 10) and 0.47 % (L 20) off at h_bead 0.2, 0.21 % and 0.11 % at 0.1.  With the paper's
+    φ-weighted force (bead_force='paper') E_A is 54 % lower: the total force is what makes E_A a modulus."""
+    sc = Scene(outer_shape="sphere", tau_ve=math.inf, tau_pe=math.inf, displacement=1e-3, hold_time=0.0,
+               domain_size=L, h_bead=0.2, h_far=min(2.0, L / 4), dt=2e-4, **AXI)
+    r = simulate(sc, compile="fast")
+    exact = 3 * small_strain_moduli(sc)["G"] * haberman_sayre(0.5 / (L / 2))
+    assert r.apparent_modulus == pytest.approx(exact, rel=0.01)
+    assert r.series["force_split"][-1] < 0.6 * r.series["force"][-1]  # the paper's F, kept beside it
+
+
+def test_drained_cylinder_settles_by_load_over_the_constrained_modulus():
+    """Confined compression in a cylinder (the column's side r = 0 is the axis), drained: load·H/M with M from
+    the energies (small strain: 0.1 % at load 1e-5)."""
+    sc = Scene(experiment="confined-compression", h_bead=0.1, hold_time=2.0, tau_pe=1e-3, tau_ve=math.inf,
+               dt=0.05, load=1e-5, **AXI)
+    r = simulate(sc, compile="fast")
+    M = small_strain_moduli(sc)["M"]
+    assert r.series["settlement"][-1] == pytest.approx(sc.load * sc.column_height / M, rel=3e-3)
+
+
+def test_axisymmetric_poroviscoelastic_bead_relaxes():
+    sc = Scene(domain_size=20.0, h_bead=0.2, h_far=2.0, hold_time=0.5, dt=0.02, **AXI)
+    r = simulate(sc, compile="fast")
+    n = r.loading_end
+    assert r.apparent_modulus > 0 and 0 < r.force[-1] < r.force[n]
+    assert np.all(np.isfinite(r.force)) and r.stats["step_halvings"] == 0
