@@ -14,7 +14,7 @@ SCRIPTS = sorted(p.name for p in STUDIES.glob("*.py") if not p.name.startswith((
 
 
 def test_every_study_is_registered():
-    assert set(SCRIPTS) == {"baseline_regimes.py", "brinkman_fig7b.py", "custom_experiment.py", "domain_size.py",
+    assert set(SCRIPTS) == {"axisymmetric.py", "baseline_regimes.py", "brinkman_fig7b.py", "custom_experiment.py", "domain_size.py",
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
                             "mesh_convergence.py", "quadrature.py"}
@@ -22,6 +22,18 @@ def test_every_study_is_registered():
 
 def _increasing(xs):
     return all(b > a for a, b in zip(xs, xs[1:]))
+
+
+def check_axisymmetric(h):
+    # a sphere's drag converges as the container grows: E_A(L) = E_inf + b/L within 1 % on the quick mesh, with
+    # E_inf within 3 % of the Stokes–Kelvin 3G of the isotropic network at degree 11 (0.5248); the planar disc
+    # keeps falling (1/ln L): its E_A changes more from L 20 to 40 than the sphere's does
+    assert h["inverse_L_fit_error"] < 0.01, h
+    assert abs(h["E_inf"] / 0.5248 - 1) < 0.03, h
+    E3, E2 = h["E_A_axisymmetric"], h["E_A_planar"]
+    assert E2[-2] / E2[-1] - 1 > 2 * (E3[-2] / E3[-1] - 1), h
+    for row in h["baselines"]:  # the axisymmetric scene labels the baseline as its regime
+        assert row["label_axisymmetric"] == row["regime"], row
 
 
 def check_baseline_regimes(h):
