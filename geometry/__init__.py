@@ -29,6 +29,15 @@ AXIS = "axis"
 BEAD_DIAMETER = 1.0
 
 
+def _check_sizes(domain_size: float, h_bead: float, h_far: float, layer_refinement: float) -> None:
+    if not (h_bead > 0 and h_far >= h_bead):
+        raise ValueError(f"need 0 < h_bead <= h_far, got h_bead={h_bead}, h_far={h_far}")
+    if not (layer_refinement >= 0 and math.isfinite(layer_refinement)):
+        raise ValueError(f"layer_refinement={layer_refinement!r}: allowed range [0, inf)")
+    if not domain_size > 4 * BEAD_DIAMETER:
+        raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
+
+
 def bead_domain(
     domain_size: float = 100.0,
     h_bead: float = 0.05,
@@ -55,12 +64,7 @@ def bead_domain(
         (docs/performance.md "Mesh convergence"); graded elements away from the bead are too coarse for it and
         make E_A converge slowly.  0 gives Netgen's plain grading.
     """
-    if not (h_bead > 0 and h_far >= h_bead):
-        raise ValueError(f"need 0 < h_bead <= h_far, got h_bead={h_bead}, h_far={h_far}")
-    if not (layer_refinement >= 0 and math.isfinite(layer_refinement)):
-        raise ValueError(f"layer_refinement={layer_refinement!r}: allowed range [0, inf)")
-    if not domain_size > 4 * BEAD_DIAMETER:
-        raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
+    _check_sizes(domain_size, h_bead, h_far, layer_refinement)
     half = domain_size / 2
     r = BEAD_DIAMETER / 2
     if symmetric:
@@ -124,12 +128,7 @@ def axisymmetric_bead_domain(
     surface the bead drags its shear layer along) to ``h_bead + layer_refinement * |z|``, as in
     :func:`bead_domain`.
     """
-    if not (h_bead > 0 and h_far >= h_bead):
-        raise ValueError(f"need 0 < h_bead <= h_far, got h_bead={h_bead}, h_far={h_far}")
-    if not (layer_refinement >= 0 and math.isfinite(layer_refinement)):
-        raise ValueError(f"layer_refinement={layer_refinement!r}: allowed range [0, inf)")
-    if not domain_size > 4 * BEAD_DIAMETER:
-        raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
+    _check_sizes(domain_size, h_bead, h_far, layer_refinement)
     if outer_shape not in ("box", "sphere"):
         raise ValueError(f"outer_shape={outer_shape!r}: allowed values ('box', 'sphere')")
     half = domain_size / 2

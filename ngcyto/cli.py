@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from .extras import MissingExtra
 from .settings import LINEAR_SOLVERS
 from .scene import Scene
 
@@ -235,7 +236,11 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--quiet", action="store_true", help="no progress output")
     ft.set_defaults(func=_fit)
     args = parser.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except MissingExtra as exc:  # an optional dependency is not installed: say which extra brings it
+        print(f"ngcyto: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,11 +10,15 @@ EXTRAS = {
 }
 
 
+class MissingExtra(ImportError):
+    """An optional dependency is missing; the message names the extra that installs it."""
+
+
 def require(module: str):
-    """Import ``module`` or raise ImportError naming the extra to install (``pip install 'ngcyto[extra]'``)."""
+    """Import ``module`` or raise :class:`MissingExtra` naming the extra (``pip install 'ngcyto[extra]'``)."""
     try:
         return importlib.import_module(module)
     except ImportError as exc:
         extra, purpose = EXTRAS[module]
-        raise ImportError(f"{purpose} needs {module.split('.')[0]}: pip install 'ngcyto[{extra}]' "
-                          f"({exc})") from None
+        raise MissingExtra(f"{purpose} needs {module.split('.')[0]}: pip install 'ngcyto[{extra}]' "
+                           f"({exc})") from None

@@ -159,11 +159,8 @@ class Problem:
                                                                 self.history.history_tensor)
 
     def retarget(self, scene: Scene) -> None:
-        """Run ``scene`` with the forms already built (they must agree in :func:`structure_key`).
-
-        Reusing a Problem skips meshing, form construction and compilation — a sweep worker
-        compiles once per structure instead of once per point.  Call :meth:`initialize` after.
-        """
+        """Run ``scene`` with the forms already built (equal :func:`structure_key`): a sweep worker meshes and
+        compiles once per structure, not once per point.  Call :meth:`initialize` after."""
         mine, theirs = dict(structure_key(self.scene)), dict(structure_key(scene))
         differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
         if differ:

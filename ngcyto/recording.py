@@ -37,6 +37,8 @@ import numpy as np
 
 from geometry import BEAD_DIAMETER
 
+from .extras import require
+
 MIN_POINTS = 20
 MIN_HOLD_POINTS = 5
 
@@ -45,18 +47,16 @@ COLUMN_ALIASES = {"time": ("time", "t"), "force": ("force", "f"), "displacement"
 
 @lru_cache(maxsize=1)
 def units():
-    """The shared pint UnitRegistry."""
-    import pint
-
-    return pint.UnitRegistry()
+    """The shared pint UnitRegistry (pint is the ``units`` extra)."""
+    return require("pint").UnitRegistry()
 
 
 def quantity(value, unit: str | None = None, *, name: str, dimension: str):
     """A pint Quantity from ``value`` (number + ``unit``, a string such as ``"1 um/s"``, or a Quantity),
     checked to have ``dimension`` (e.g. ``"[length]"``)."""
+    ureg = units()
     import pint
 
-    ureg = units()
     try:
         if isinstance(value, str):
             q = ureg.Quantity(value)

@@ -48,6 +48,7 @@ import numpy as np
 
 from .scene import Scene, load_scene
 from .settings import FIELDS, default
+from .extras import require
 from .workers import cached_problem, die_with_parent, forget_problem, main_hidden, resolve_compile, worker_threads
 
 #: per-point scalars stored in point.json and in the Dataset (besides ``label``)
@@ -467,7 +468,8 @@ def _run_local_pool(todo, out, nworkers, threads, mode, report, store, max_resta
 
 
 def _run_dask(todo, out, scheduler, dask_local, threads, mode, report) -> None:
-    from dask.distributed import Client, LocalCluster, as_completed
+    distributed = require("dask.distributed")
+    Client, LocalCluster, as_completed = distributed.Client, distributed.LocalCluster, distributed.as_completed
 
     cluster = None
     if scheduler:  # remote workers: start them with OMP_NUM_THREADS etc. set (docs/user-guide.md, "Sweeps")

@@ -118,3 +118,14 @@ def test_no_module_over_600_lines():
     long = {str(p.relative_to(ROOT)): n for p in (ROOT / "ngcyto").rglob("*.py")
             if (n := len(p.read_text().splitlines())) > 600}
     assert not long, long
+
+
+def test_a_missing_extra_names_what_to_install(monkeypatch):
+    from ngcyto import extras
+
+    monkeypatch.setitem(extras.EXTRAS, "ngcyto_no_such_module", ("units", "reading a recording"))
+    import pytest
+
+    with pytest.raises(extras.MissingExtra, match=r"reading a recording needs ngcyto_no_such_module: "
+                                                  r"pip install 'ngcyto\[units\]'"):
+        extras.require("ngcyto_no_such_module")
