@@ -83,7 +83,7 @@ class Problem:
         # quadrature shared by every volume form and by the history.  IntegrationRuleSpace(order=k) carries the
         # rule of degree 2k; degree 2·order_u is the least on which the history's L2 projection is regular
         # (docs/performance.md, "Quadrature")
-        self.quadrature_degree = self.scene.quadrature_degree or 2 * self.order_u
+        self.quadrature_degree = self.scene.resolved_quadrature_degree
         self.irs = IntegrationRuleSpace(self.mesh, order=self.quadrature_degree // 2)
         self.dxq = ngs.dx(intrules=self.irs.GetIntegrationRules())
 

@@ -142,9 +142,11 @@ class Scene:
                 raise ValueError(f"formulation='five-field' needs discretization='taylor-hood', got "
                                  f"{self.discretization!r} (use 'seven-field' for the paper's all-P1 system)")
         if self.quadrature_degree is not None:
-            lo, v = 2 * self.displacement_order, self.quadrature_degree
+            lo, v = self.least_quadrature_degree, self.quadrature_degree
             if not (lo <= v <= 12) or v % 2:
-                why = " (a lower degree cannot carry the history's L2 projection)" if v < lo else ""
+                why = " (a lower degree cannot carry the history's L2 projection)" if v < 2 * self.displacement_order \
+                    else " (the degree-2 rule has points on the edges, where the hoop term u_r/r is 0/0 on the axis)" \
+                    if v < lo else ""
                 raise ValueError(f"quadrature_degree={v!r}: allowed even degrees {lo}, {lo + 2}, …, 12 for "
                                  f"discretization={self.discretization!r}{why}")
         if self.geometry == "axisymmetric":
@@ -175,6 +177,18 @@ class Scene:
     def displacement_order(self) -> int:
         """Polynomial order of the displacement (and of the geometry): 2 for Taylor–Hood, 1 for P1."""
         return 2 if self.discretization == "taylor-hood" else 1
+
+    @property
+    def least_quadrature_degree(self) -> int:
+        """2 × the displacement order (the history's L2 projection needs it), and at least 4 when axisymmetric:
+        the degree-2 triangle rule sits on the edge midpoints, and on the axis u_r/r is 0/0 there."""
+        lo = 2 * self.displacement_order
+        return max(lo, 4) if self.geometry == "axisymmetric" else lo
+
+    @property
+    def resolved_quadrature_degree(self) -> int:
+        """``quadrature_degree``, or its least allowed value when omitted."""
+        return self.quadrature_degree or self.least_quadrature_degree
 
     @property
     def resolved_network(self) -> str:

@@ -138,3 +138,107 @@ def test_axisymmetric_poroviscoelastic_bead_relaxes():
     n = r.loading_end
     assert r.apparent_modulus > 0 and 0 < r.force[-1] < r.force[n]
     assert np.all(np.isfinite(r.force)) and r.stats["step_halvings"] == 0
+
+
+def _container_series(sizes, **fields):
+    rows = []
+    for L in sizes:
+        sc = Scene(outer_shape="sphere", tau_ve=math.inf, displacement=1e-3, hold_time=0.0, domain_size=L,
+                   h_bead=0.1, h_far=min(L / 8, 5.0), dt=2e-4, newton_atol=1e-10, **AXI, **fields)
+        rows.append(simulate(sc, compile="fast").apparent_modulus)
+    return sc, np.array(rows)
+
+
+def test_the_sphere_force_converges_like_one_over_L():
+    """Incompressible: (E_A(L) − 3G)·L is constant within 4 % for L = 20 … 160 (measured 1.34, 1.30, 1.32,
+    1.34): E_A − E_A(∞) ∝ 1/L, with E_A(∞) the Stokes–Kelvin 3G, where the planar disc drifts like 1/ln L."""
+    sizes = np.array([20.0, 40.0, 80.0, 160.0])
+    sc, E = _container_series(sizes, tau_pe=math.inf)
+    scaled = (E - 3 * small_strain_moduli(sc)["G"]) * sizes
+    assert np.ptp(scaled) < 0.04 * scaled.mean(), scaled
+
+
+def test_drained_sphere_against_kelvin():
+    """Drained (τ_pe = 1e-6: the pore fluid leaves as the bead moves), compressible skeleton: E_A extrapolated
+    from L = 40, 80, 160 by E_∞ + b/L against Kelvin's rigid sphere, F = 24πGR(1 − ν)U/(5 − 6ν) with G, ν of
+    the energies.  Measured: +1.5 % at h_bead 0.2, +1.1 % at 0.1 (the remainder is the mesh)."""
+    sizes = np.array([40.0, 80.0, 160.0])
+    sc, E = _container_series(sizes, tau_pe=1e-6)
+    (E_inf, _), *_ = np.linalg.lstsq(np.column_stack([np.ones(3), 1 / sizes]), E, rcond=None)
+    m = small_strain_moduli(sc)
+    kelvin = 24 * math.pi * m["G"] * 0.5 * (1 - m["nu"]) / (5 - 6 * m["nu"]) / math.pi  # F / (π a²) per unit U
+    assert E_inf == pytest.approx(kelvin, rel=0.02)
+
+
+def _manufactured(scene, maxh):
+    """One backward-Euler step (Δt/τ_pe = 1) of the finite-strain Darcy system on the meridian square
+    [0, 1]² (the axis r = 0 on the left) with sources from the exact fields through the axisymmetric
+    divergence: (Div P)_r = ∂_r P_rR + ∂_z P_rZ + (P_rR − P_θΘ)/r, (Div P)_z = ∂_r P_zR + ∂_z P_zZ + P_zR/r."""
+    from netgen.geom2d import unit_square
+
+    from ngcyto import BoundarySpec, Prescribed, Problem
+    from ngcyto.darcy import mobility
+    from ngcyto.formulations import mixture_step_energy
+
+    walls, A, r, z = "bottom|right|top|left", 0.02, ngs.x, ngs.y
+    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=maxh))
+    if scene.discretization == "taylor-hood":
+        mesh.Curve(2)
+    # smooth as fields of revolution: u_r odd in r, u_z and p even
+    u_ex = ngs.CF((A * r * (1 - r * r / 2) * ngs.cos(math.pi * z),
+                   0.5 * A * ngs.cos(math.pi * r * r) * ngs.sin(math.pi * z) + A * r * r * z))
+    p_ex = 0.02 * ngs.cos(math.pi * r * r) * ngs.sin(math.pi * z) + 0.01 * z
+    g2 = ngs.CF(tuple(u_ex[i].Diff(c) for i in range(2) for c in (r, z)), dims=(2, 2))
+    F_ex = ngs.Id(3) + ngs.CF((g2[0, 0], g2[0, 1], 0, g2[1, 0], g2[1, 1], 0, 0, 0, u_ex[0] / r), dims=(3, 3))
+    Fv = F_ex.MakeVariable()
+    P = mixture_step_energy(Fv, p_ex, scene).Diff(Fv)
+    f = -ngs.CF((P[0, 0].Diff(r) + P[0, 1].Diff(z) + (P[0, 0] - P[2, 2]) / r,
+                 P[1, 0].Diff(r) + P[1, 1].Diff(z) + P[1, 0] / r))
+    q = mobility(F_ex) * ngs.CF((p_ex.Diff(r), p_ex.Diff(z), 0))
+    g = -(ngs.Det(F_ex) - 1) + (q[0].Diff(r) + q[0] / r + q[1].Diff(z))
+    # the AD tree is slow at every Newton iteration: interpolated once into a discontinuous space, whose points
+    # lie inside the elements (r > 0; order 3: the same errors to four digits as order 5)
+    src = ngs.GridFunction(ngs.L2(mesh, order=3) ** 3)
+    src.Set(ngs.CF((f[0], f[1], g)))
+    s = src.components
+
+    def source(trial, test):
+        return -(s[0] * test["u"][0] + s[1] * test["u"][1]) - s[2] * test["p_pore"]
+
+    bc = BoundarySpec(displacement_dirichlet=(walls, walls), pressure_dirichlet=walls,
+                      prescribed=[Prescribed(0, walls, lambda t: 1.0, u_ex[0]), Prescribed(1, walls, lambda t: 1.0, u_ex[1]),
+                                  Prescribed(0, walls, lambda t: 1.0, p_ex, field="p_pore")])
+    pb = Problem(scene, mesh, bc, extra_residual=source)
+    pb.initialize()
+    pb.advance(0.0, 1.0)
+    w = 2 * math.pi * r  # norms over the body of revolution
+    e, eg = pb.u_cf - u_ex, ngs.grad(pb.unknowns.current["u"]) - g2
+    return (maxh, math.sqrt(ngs.Integrate(w * ngs.InnerProduct(e, e), mesh, order=8)),
+            math.sqrt(ngs.Integrate(w * ngs.InnerProduct(eg, eg), mesh, order=8)),
+            math.sqrt(ngs.Integrate(w * (pb.p_pore_cf - p_ex) ** 2, mesh, order=8)))
+
+
+@pytest.mark.parametrize("disc, meshes, rates", [
+    # measured: 2.46, 2.06, 2.13 (Taylor–Hood); 2.04, 1.00, 2.02 (P1-stabilized) — the planar orders
+    ("taylor-hood", (0.5, 0.25, 0.125), (2.0, 2.0, 2.0)),
+    ("p1-stabilized", (0.25, 0.125, 0.0625), (2.0, 1.0, 2.0)),
+])
+def test_axisymmetric_manufactured_solution_orders(disc, meshes, rates):
+    from conftest import fitted_order
+
+    # network_quadrature 3: the Lebedev rule of degree 3 is the three axes — any energy verifies the
+    # discretization, and this one keeps the differentiated source tree small
+    scene = Scene(discretization=disc, tau_ve=math.inf, tau_pe=1.0, dt=1.0, alpha=1.1, time_integrator="backward-euler",
+                  viscoelastic_arrangement="sls", geometry="axisymmetric", network_quadrature=3)
+    with ngs.TaskManager():
+        rows = [_manufactured(scene, h) for h in meshes]
+    hs = [row[0] for row in rows]
+    for k, name, theory in zip((1, 2, 3), ("u L2", "u H1", "p L2"), rates):
+        observed = fitted_order(hs, [row[k] for row in rows])
+        assert observed > theory - 0.25, f"{disc}: {name} order {observed:.2f} below {theory}"
+
+
+def test_axisymmetric_p1_needs_interior_quadrature_points():
+    assert Scene(geometry="axisymmetric", discretization="p1-stabilized").resolved_quadrature_degree == 4
+    with pytest.raises(ValueError, match="edge midpoints|on the edges"):
+        Scene(geometry="axisymmetric", discretization="p1-stabilized", quadrature_degree=2)
