@@ -242,3 +242,46 @@ def test_axisymmetric_p1_needs_interior_quadrature_points():
     assert Scene(geometry="axisymmetric", discretization="p1-stabilized").resolved_quadrature_degree == 4
     with pytest.raises(ValueError, match="edge midpoints|on the edges"):
         Scene(geometry="axisymmetric", discretization="p1-stabilized", quadrature_degree=2)
+
+
+@pytest.mark.parametrize("ratio, L, h", [(0.1, 40.0, 0.1), (1.0, 20.0, 0.1), (10.0, 20.0, 0.05), (100.0, 20.0, 0.02)])
+def test_brinkman_drag_on_a_sphere_in_a_rigid_porous_medium(ratio, L, h):
+    """Brinkman (1947): a uniform stream U through a rigid porous medium past a fixed sphere of radius R drags it
+    with 6πμRU(1 + R/√k + R²/(3k)); here μ = τ_vis and μ/k = τ_pe, the skeleton held (fixed_skeleton), the stream
+    and its Darcy pressure gradient ∇p = −(μ/k)U e_z imposed on a spherical container, no-slip on the sphere.
+    The drag: the reaction of the w equation on the sphere (the viscous part; the pressure enters the momentum
+    un-integrated) plus ∮ p n.  Measured: 0.61 %, 0.14 %, 0.06 %, 0.14 % for R/√k = 0.1 … 100 (the layer
+    √k = R/ratio resolved by h_bead)."""
+    from geometry import AXIS, BEAD, OUTER, axisymmetric_bead_domain
+
+    from ngcyto import BoundarySpec, Prescribed, Problem
+
+    R, U, tau_vis = 0.5, 1.0, 1.0
+    tau_pe = tau_vis / (R / ratio) ** 2
+    sc = Scene(outer_shape="sphere", tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, dt=1.0,
+               time_integrator="backward-euler", domain_size=L, h_bead=h, h_far=min(2.0, L / 8), hold_time=0.0,
+               geometry="axisymmetric", network_quadrature=3, output_times=())
+    mesh = axisymmetric_bead_domain(L, h, min(2.0, L / 8), "sphere", order=2)
+    walls = f"{BEAD}|{OUTER}|{AXIS}"
+    bc = BoundarySpec(displacement_dirichlet=(walls, walls), fixed_skeleton=True, pressure_dirichlet=OUTER,
+                      velocity_dirichlet=(walls, f"{BEAD}|{OUTER}"),
+                      prescribed=[Prescribed(1, OUTER, lambda t: U, field="w"),
+                                  Prescribed(0, OUTER, lambda t: U, shape=-tau_pe * ngs.y, field="p_pore")])
+    pb = Problem(sc, mesh, bc)
+    pb.initialize()
+    pb.advance(0.0, 1.0)
+    viscous = float(np.dot(pb.residual.reaction, pb.reactions.weights(1, BEAD, 1.0, field="w")))
+    n = ngs.specialcf.normal(2)  # on the sphere: out of the domain, into the sphere
+    pressure = ngs.Integrate(pb.coords.weighted(pb.p_pore_cf * n[1]), mesh, ngs.BND,
+                             definedon=mesh.Boundaries(BEAD), order=6)
+    brinkman = 6 * math.pi * tau_vis * R * U * (1 + ratio + ratio ** 2 / 3)
+    assert (viscous - pressure) / brinkman == pytest.approx(1.0, abs=0.01)
+
+
+def test_axisymmetric_brinkman_bead_pull_approaches_darcy():
+    """The bead pull with Brinkman flow in 3D (w with its hoop term): at τ_vis = 1e-3 E_A is within 1 % of
+    Darcy's (measured +0.51 %) and above it (the viscous stress adds to the drag)."""
+    base = dict(tau_ve=200.0, tau_pe=1.0, domain_size=20.0, h_bead=0.2, h_far=2.0, hold_time=0.0, dt=0.01, **AXI)
+    darcy = simulate(Scene(**base), compile="fast").apparent_modulus
+    brinkman = simulate(Scene(tau_vis=1e-3, **base), compile="fast").apparent_modulus
+    assert 0 < brinkman / darcy - 1 < 0.01
