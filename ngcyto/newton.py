@@ -29,9 +29,10 @@ def fresh_stats() -> dict:
     ``newton_iterations`` counts linearized iterations, ``chord_iterations`` those with a reused
     factorization (``chord_rejections`` of them undone); ``assembly_time`` includes
     ``linearization_time`` (``AssembleLinearization``) and the residual evaluations; ``solve_time`` is
-    factorization + solve; ``predictor_solves`` counts tangent predictors.
+    factorization + solve; ``predictor_solves`` counts tangent predictors; ``round_off_stops`` the solves accepted at
+    the round-off floor (:func:`at_round_off_floor`).
     """
-    return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0,
+    return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0, round_off_stops=0,
                 line_search_cuts=0, step_halvings=0, assembly_time=0.0, linearization_time=0.0, solve_time=0.0)
 
 
@@ -65,6 +66,20 @@ def save_failed_state(directory: str | None, t: float, state: np.ndarray, scene_
     path = os.path.join(directory, f"ngcyto-failed-state-t{t:.6g}.npz")
     np.savez(path, state=state, time=t, scene_toml=scene_toml, **arrays)
     return path
+
+
+#: a residual within this factor of the tolerance that has stopped decreasing is at the round-off floor
+ROUND_OFF_FACTOR = 100.0
+ROUND_OFF_WINDOW = 4
+
+
+def at_round_off_floor(hist: list[float], tol: float) -> bool:
+    """True when the last ``ROUND_OFF_WINDOW`` residuals all lie within ``ROUND_OFF_FACTOR`` × ``tol`` and the
+    newest is no smaller than half the oldest of them: Newton has converged to round-off, which on a large
+    problem can sit just above an absolute tolerance written for a small one (measured: 1.3–1.9e-12 against
+    atol 1e-12 on the axisymmetric bead at L = 100, whose 2πr weights make the residual entries ~πL larger)."""
+    last = hist[-ROUND_OFF_WINDOW:]
+    return len(last) == ROUND_OFF_WINDOW and max(last) <= ROUND_OFF_FACTOR * tol and last[-1] > 0.5 * last[0]
 
 
 @dataclass(frozen=True)
@@ -198,6 +213,9 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
         if not math.isfinite(nrm):
             return False, hist
         if nrm <= tol:
+            return True, hist
+        if at_round_off_floor(hist, tol):
+            stats["round_off_stops"] += 1
             return True, hist
         x_old = x.copy()
         if controls.reuse_jacobian and jacobian.valid:

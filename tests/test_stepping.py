@@ -133,3 +133,15 @@ def test_quadrature_degree_sets_the_rule_and_barely_moves_E_A(discretization, de
     old = simulate(sc.replace(quadrature_degree=2 * default), compile="fast")
     np.testing.assert_allclose(new.force, old.force, rtol=1e-4, atol=1e-9)
     assert new.apparent_modulus == pytest.approx(old.apparent_modulus, rel=1e-4)
+
+
+def test_round_off_floor_is_accepted_but_a_stall_is_not():
+    """A residual that stops decreasing within 100 × the tolerance is at round-off (the axisymmetric bead at
+    L = 100 sat at 1.3–1.9e-12 against atol 1e-12 and failed every hold step of regime I before); one that stalls
+    far above it is a failure and still reported."""
+    from ngcyto.newton import at_round_off_floor
+
+    assert at_round_off_floor([2.4e-12, 1.7e-12, 1.6e-12, 1.4e-12], tol=1e-12)
+    assert not at_round_off_floor([1e-6, 1e-6, 1e-6, 1e-6], tol=1e-12)  # a stall: not round-off
+    assert not at_round_off_floor([1e-9, 1e-10, 1e-11, 2e-12], tol=1e-12)  # still converging fast
+    assert not at_round_off_floor([1.6e-12, 1.5e-12], tol=1e-12)  # too few iterations to tell
