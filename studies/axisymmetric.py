@@ -58,14 +58,14 @@ np.savetxt(OUT / f"{TAG}axisymmetric_domain.csv", np.array(size_rows), delimiter
 # ## The seven baselines: planar (axes network), planar (isotropic network), axisymmetric
 # %%
 rows = []
+BASE_MESH = dict(h_bead=0.2, h_far=2.0, domain_size=20.0) if QUICK else dict(h_bead=0.1, h_far=5.0, domain_size=40.0)
+ISO = dict(network="isotropic", network_quadrature=AXI["network_quadrature"])
 for regime in REGIMES:
     tv, tp = BASELINE_POINTS[regime]
-    common = dict(tau_ve=tv, tau_pe=tp, hold_time=0.2 if QUICK else 1.0, dt=0.02 if QUICK else 0.01,
-                  output_times=(), domain_size=20.0 if QUICK else 100.0, hold_dt_growth=1.3,
-                  viscoelastic_weight="exact-linear", **MESH)
+    common = dict(tau_ve=tv, tau_pe=tp, hold_time=0.2 if QUICK else 1.0, dt=(0.02 if regime != "I" else 1e-3),
+                  output_times=(), hold_dt_growth=1.3, viscoelastic_weight="exact-linear", **BASE_MESH)
     out = dict(regime=regime)
-    for name, extra in (("planar", {}), ("planar-isotropic", dict(network="isotropic", network_quadrature=11)),
-                        ("axisymmetric", AXI)):
+    for name, extra in (("planar", {}), ("planar-isotropic", ISO), ("axisymmetric", AXI)):
         t0 = time.perf_counter()
         r = simulate(Scene(**common, **extra), compile="fast")
         out[f"E_A_{name}"] = r.apparent_modulus
