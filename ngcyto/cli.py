@@ -46,6 +46,8 @@ def _run(args: argparse.Namespace) -> int:
     st = result.stats
     print(f"scene          : {args.scene or 'default (regime V)'}  experiment={scene.experiment} "
           f"tau_ve={scene.tau_ve:g} tau_pe={scene.tau_pe:g}")
+    print(f"geometry       : {scene.geometry}, {scene.resolved_network} network, force = "
+          f"{'total force on the bead' if scene.resolved_bead_force == 'total' else 'F_sk + F_pore (Eqs. 42-43)'}")
     form = scene.resolved_formulation + (" (auto)" if scene.formulation == "auto" else "")
     print(f"discretization : {scene.discretization}, {form} formulation, {st['nelements']} elements, {st['ndof']} DOFs")
     print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']} "
