@@ -108,7 +108,7 @@ class BeadPull(Experiment):
 
     def observe(self, problem, scene, t):
         out = {"bead_displacement": min(t, scene.displacement)}
-        out.update(bead_forces(problem, BEAD, scene.symmetric and scene.geometry == "planar"))
+        out.update(bead_forces(problem, BEAD, scene.symmetric))  # the axisymmetric force scale ignores it
         if scene.resolved_bead_force == "total":  # the paper's split stays in force_skeleton / force_pore
             out["force_split"], out["force"] = out["force"], out["force_reaction"]
         out.update(bead_pressures(problem, BEAD))

@@ -18,13 +18,10 @@ from .kinematics import jacobian, right_cauchy_green
 from .materials import pore_fluid_energy, scene_network_energy
 
 
-def _second_derivative(energy_of_F, F_of_t, d: int) -> float:
-    from netgen.geom2d import unit_square
-
+def _second_derivative(energy_of_F, F_of_t, point) -> float:
     t = ngs.Parameter(0.0)  # Diff with respect to a Parameter: automatic differentiation at t = 0
     psi = energy_of_F(F_of_t(t))
-    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=2.0))
-    return float(psi.Diff(t).Diff(t)(mesh(0.3, 0.3)))
+    return float(psi.Diff(t).Diff(t)(point))
 
 
 def small_strain_moduli(scene, dim: int | None = None) -> dict[str, float]:
@@ -49,9 +46,11 @@ def small_strain_moduli(scene, dim: int | None = None) -> dict[str, float]:
         return ngs.CF(tuple((1 + t) if i == j == 1 else float(i == j) for i in range(d) for j in range(d)),
                       dims=(d, d))
 
-    G = _second_derivative(energy, shear, d)
-    K = _second_derivative(energy, dilation, d)
-    M = _second_derivative(energy, uniaxial, d)
+    from netgen.geom2d import unit_square
+
+    # one point of a one-element mesh (the energies are constant in space); the mesh must outlive the point
+    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=2.0))
+    G, K, M = (_second_derivative(energy, F, mesh(0.3, 0.3)) for F in (shear, dilation, uniaxial))
     nu = (3 * K - 2 * G) / (2 * (3 * K + G)) if d == 3 else (K - G) / (K + G)
     E = 9 * K * G / (3 * K + G) if d == 3 else 4 * K * G / (K + G)
     return dict(G=G, K=K, M=M, nu=nu, E=E, E_incompressible=3 * G)

@@ -192,7 +192,8 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
     """Newton with backtracking on the residual norm; returns (converged, residual history).
 
     Converged when ‖r‖ ≤ max(atol, rtol r_ref) with r_ref = max(‖r_0‖, ``reference``) (the predictor
-    passes the size of the load increment, so a good prediction does not tighten the tolerance).  A full
+    passes the size of the load increment, so a good prediction does not tighten the tolerance), or when the
+    residual has reached its round-off floor just above that (:func:`at_round_off_floor`).  A full
     step is accepted when the residual stays finite and grows less than 2× (Newton on saddle-point problems
     is not monotone); otherwise the step is halved up to 6 times.
 

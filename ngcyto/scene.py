@@ -144,9 +144,11 @@ class Scene:
         if self.quadrature_degree is not None:
             lo, v = self.least_quadrature_degree, self.quadrature_degree
             if not (lo <= v <= 12) or v % 2:
-                why = " (a lower degree cannot carry the history's L2 projection)" if v < 2 * self.displacement_order \
-                    else " (the degree-2 rule has points on the edges, where the hoop term u_r/r is 0/0 on the axis)" \
-                    if v < lo else ""
+                why = ""
+                if v < 2 * self.displacement_order:
+                    why = " (a lower degree cannot carry the history's L2 projection)"
+                elif v < lo:
+                    why = " (the degree-2 rule has points on the edges, where the hoop term u_r/r is 0/0 on the axis)"
                 raise ValueError(f"quadrature_degree={v!r}: allowed even degrees {lo}, {lo + 2}, …, 12 for "
                                  f"discretization={self.discretization!r}{why}")
         if self.geometry == "axisymmetric":

@@ -11,6 +11,7 @@ from .experiments import EXPERIMENTS, Experiment
 from .problem import Problem
 from .result import Result
 from .scene import Scene
+from .settings import field_names
 
 
 def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None, progress: bool = False,
@@ -43,7 +44,8 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     given = {k: v for k, v in (("compile", compile), ("linear_solver", linear_solver),
                                ("jacobian_reuse", jacobian_reuse)) if v is not None}
     if problem is not None:  # the built problem's structural solver settings, unless asked otherwise
-        given = {**{k: getattr(problem.scene, k) for k in ("compile", "linear_solver", "pressure_level")}, **given}
+        built = field_names(execution=True, runtime=False)  # compile, linear_solver, pressure_level
+        given = {**{k: getattr(problem.scene, k) for k in built}, **given}
     if given:
         scene = scene.replace(**given)
     # resolved before the BLAS limit is entered: the PARDISO probe is what loads MKL, and threadpoolctl
