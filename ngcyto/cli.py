@@ -189,7 +189,7 @@ def _fit(args: argparse.Namespace) -> int:
                    stiffness=args.stiffness, surrogate=surrogate, local=not args.no_local,
                    max_simulations=args.max_simulations, geometry_factor=args.geometry_factor,
                    confidence=args.confidence, instrument=instrument or None, bead_path=args.bead_path,
-                   trap_stiffness=args.trap_stiffness, noise=args.noise)
+                   trap_stiffness=args.trap_stiffness, noise=args.noise, geometry=args.geometry)
     if not args.data and not args.manifest:
         print("ngcyto: fit needs a recording (DATA), several, or --manifest", file=sys.stderr)
         return 2
@@ -360,6 +360,9 @@ def main(argv: list[str] | None = None) -> int:
                          "surrogate .nc file")
     ft.add_argument("--no-local", action="store_true", help="surrogate only: no direct simulations (fast, approximate)")
     ft.add_argument("--max-simulations", type=int, default=40, help="budget of direct simulations (default 40)")
+    ft.add_argument("--geometry", choices=("planar", "axisymmetric"),
+                    help="the model fitted: planar (2D disc; c up to the factor g) or axisymmetric (a spherical "
+                         "bead in 3D; c in Pa); default planar")
     ft.add_argument("--geometry-factor", type=float, default=1.0,
                     help="2D-to-3D force factor g in F = pi a^2 c g F* (default 1; unknown to a 2D model)")
     ft.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals (default 0.95)")

@@ -101,8 +101,9 @@ def diagram_summary(ds, log_base: float = 10.0) -> dict:
 
 
 def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str | Path | None = None,
-               log_base: float = 10.0) -> list[Path]:
-    """Figures of the sweep in ``directory``; ``darcy``: a Darcy sweep whose boundaries are overlaid."""
+               log_base: float = 10.0, overlay_label: str = "Darcy boundaries") -> list[Path]:
+    """Figures of the sweep in ``directory``; ``darcy``: another sweep (Darcy, for a Brinkman sweep; the other
+    geometry's) whose boundaries are overlaid, labelled ``overlay_label``."""
     from .plotting import subplots
 
     ds = load_sweep(directory)
@@ -146,7 +147,7 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
     _boundary_lines(ax, b, "white", "--", "boundaries (this sweep)")
     if darcy is not None:
         bd = simplified_boundaries(load_sweep(darcy), log_base=log_base)
-        _boundary_lines(ax, bd, "deepskyblue", ":", "Darcy boundaries")
+        _boundary_lines(ax, bd, "deepskyblue", ":", overlay_label)
         summ["darcy_boundaries"] = bd
     for reg, (x, y) in _region_centres(b, tv, tp).items():
         ax.text(x, y, reg, color="white", ha="center", va="center", fontsize=13, weight="bold", clip_on=True)

@@ -19,12 +19,16 @@ def filament_directions(d: int) -> list[tuple[float, ...]]:
     return [tuple(1.0 if i == j else 0.0 for j in range(d)) for i in range(d)]
 
 
-def _family_stretch(Cbar: ngs.CoefficientFunction, a0: tuple[float, ...]) -> ngs.CoefficientFunction:
-    # a0·C̄a0 written out over the non-zero products only: for the coordinate-axis families it is a
-    # diagonal entry, where a matrix–vector product with a constant CF would carry the zeros through
-    # every dual-number evaluation of the linearization
+def _family_stretch(Cbar: ngs.CoefficientFunction, a0: tuple[float, ...],
+                    torsion_free: bool = False) -> ngs.CoefficientFunction:
+    # a0·C̄a0 written out over the non-zero products only, one per pair {i, j} (C̄ᵢⱼ + C̄ⱼᵢ: both entries, so that a
+    # derivative with respect to a general matrix C stays symmetric): for the coordinate-axis families it is a
+    # diagonal entry, where a matrix–vector product with a constant CF would carry the zeros through every
+    # dual-number evaluation of the linearization.  ``torsion_free``: C̄₁₃ = C̄₂₃ = 0 (axisymmetric kinematics), so
+    # those products are left out as well.
     d = len(a0)
-    i4 = sum(a0[i] * a0[j] * Cbar[i, j] for i in range(d) for j in range(d) if a0[i] * a0[j] != 0)
+    i4 = sum(a0[i] * a0[j] * (Cbar[i, j] if i == j else Cbar[i, j] + Cbar[j, i])
+             for i in range(d) for j in range(i, d) if a0[i] * a0[j] != 0 and not (torsion_free and i != j and j == 2))
     return ngs.sqrt(i4)
 
 
@@ -43,7 +47,7 @@ def network_energy(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d
     return psi - 0.5 * d * (1 - 1.0 / alpha) ** 2
 
 
-def filament_direction_rule(d: int, degree: int) -> tuple[list[tuple[float, ...]], list[float]]:
+def filament_direction_rule(d: int, degree: int, torsion_free: bool = False) -> tuple[list[tuple[float, ...]], list[float]]:
     """Directions uniformly distributed on the unit circle (d = 2) or sphere (d = 3) and their weights, for the
     isotropic network: a rule exact for polynomials (trigonometric on the circle) of ``degree``, one direction of
     each antipodal pair (a and −a are the same filament), weights summing to d — the number of families of the
@@ -53,6 +57,11 @@ def filament_direction_rule(d: int, degree: int) -> tuple[list[tuple[float, ...]
     integrand; two points more than exactness for the degree needs, which brings the stress error at degree 27
     from 1.1e-6 to 1.3e-7).  Sphere: Lebedev's rule of that degree (``scipy.integrate.lebedev_rule``).  The error of the
     stress, measured against a degree-131 rule for stretches up to 1.5: docs/model.md "Isotropic network".
+
+    ``torsion_free`` (sphere only): the rule for a C with C₁₃ = C₂₃ = 0 (the meridian–hoop block structure of a
+    torsion-free axisymmetric deformation, components (r, z, θ)).  Then a and its mirror image (a₁, a₂, −a₃)
+    stretch alike, and Lebedev's rule, symmetric under that mirror, is folded onto one of each mirror pair with
+    the pair's weight: the same sum in about half the directions (exact, not a coarser rule).
     """
     import numpy as np
 
@@ -72,19 +81,33 @@ def filament_direction_rule(d: int, degree: int) -> tuple[list[tuple[float, ...]
         if first > 0:
             keep.append(k)
     w = 2 * w[keep]
-    return [tuple(float(c) for c in x[:, k]) for k in keep], list(3.0 * w / w.sum())
+    directions = [tuple(float(c) for c in x[:, k]) for k in keep]
+    if torsion_free:
+        folded: dict[tuple[float, ...], float] = {}
+        for a, wa in zip(directions, w):
+            # one representative of {±a, ±(a₁, a₂, −a₃)}: third component ≥ 0, first non-zero of the others > 0
+            m = np.array([a[0], a[1], abs(a[2])])
+            if m[np.argmax(np.abs(m[:2]) > 1e-12)] < 0:
+                m[:2] = -m[:2]
+            key = tuple(np.round(m, 12))
+            folded[key] = folded.get(key, 0.0) + float(wa)
+        directions, w = [tuple(float(c) for c in k) for k in folded], np.array(list(folded.values()))
+    return directions, list(3.0 * w / w.sum())
 
 
-def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: int = 27) -> ngs.CoefficientFunction:
+def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: int = 27,
+                             torsion_free: bool = False) -> ngs.CoefficientFunction:
     """The Köry filament energy ½(λ − 1/α)² of Eq. 16 averaged over filament directions distributed uniformly
     on the unit sphere (circle in 2D), weighted to d families (:func:`filament_direction_rule`), minus its
-    reference value: an isotropic network, symmetric about any axis (the axisymmetric bead needs one)."""
+    reference value: an isotropic network, symmetric about any axis (the axisymmetric bead needs one).
+    ``torsion_free``: C has no meridian–hoop coupling (axisymmetric kinematics), so mirror-image directions are
+    merged (the same energy, half the terms)."""
     d = C.dims[0]
     Cbar = isochoric_cauchy_green(C)
-    directions, weights = filament_direction_rule(d, degree)
+    directions, weights = filament_direction_rule(d, degree, torsion_free and d == 3)
     psi = 0
     for a0, w in zip(directions, weights):
-        psi = psi + (0.5 * w) * (_family_stretch(Cbar, a0) - 1.0 / alpha) ** 2
+        psi = psi + (0.5 * w) * (_family_stretch(Cbar, a0, torsion_free and d == 3) - 1.0 / alpha) ** 2
     return psi - 0.5 * sum(weights) * (1 - 1.0 / alpha) ** 2
 
 
@@ -95,8 +118,9 @@ NETWORKS = ("axes", "isotropic")
 def scene_network_energy(C: ngs.CoefficientFunction, scene) -> ngs.CoefficientFunction:
     """Ψ_hyp of the scene's network: the paper's coordinate-axis families (:func:`network_energy`) or the
     isotropic network (:func:`isotropic_network_energy` with ``scene.network_quadrature``)."""
-    if scene.resolved_network == "isotropic":
-        return isotropic_network_energy(C, scene.alpha, scene.network_quadrature)
+    if scene.resolved_network == "isotropic":  # an axisymmetric C has no r–θ or z–θ entries: the folded rule
+        return isotropic_network_energy(C, scene.alpha, scene.network_quadrature,
+                                        torsion_free=scene.geometry == "axisymmetric")
     return network_energy(C, scene.alpha)
 
 

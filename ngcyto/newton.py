@@ -82,6 +82,12 @@ def at_round_off_floor(hist: list[float], tol: float) -> bool:
     return len(last) == ROUND_OFF_WINDOW and max(last) <= ROUND_OFF_FACTOR * tol and last[-1] > 0.5 * last[0]
 
 
+#: once a solve of a run has stopped at the round-off floor, later solves of that run accept a residual below this
+#: factor × the largest residual of that floor's window (the floor is a property of the discrete problem: waiting
+#: ``ROUND_OFF_WINDOW`` iterations at every step to see it again cost the axisymmetric bead 3 linearizations a step)
+FLOOR_MARGIN = 2.0
+
+
 @dataclass(frozen=True)
 class NewtonControls:
     """Tolerances and limits of one Newton solve (the scene's ``newton_*`` fields)."""
@@ -100,6 +106,8 @@ class Residual:
         self.a, self.gf, self.free, self.stats, self.before = a, gf, free, stats, before
         self.vec = gf.vec.CreateVector()
         self.reaction = np.zeros(len(free))
+        # the round-off floor met so far in this run (0 until a solve stops there; :data:`FLOOR_MARGIN`)
+        self.floor = 0.0
 
     def __call__(self) -> float:
         if self.before is not None:
@@ -193,20 +201,21 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
 
     Converged when ‖r‖ ≤ max(atol, rtol r_ref) with r_ref = max(‖r_0‖, ``reference``) (the predictor
     passes the size of the load increment, so a good prediction does not tighten the tolerance), or when the
-    residual has reached its round-off floor just above that (:func:`at_round_off_floor`).  A full
+    residual has reached its round-off floor just above that (:func:`at_round_off_floor`); after such a stop,
+    ``residual.floor`` (the floor met, times :data:`FLOOR_MARGIN`) joins the tolerance of later solves.  A full
     step is accepted when the residual stays finite and grows less than 2× (Newton on saddle-point problems
     is not monotone); otherwise the step is halved up to 6 times.
 
     With ``controls.reuse_jacobian`` an iteration first tries the factorization at hand (the predictor's,
     or the last iteration's, of this step): a chord step costs one solve and one residual instead of a
     linearization, a factorization, a solve and a residual.  It is kept only if it cuts the residual at
-    least ``CHORD_CONTRACTION``-fold; otherwise it is undone and a full Newton iteration follows.  The
+    least ``CHORD_CONTRACTION``-fold or meets the tolerance; otherwise it is undone and a full Newton iteration follows.  The
     converged state meets the same tolerance either way.
     """
     stats, res = residual.stats, residual.vec
     hist: list[float] = [residual()]
     scale = max(hist[0], reference or 0.0)
-    tol = max(controls.atol, controls.rtol * scale)
+    tol = max(controls.atol, controls.rtol * scale, residual.floor)
     du = residual.gf.vec.CreateVector()
     x = residual.gf.vec.FV().NumPy()
     for _ in range(controls.max_iterations):
@@ -217,6 +226,7 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
             return True, hist
         if at_round_off_floor(hist, tol):
             stats["round_off_stops"] += 1
+            residual.floor = max(residual.floor, FLOOR_MARGIN * max(hist[-ROUND_OFF_WINDOW:]))
             return True, hist
         x_old = x.copy()
         if controls.reuse_jacobian and jacobian.valid:
@@ -227,7 +237,7 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
             stats["chord_iterations"] += 1
             x[:] = x_old - du.FV().NumPy()
             new = residual() if np.all(np.isfinite(x)) else math.inf
-            if math.isfinite(new) and new <= nrm / CHORD_CONTRACTION:
+            if math.isfinite(new) and (new <= nrm / CHORD_CONTRACTION or new <= tol):  # contracting, or converged
                 hist.append(new)
                 continue
             # too slow a contraction: back to x_old, and linearize there

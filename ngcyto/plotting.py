@@ -62,7 +62,8 @@ def plot_fit(fit, path: str | Path | None = None):
         ax.axvline(x, color="0.8", lw=0.8)
     ax.set_ylabel(f"force ({rec.force_unit})")
     ax.legend(fontsize=8)
-    ax.set_title("fit (model: 2D; stiffness up to the 2D-to-3D factor)", fontsize=9)
+    ax.set_title("fit (model: axisymmetric 3D sphere; c in Pa)" if fit.geometry == "axisymmetric" else
+                 "fit (model: 2D; stiffness up to the 2D-to-3D factor)", fontsize=9)
     axr.plot(t, (rec.force - fit.model_force) * f, "k.", ms=2)
     axr.axhline(0, color="0.6", lw=0.8)
     axr.set_xlabel("time (s)")

@@ -260,6 +260,7 @@ class Problem:
         self.jacobian.valid = False
         self.gf.vec[:] = 0
         self.residual.reaction = np.zeros(self.ndof)  # reactions of the unloaded reference state
+        self.residual.floor = 0.0  # a run does not inherit the previous run's round-off floor (same numbers each run)
         self.gf_old.vec[:] = 0
         if self.has_history:
             self.history.initialize(self.p_decay.Get(), self.p_wtheta.Get())

@@ -24,7 +24,7 @@ from typing import Any
 from .settings import (EXPERIMENTS, FIELDS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings, Numerics,
                        Protocol, Scales, Solver, TimeStepping, field_names, meta)
 
-__all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "PAPER_SETTING", "LEGACY_DEFAULTS", "EXPERIMENTS", "FORMULATIONS",
+__all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "AXISYMMETRIC_QUALITY_PRESETS", "PAPER_SETTING", "LEGACY_DEFAULTS", "EXPERIMENTS", "FORMULATIONS",
            "load_scene", "builtin_scenes", "structure_key", "Material", "Flow", "Protocol", "MeshSettings",
            "Numerics", "TimeStepping", "Solver", "Scales", "toml_tables"]
 
@@ -51,6 +51,19 @@ REDUCED_QUALITY_PRESETS: dict[str, dict[str, Any]] = {
                      viscoelastic_weight="exact-linear"),
     "publication": dict(h_bead=0.0125, h_far=2.5, layer_refinement=0.1, dt="adaptive", dt_tolerance=3e-4,
                         viscoelastic_weight="exact-linear"),
+}
+#: The presets of an axisymmetric scene (the five-field system, the isotropic network).  The sphere's E_A converges
+#: on far coarser meshes than the planar disc's (no ln L far field): against its own h/4 reference the h_bead 0.1
+#: mesh is within 0.03 % on II–VII, and the direction quadrature of degree 15 moves E_A by < 5e-10 relative
+#: against 27 (small strains) at a third of the directions (``python studies/bench_axisymmetric.py``,
+#: docs/performance.md "The axisymmetric bead").
+AXISYMMETRIC_QUALITY_PRESETS: dict[str, dict[str, Any]] = {
+    "draft": dict(formulation="auto", h_bead=0.2, h_far=10.0, dt="adaptive", dt_tolerance=3e-3,
+                  viscoelastic_weight="exact-linear", network_quadrature=11),
+    "standard": dict(formulation="auto", h_bead=0.1, h_far=10.0, layer_refinement=0.1, dt="adaptive",
+                     dt_tolerance=1e-3, viscoelastic_weight="exact-linear", network_quadrature=15),
+    "publication": dict(formulation="auto", h_bead=0.05, h_far=10.0, layer_refinement=0.1, dt="adaptive",
+                        dt_tolerance=3e-4, viscoelastic_weight="exact-linear", network_quadrature=27),
 }
 #: The defaults of ngcyto 0.2 (the reduced form on the plain-graded h_bead 0.05 mesh, Eq. 41 steps, the paper's
 #: Maxwell weight): up to 4.8 % off the converged E_A on the baselines (docs/performance.md "The default scene").
@@ -306,8 +319,9 @@ class Scene:
     def preset(cls, quality: str, **fields_: Any) -> "Scene":
         """A scene at a quality preset (``"draft"``, ``"standard"``, ``"publication"``) or the paper's own
         discretization (``"paper"``, :data:`PAPER_SETTING`); explicit ``fields_`` override the preset.  A
-        quality preset is :data:`QUALITY_PRESETS` where the scene resolves to a formulation with the volume
-        change as an unknown, else :data:`REDUCED_QUALITY_PRESETS` (the reduced form needs a finer mesh)."""
+        quality preset is :data:`QUALITY_PRESETS` (:data:`AXISYMMETRIC_QUALITY_PRESETS` in an axisymmetric
+        scene) where the scene resolves to a formulation with the volume change as an unknown, else
+        :data:`REDUCED_QUALITY_PRESETS` (the reduced form needs a finer mesh)."""
         if quality == "paper":
             scene = cls(**{**PAPER_SETTING, "formulation": "reduced", **fields_})
             if scene.has_darcy_flow and "formulation" not in fields_:
@@ -316,6 +330,8 @@ class Scene:
         if quality not in QUALITY_PRESETS:
             raise ValueError(f"quality={quality!r}: allowed values {tuple(QUALITY_PRESETS) + ('paper',)}")
         scene = cls(**{**QUALITY_PRESETS[quality], **fields_})
+        if scene.geometry == "axisymmetric":
+            scene = cls(**{**AXISYMMETRIC_QUALITY_PRESETS[quality], **fields_})
         if scene.resolved_formulation == "reduced":
             scene = cls(**{**REDUCED_QUALITY_PRESETS[quality], **fields_})
         return scene

@@ -7,9 +7,11 @@ others (α, θ_ve) linearly; along each axis the interpolation is monotone piece
 so a sigmoidal transition between regimes is not overshot.  In time, curves are resampled with
 PCHIP as well (the graded hold has long late steps).
 
-``ngcyto`` ships ``surrogates/default.nc``: 16 × 16 points over τ_ve, τ_pe ∈ [1e-4, 5e3] (Darcy,
-default mesh and material) for the paper's ramp Δx* = 0.1 and a hold of 2.0 — built by
-``ngcyto sweep studies/sweeps/fit-surrogate.toml --out DIR`` and ``python -m ngcyto.surrogate pack DIR OUT``.
+``ngcyto`` ships two, each 16 × 16 points over τ_ve, τ_pe ∈ [1e-4, 5e3] (Darcy, the paper's material) for
+the paper's ramp Δx* = 0.1 and a hold of 2.0: ``surrogates/default.nc`` (planar; built by
+``ngcyto sweep studies/sweeps/fit-surrogate.toml --out DIR`` and ``python -m ngcyto.surrogate pack DIR OUT``)
+and ``surrogates/axisymmetric.nc`` (the spherical bead; ``studies/sweeps/fit-surrogate-axisymmetric.toml``, packed
+the same way).
 Other protocols get their own surrogate on first use (:func:`surrogate_for`), cached under
 ``$NGCYTO_CACHE`` (default ``~/.cache/ngcyto``).
 """
@@ -196,14 +198,21 @@ class Surrogate:
 
 
 # ---------------------------------------------------------------------------- default / on first use
-def default_path() -> Path:
+#: the shipped surrogate of each geometry (``ngcyto/surrogates/``; how each was built: the module docstring)
+SHIPPED = {"planar": "default.nc", "axisymmetric": "axisymmetric.nc"}
+
+
+def default_path(geometry: str = "planar") -> Path:
+    """The shipped surrogate of ``geometry`` (:data:`SHIPPED`)."""
     from importlib import resources
 
-    return Path(str(resources.files("ngcyto") / "surrogates" / "default.nc"))
+    if geometry not in SHIPPED:
+        raise ValueError(f"geometry={geometry!r}: the shipped surrogates are for {tuple(SHIPPED)}")
+    return Path(str(resources.files("ngcyto") / "surrogates" / SHIPPED[geometry]))
 
 
-def default_surrogate() -> Surrogate:
-    return Surrogate.load(default_path())
+def default_surrogate(geometry: str = "planar") -> Surrogate:
+    return Surrogate.load(default_path(geometry))
 
 
 def cache_dir() -> Path:
@@ -223,7 +232,7 @@ def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: i
     """A surrogate for ``base``'s protocol: the shipped default (``default``, loaded if not given) if it
     covers it, else one from the cache, else built now (an n × n sweep with a progress bar) and cached."""
     try:
-        default = default or default_surrogate()
+        default = default or default_surrogate(base.geometry)
         if default.covers(base.displacement, base.hold_time) and same_model(default.base, base):
             return default
     except ValueError:

@@ -1,33 +1,102 @@
-"""Cost of the axisymmetric bead beside the planar one, side by side in one process (issue 20 item 8).
+"""Benchmark (issue 20 item 8): what an axisymmetric run costs beside a planar one at the same E_A accuracy.
 
-Regime V (τ_ve = τ_pe = 1) on the same mesh settings: the planar scene (axes network), the planar scene with the
-isotropic network (degree 27), and the axisymmetric scene at network_quadrature 11 and 27.  Prints DOFs, steps,
-Newton iterations, wall time, E_A and the wall-time ratios to the planar run (forms compiled with "fast"; the
-compilation is inside the wall time of each first run, so each scene runs twice and the second is reported).
+For each geometry — planar (the paper's axes network) and axisymmetric (the isotropic network) — the seven Fig. 5
+baselines run at a ladder of settings and at that geometry's own h/4 reference (the "standard" preset's mesh at a
+quarter of its h_bead and h_far, a sixteenth of its step tolerance — second order in Δt: ≈ Δt/4 — and no hold:
+E_A, Eq. 45, is a property of the loading phase).  Every point is a run of the sweep machinery (content-addressed
+store ``studies/out/bench-axisymmetric/``, resumable), two worker processes with one NGSolve thread each, so the
+wall times of both geometries are measured side by side in one run.  Prints, per setting, the largest |E_A error|
+over II–VII against its own geometry's reference (I: E_A ≈ 0, a relative error compares round-off) and the
+wall time of the seven runs (the paper's hold, 1.0); then the cost ratio axisymmetric / planar of the settings
+that reach the same accuracy.
 
-Run: ``python studies/bench_axisymmetric.py [--h-bead 0.1]``.
+    python studies/bench_axisymmetric.py [--quick]
 """
+import json
 import sys
-import time
 
-from ngcyto import Scene, simulate
+import numpy as np
 
-H = float(sys.argv[sys.argv.index("--h-bead") + 1]) if "--h-bead" in sys.argv else 0.1
-base = dict(tau_ve=1.0, tau_pe=1.0, domain_size=20.0, h_bead=H, h_far=2.0, hold_time=0.5, dt=0.01,
-            hold_dt_growth=1.3, viscoelastic_weight="exact-linear", output_times=())
-cases = {"planar (axes)": {}, "planar (isotropic 27)": dict(network="isotropic", network_quadrature=27),
-         "axisymmetric (isotropic 11)": dict(geometry="axisymmetric", network_quadrature=11),
-         "axisymmetric (isotropic 27)": dict(geometry="axisymmetric", network_quadrature=27)}
-rows = {}
-for name, extra in cases.items():
-    scene = Scene(**base, **extra)
-    simulate(scene, compile="fast")  # warm-up: meshing and compilation
-    t0 = time.perf_counter()
-    r = simulate(scene, compile="fast")
-    rows[name] = (r.stats["ndof"], r.stats["nsteps"], r.stats["newton_iterations"], time.perf_counter() - t0,
-                  r.apparent_modulus)
-ref = rows["planar (axes)"][3]
-print(f"regime V, h_bead {H}, L 20, hold 0.5; second run of each (compiled)")
-print(f"{'scene':30s} {'DOFs':>6s} {'steps':>5s} {'Newton':>6s} {'wall s':>7s} {'ratio':>6s} {'E_A':>9s}")
-for name, (ndof, nsteps, its, wall, E) in rows.items():
-    print(f"{name:30s} {ndof:6d} {nsteps:5d} {its:6d} {wall:7.2f} {wall / ref:6.2f} {E:9.5f}")
+from ngcyto import Scene
+from ngcyto.analysis import BASELINE_POINTS
+from ngcyto.scene import AXISYMMETRIC_QUALITY_PRESETS, QUALITY_PRESETS
+from ngcyto.sweeps import point_key, run_scenes
+
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
+from _headline import output_folder  # noqa: E402
+
+QUICK = "--quick" in sys.argv
+OUT = output_folder(None)
+TAG = "quick-" if QUICK else ""
+
+std = QUALITY_PRESETS["standard"]
+AXI = AXISYMMETRIC_QUALITY_PRESETS
+LADDER = {
+    "planar": {name: dict(p) for name, p in QUALITY_PRESETS.items()},
+    "axisymmetric": {**{name: dict(p) for name, p in AXI.items()},
+                     "h0.3-q11": dict(AXI["draft"], h_bead=0.3),
+                     "planar-standard": dict(std)},
+}
+GEOMETRY = {"planar": dict(geometry="planar"), "axisymmetric": dict(geometry="axisymmetric")}
+reference = dict(std, h_bead=std["h_bead"] / 4, h_far=std["h_far"] / 4, dt_tolerance=std["dt_tolerance"] / 16,
+                 hold_time=0.0)
+REGIMES = dict(BASELINE_POINTS)
+base = dict(hold_time=1.0, output_times=())
+if QUICK:
+    REGIMES = {k: REGIMES[k] for k in ("II", "VI")}
+    base.update(domain_size=20.0)
+    LADDER = {g: {k: dict(v, h_bead=0.4, h_far=5.0) for k, v in lad.items() if k in ("draft", "standard")}
+              for g, lad in LADDER.items()}
+    reference.update(h_bead=0.2, h_far=2.5)
+
+points = []
+for geo, ladder in LADDER.items():
+    for name, setting in {**ladder, "reference": reference}.items():
+        for regime, (tv, tp) in REGIMES.items():
+            points.append((geo, name, regime, Scene(**{**base, **setting, **GEOMETRY[geo]}, tau_ve=tv, tau_pe=tp)))
+names = {point_key(s): (g, n, r) for g, n, r, s in points}
+
+
+def report(rec: dict) -> None:
+    g, n, r = names[rec["key"]]
+    print(f"{g:<13} {n:<20} {r:<4} {rec['status']} {rec.get('wall_time', 0):7.1f} s {rec.get('error', '')}",
+          flush=True)
+
+
+if __name__ == "__main__":
+    # the references first (the most expensive), so that the two workers finish together
+    # (the references in a store of their own: the ladder's store can be deleted to time it again, side by side)
+    todo = sorted(points, key=lambda p: (p[1] != "reference", p[3].h_bead))
+    stores = {}
+    for part, selected in (("references", [p for p in todo if p[1] == "reference"]),
+                           ("ladder", [p for p in todo if p[1] != "reference"])):
+        stores[part] = run_scenes([p[3] for p in selected], OUT / f"{TAG}bench-axisymmetric-{part}", workers=2,
+                                  threads=1, compile="fast", report=report)
+    E, wall = {}, {}
+    for g, n, r, s in points:
+        key = point_key(s)
+        store = stores["references" if n == "reference" else "ladder"]
+        if store.is_done(key):
+            rec = store.read(key)
+            E[g, n, r], wall[g, n, r] = rec["apparent_modulus"], rec["wall_time"]
+    summary = {}
+    print(f"\n{'geometry':<13} {'setting':<20} {'max |err| % II-VII':>18} {'wall s (7 runs)':>16}  per-regime error %")
+    for geo, ladder in LADDER.items():
+        for name in ladder:
+            graded = [r for r in REGIMES if r != "I"]
+            if not all((geo, name, r) in E and (geo, "reference", r) in E for r in REGIMES):
+                print(f"{geo:<13} {name:<20} (not all runs done)")
+                continue
+            err = {r: 100 * (E[geo, name, r] / E[geo, "reference", r] - 1) for r in REGIMES}
+            worst = max(abs(err[r]) for r in graded)
+            total = sum(wall[geo, name, r] for r in REGIMES)
+            summary[f"{geo}/{name}"] = dict(max_error=worst, wall=total, errors=err,
+                                            E_A={r: E[geo, name, r] for r in REGIMES})
+            print(f"{geo:<13} {name:<20} {worst:>18.2f} {total:>16.1f}  "
+                  + ", ".join(f"{r} {e:+.2f}" for r, e in err.items()))
+    if "planar/standard" in summary and "axisymmetric/standard" in summary:
+        ratio = summary["axisymmetric/standard"]["wall"] / summary["planar/standard"]["wall"]
+        print(f"\naxisymmetric 'standard' / planar 'standard' wall time: {ratio:.2f} "
+              f"(max |E_A error| {summary['axisymmetric/standard']['max_error']:.2f} % vs "
+              f"{summary['planar/standard']['max_error']:.2f} %)")
+    (OUT / f"{TAG}bench-axisymmetric.json").write_text(json.dumps(summary, indent=2, default=float))

@@ -79,6 +79,29 @@ def test_direction_quadrature_error_of_the_stress_is_below_1e_6(d, degree):
     assert np.allclose(S, dev, rtol=1e-10, atol=1e-12)
 
 
+@pytest.mark.parametrize("degree", [11, 27])
+def test_the_torsion_free_fold_keeps_the_energy_of_an_axisymmetric_c_in_half_the_directions(degree):
+    """The folded rule merges mirror images (a1, a2, ±a3): the same energy and stress for C13 = C23 = 0 (NGSolve,
+    differentiated), not for a C that couples the hoop direction (so the test can tell the rules apart)."""
+    mesh = ngs.Mesh(ngs.unit_square.GenerateMesh(maxh=2.0))
+    full, folded = filament_direction_rule(3, degree), filament_direction_rule(3, degree, torsion_free=True)
+    assert len(folded[0]) <= 0.6 * len(full[0]) and abs(sum(folded[1]) - 3) < 1e-12
+    rng = np.random.default_rng(7)
+    M = np.eye(2) + 0.3 * rng.normal(size=(2, 2))
+    C = np.zeros((3, 3))
+    C[:2, :2], C[2, 2] = M.T @ M, 1.4
+
+    def stress(Cm, torsion_free):
+        S = second_piola_kirchhoff(lambda Cv: isotropic_network_energy(Cv, 1.012, degree, torsion_free),
+                                   ngs.CF(tuple(Cm.ravel()), dims=(3, 3)))
+        return np.array(S(mesh(0.3, 0.3))).reshape(3, 3)
+
+    assert np.allclose(stress(C, True), stress(C, False), rtol=1e-12, atol=1e-13)
+    coupled = C.copy()
+    coupled[0, 2] = coupled[2, 0] = 0.2
+    assert not np.allclose(stress(coupled, True), stress(coupled, False), rtol=1e-6, atol=1e-8)
+
+
 def test_isotropic_network_is_rotation_invariant_and_the_axes_network_is_not():
     mesh = ngs.Mesh(ngs.unit_square.GenerateMesh(maxh=2.0))
     C = _stretches(3, 1, seed=5)[0]

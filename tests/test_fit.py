@@ -470,3 +470,68 @@ def test_correlated_noise_widens_the_intervals(tiny_surrogate):
         assert w["high"] - w["low"] > 1.5 * (n["high"] - n["low"]), (name, w, n)
     assert "widened for correlated residuals" in wide.table()
     assert any("residuals are correlated" in w for w in narrow.warnings)
+
+
+# ---------------------------------------------------------------------------- the spherical bead (issue 20 item 7)
+TINY_AXI = dict(TINY, geometry="axisymmetric", network_quadrature=11, domain_size=10.0, h_bead=0.3, h_far=2.5)
+
+
+def test_fit_geometry_is_checked_before_any_work(tiny_surrogate):
+    rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), diameter=D, speed=V, distance=0.1 * D)
+    with pytest.raises(FitError, match="geometry='spherical': allowed"):
+        fit(rec, geometry="spherical")
+    with pytest.raises(FitError, match="geometry_factor=2.0: the axisymmetric model's force is a sphere's"):
+        fit(rec, geometry="axisymmetric", geometry_factor=2.0)
+    with pytest.raises(FitError, match="but the surrogate given is 'planar'"):
+        fit(rec, geometry="axisymmetric", surrogate=tiny_surrogate)
+    with pytest.raises(FitError, match="is 'planar', the fit 'axisymmetric'"):
+        fit(rec, geometry="axisymmetric", surrogate=tiny_surrogate.source)
+
+
+@pytest.mark.parametrize("geometry", ["planar", "axisymmetric"])
+def test_each_geometry_ships_a_surrogate_that_reproduces_a_direct_simulation(geometry):
+    """The shipped surrogate of each geometry is of that geometry and holds the force of its own base scene: one
+    node recomputed here (the packing and the model agree to the solver's tolerance)."""
+    from ngcyto.surrogate import default_surrogate
+
+    s = default_surrogate(geometry)
+    assert s.base.geometry == geometry and s.covers(0.1, 2.0)
+    i, j = 9, 6  # τ_ve ≈ 3.5, τ_pe ≈ 0.1: a point inside the diagram, both relaxations under way
+    scene = s.base.replace(tau_ve=float(s.axes["tau_ve"][i]), tau_pe=float(s.axes["tau_pe"][j]))
+    r = simulate(scene, compile="fast")
+    stored = s.curves["force"][i, j]
+    assert np.allclose(PchipInterpolator(r.time, r.force)(s.time), stored, rtol=1e-6, atol=1e-6 * stored.max())
+    assert r.apparent_modulus == pytest.approx(s.apparent_modulus[i, j], rel=1e-6)
+
+
+@pytest.mark.slow
+def test_axisymmetric_fit_recovers_si_truth_with_c_in_pascals(tmp_path_factory, tmp_path):
+    """The spherical-bead fit from SI truth (a 1 µm bead at 0.5 µm/s, 100 nm, t_ve 0.6 s, c 100 Pa, k for τ_pe = 3):
+    the recording is the axisymmetric model's force in newtons, F = π a² c F* with no geometry factor, and the fit
+    returns t_ve, k and c in SI; the report and fit.json name the geometry."""
+    root = tmp_path_factory.mktemp("axi-surrogate")
+    definition = Sweep(base=Scene(**TINY_AXI), axes=(Axis.parse("tau_ve", {"log": [1e-2, 1e2], "n": 5}),
+                                                     Axis.parse("tau_pe", {"log": [1e-2, 1e2], "n": 5})),
+                       compile="fast")
+    sweep(definition, root / "store", workers=2, progress=False)
+    sur = Surrogate.from_sweep(root / "store")
+    a, v, travel, t_ve, c = 1e-6, 0.5e-6, 1e-7, 0.6, 100.0
+    k = v * a / (c * 3.0)
+    groups = nondimensional_parameters(diameter=a, speed=v, stiffness=c, t_ve=t_ve, k=k)
+    r = simulate(Scene(**TINY_AXI).replace(**groups))
+    t_star = np.linspace(-0.05, 0.1 + TINY_AXI["hold_time"], 200)
+    F = np.where(t_star > 0, PchipInterpolator(r.time, r.force)(np.clip(t_star, 0, r.time[-1])), 0.0)
+    F = F * math.pi * a ** 2 * c
+    F = F + np.random.default_rng(11).normal(0, 0.01 * F.max(), F.size)
+    csv = write_recording(tmp_path / "si.csv", t_star * a / v, F * 1e12, "pN")
+    res = fit(csv, diameter="1 um", speed="0.5 um/s", distance="100 nm", surrogate=sur, workers=2, lumped=False,
+              geometry="axisymmetric")
+    assert res.geometry == "axisymmetric" and res.scene.geometry_factor == 1.0
+    dim = res.dimensional
+    assert dim["t_ve"] == pytest.approx(t_ve, rel=0.1)
+    assert dim["k"] == pytest.approx(k, rel=0.15)
+    assert dim["c"] == pytest.approx(c, rel=0.05)
+    assert "axisymmetric 3D" in res.table() and "no geometry factor" in res.table()
+    written = res.save(tmp_path / "fit")
+    report = json.loads(written["fit.json"].read_text())
+    assert report["geometry"] == "axisymmetric" and "2D-to-3D" not in report["note"]

@@ -145,3 +145,26 @@ def test_round_off_floor_is_accepted_but_a_stall_is_not():
     assert not at_round_off_floor([1e-6, 1e-6, 1e-6, 1e-6], tol=1e-12)  # a stall: not round-off
     assert not at_round_off_floor([1e-9, 1e-10, 1e-11, 2e-12], tol=1e-12)  # still converging fast
     assert not at_round_off_floor([1.6e-12, 1.5e-12], tol=1e-12)  # too few iterations to tell
+
+
+def test_a_run_remembers_its_round_off_floor(monkeypatch):
+    """The axisymmetric bead at L = 100 (residual floor ~3e-12 above atol 1e-12): once a solve has stopped at the
+    floor, later steps accept a residual below twice it instead of spending three more linearizations to see it
+    again — the same E_A (both runs meet the floor) with far fewer Newton iterations; and a second run of the same
+    Problem starts without the floor, so it repeats the first run's numbers."""
+    import ngcyto.newton
+    from ngcyto.experiments import EXPERIMENTS
+    from ngcyto.problem import Problem
+
+    scene = Scene(geometry="axisymmetric", network_quadrature=11, h_bead=0.3, h_far=10.0, hold_time=0.1,
+                  output_times=(), compile="fast")
+    exp = EXPERIMENTS[scene.experiment]
+    pb = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene))
+    fast = simulate(scene, problem=pb)
+    again = simulate(scene, problem=pb)
+    monkeypatch.setattr(ngcyto.newton, "FLOOR_MARGIN", 0.0)  # forget the floor: every solve waits to meet it
+    slow = simulate(scene, problem=pb)
+    assert fast.stats["round_off_stops"] >= 1
+    assert fast.stats["newton_iterations"] <= 0.5 * slow.stats["newton_iterations"], (fast.stats, slow.stats)
+    assert fast.apparent_modulus == pytest.approx(slow.apparent_modulus, rel=1e-8)
+    assert again.apparent_modulus == fast.apparent_modulus and np.array_equal(again.force, fast.force)

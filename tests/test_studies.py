@@ -18,7 +18,7 @@ def test_every_study_is_registered():
                             "domain_size.py", "getting_started.py", "fit_correlated_noise.py",
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
-                            "mesh_convergence.py", "quadrature.py"}
+                            "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py"}
 
 
 def _increasing(xs):
@@ -123,6 +123,14 @@ def check_regime_diagram(h):
     # point converged and that regime V's baseline lies in region V
     assert all(n == 0 for n in h["failed"].values()), h
     assert h["baseline_regions"]["darcy"]["V"] == "V", h
+
+
+def check_regime_diagram_3d(h):
+    # every point of both quick 5 × 5 sweeps converged, and the sphere's E_A exceeds the disc's everywhere (the
+    # disc's carries the ln L far field: 3× to 15× on the baselines, docs/performance.md "The axisymmetric bead")
+    assert h["failed"] == {"axisymmetric": 0, "planar": 0}, h
+    assert h["E_A_ratio_range"][0] > 1.5, h
+    assert h["baseline_regions_3d"]["V"] == "V", h
 
 
 def _as_notebook(script: str, folder: Path) -> Path:

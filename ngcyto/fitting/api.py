@@ -32,7 +32,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         local: bool = True, max_simulations: int = 40, geometry_factor: float = 1.0, confidence: float = 0.95,
         lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "fast",
         workers: int | None = None, progress: bool = False, instrument: dict[str, Any] | None = None,
-        bead_path: str = "auto", trap_stiffness=None, noise: str = "auto") -> FitResult:
+        bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None) -> FitResult:
     """Fit the model to a force-relaxation recording (see :mod:`ngcyto.fitting` for the method).
 
     data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
@@ -51,7 +51,11 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         (seconds instead of a minute; the estimate then carries the surrogate's interpolation error).
     workers : processes for the direct simulations (default: one per free timescale, at most one per
         core; each runs one NGSolve thread, which is faster than threads at this problem size).
-    geometry_factor : g in F = π a² c g F* (2D-to-3D; unknown to a 2D model, 1 by default).
+    geometry : the model fitted: ``"planar"`` (the paper's 2D disc: c only up to the geometry factor g) or
+        ``"axisymmetric"`` (a spherical bead in 3D: c in pascals, g = 1); default :data:`DEFAULT_GEOMETRY`, or the
+        geometry of ``base`` / of a given surrogate.  Each has its shipped surrogate (:data:`ngcyto.surrogate.SHIPPED`).
+    geometry_factor : g in F = π a² c g F* (2D-to-3D; unknown to a 2D model, 1 by default; must be 1 with the
+        axisymmetric geometry, whose force is a sphere's).
     bead_path : the bead's prescribed motion in the direct simulations: ``"measured"`` (the recording's
         displacement record as a ``loading = "trace"`` path; the report then compares the fit with the ideal
         ramp at the same parameters), ``"ideal"`` (the constant-speed ramp and hold), ``"auto"`` (measured
@@ -79,6 +83,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
                              displacement_unit=displacement_unit, trap_stiffness=trap_stiffness)
     if isinstance(data, Recording) and (diameter is not None or radius is not None):
         raise FitError("the bead size is given twice: the Recording carries its diameter; drop diameter/radius")
+    geometry = _resolve_geometry(geometry, base, surrogate, geometry_factor)
     rec, checks = oriented(rec)  # guardrails: the sign convention, the ramp start (fitting.guardrails)
     checks += ramp_start_warnings(rec)
     free, fixed, fixed_scale, area = _check_request(rec, free, fixed, stiffness, confidence, geometry_factor,
@@ -95,7 +100,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     if bead_path == "measured" and rec.displacement is None:
         raise FitError("bead_path='measured' needs a displacement record (a displacement column or a position "
                        "channel)")
-    sur, fit_base = _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress)
+    sur, fit_base = _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress, geometry)
     if bead_path != "ideal" and rec.displacement is not None:
         try:
             fit_base = fit_base.replace(loading="trace", trace=rec.nondimensional_path(),
@@ -204,7 +209,29 @@ def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max
     return free, fixed, fixed_scale, area
 
 
-def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress):
+#: the geometry ``ngcyto fit`` uses unless told (``geometry=``, ``--geometry``)
+DEFAULT_GEOMETRY = "planar"
+GEOMETRIES = ("planar", "axisymmetric")
+
+
+def _resolve_geometry(geometry, base, surrogate, geometry_factor) -> str:
+    """The geometry fitted: the one asked for, else that of ``base`` or of a given surrogate, else the default;
+    a base or surrogate of another geometry, or g ≠ 1 in 3D, is refused."""
+    if geometry is not None and geometry not in GEOMETRIES:
+        raise FitError(f"geometry={geometry!r}: allowed {GEOMETRIES}")
+    implied = base.geometry if base is not None else surrogate.base.geometry if isinstance(surrogate, Surrogate) \
+        else None
+    if geometry is not None and implied is not None and implied != geometry:
+        raise FitError(f"geometry={geometry!r} but the {'base scene' if base is not None else 'surrogate'} given is "
+                       f"{implied!r}: drop one or make them agree")
+    geometry = geometry or implied or DEFAULT_GEOMETRY
+    if geometry == "axisymmetric" and geometry_factor != 1.0:
+        raise FitError(f"geometry_factor={geometry_factor!r}: the axisymmetric model's force is a sphere's, in "
+                       "newtons, with no 2D-to-3D factor; it must be 1")
+    return geometry
+
+
+def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress, geometry="planar"):
     """The surrogate of the global stage (or None) and the scene the fit varies."""
     dx, hold = rec.nondimensional_displacement, rec.nondimensional_hold
     sur = None
@@ -212,10 +239,13 @@ def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress):
         sur = surrogate
     elif isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
         sur = Surrogate.load(surrogate)
+        if sur.base.geometry != geometry:
+            raise FitError(f"surrogate {str(surrogate)!r} is {sur.base.geometry!r}, the fit {geometry!r}: pass "
+                           f"geometry={sur.base.geometry!r} or another surrogate")
     elif surrogate == "default":
-        sur = default_surrogate()
+        sur = default_surrogate(geometry)
     # the shipped surrogate, loaded once: the default base and the first candidate of "auto"
-    shipped = default_surrogate() if sur is None and (base is None or surrogate == "auto") else None
+    shipped = default_surrogate(geometry) if sur is None and (base is None or surrogate == "auto") else None
     proto_base = base or (sur.base if sur is not None else shipped.base)
     try:
         proto_base = proto_base.replace(displacement=dx, hold_time=hold, output_times=(), **fixed)

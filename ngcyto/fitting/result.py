@@ -53,6 +53,26 @@ class FitResult:
     noise_model: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def geometry(self) -> str:
+        """The geometry of the fitted model: ``"planar"`` or ``"axisymmetric"``."""
+        return self.scene.geometry
+
+    @property
+    def model_description(self) -> str:
+        return ("axisymmetric 3D (a spherical bead)" if self.geometry == "axisymmetric"
+                else "planar 2D (a disc, per unit depth)")
+
+    @property
+    def geometry_note(self) -> str:
+        """What the geometry means for the numbers: said in every report."""
+        if self.geometry == "axisymmetric":
+            return ("the model is a spherical bead in 3D (axisymmetric): c, k, mu and E_A are in physical units "
+                    "with no geometry factor (force = pi a^2 c F*, docs/model.md \"Forces in three dimensions\").")
+        return ("the model is 2D; t_ve and the curve shape are quantitative, the stiffness c (and k, mu, E_A, which "
+                f"use it) only up to the 2D-to-3D geometry factor g = {self.geometry_factor:g} (paper Section 6.1; "
+                "fit with geometry='axisymmetric' for a sphere).")
+
+    @property
     def information_criteria(self) -> dict[str, float]:
         from ..lumped import information_criteria
 
@@ -63,7 +83,7 @@ class FitResult:
         ureg = units()
         fu = self.recording.force_unit
         lines = [f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
-                 f"model: 2D poroviscoelastic bead pull, free {', '.join(self.free)}; "
+                 f"model: {self.model_description} poroviscoelastic bead pull, free {', '.join(self.free)}; "
                  f"{self.simulations} direct simulations; RSS-based noise σ = "
                  f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}",
                  f"units: lengths on the bead diameter a = {ureg.Quantity(self.recording.diameter, 'm').to_compact():~.4g}, "
@@ -122,9 +142,7 @@ class FitResult:
         for name, k, rss, aic, bic in entries:
             lines.append(f"{name:<22}{k:>3}{rss * f2 / self.recording.time.size:>12.3g}{aic:>11.1f}"
                          f"{aic - best:>8.1f}{bic:>11.1f}")
-        lines += ["", "note: the model is 2D; t_ve and the curve shape are quantitative, the stiffness c (and k, mu, "
-                  f"E_A, which use it) only up to the 2D-to-3D geometry factor g = {self.geometry_factor:g} "
-                  "(paper Section 6.1)."]
+        lines += ["", f"note: {self.geometry_note}"]
         nm = self.noise_model
         if nm:
             lines += ["", "intervals: independent noise (lag-1 autocorrelation of the residuals "
@@ -154,7 +172,7 @@ class FitResult:
                     length_unit="bead diameter",
                     protocol=dict(diameter_m=self.recording.diameter, radius_m=self.recording.radius, speed_m_per_s=self.recording.speed,
                                   distance_m=self.recording.distance, ramp_start_s=self.recording.ramp_start),
-                    note="2D model: absolute stiffness only up to the 2D-to-3D geometry factor (Section 6.1)")
+                    geometry=self.geometry, note=self.geometry_note)
 
     def save(self, directory: str | Path) -> dict[str, Path]:
         """Write ``scene.toml`` (the fitted scene), ``fit.json`` and ``fit.png`` into ``directory``.
