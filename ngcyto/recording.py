@@ -20,11 +20,11 @@ Nondimensionalisation (paper Section 2 and Table 1): the model's unit of length 
 * τ_ve = V t_ve / a,   τ_pe = V a / (c k),   τ_vis = V μ / (c a).
 
 A bead size is given as a diameter or a radius (exactly one; the radius is converted to a = 2R here,
-once).  The model is 2D (a cylinder per unit depth).  Its force F* (Eqs. 42–43) is the force per unit
-bead surface in units of c, and it is turned into a force by F = π a² c F* · g: the bead's surface
-area π a² times the mean traction, with a 2D-to-3D geometry factor g that a 2D model cannot determine
-(paper Section 6.1; g = 1 by default).  Relaxation times and the curve shape are quantitative; the
-absolute stiffness c carries 1/g.
+once).  The model force F* (Eqs. 42–43) is the force per unit bead surface in units of c, and it is turned
+into a force by F = π a² c F* · g: the bead's surface area π a² times the mean traction.  For the planar model
+(a cylinder per unit depth) g is a 2D-to-3D geometry factor that a 2D model cannot determine (paper Section 6.1;
+g = 1 by default): relaxation times and the curve shape are quantitative, the absolute stiffness c carries 1/g.
+For the axisymmetric model (a sphere) F* is the sphere's total force over c π a², so g = 1 exactly.
 """
 from __future__ import annotations
 

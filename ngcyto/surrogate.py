@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scene import Scene, toml_tables
+from .scene import LEGACY_DEFAULTS, Scene, toml_tables
 from .settings import field_names, meta
 
 #: the fields a surrogate may vary (``sweepable`` in their metadata); the timescales among them are log axes
@@ -140,10 +140,14 @@ class Surrogate:
             ds = ds.load()
         if "ngcyto_surrogate" not in ds.attrs:
             raise ValueError(f"{str(path)!r} is not an ngcyto surrogate (pack a sweep with `python -m ngcyto.surrogate pack`)")
-        base_data = toml_tables(tomllib.loads(ds.attrs["base_scene_toml"]))
-        # surrogates packed before the field existed were meshed with Netgen's plain grading: say so,
-        # rather than let the missing key read as today's default
-        base_data.setdefault("layer_refinement", 0.0)
+        tables = tomllib.loads(ds.attrs["base_scene_toml"])
+        base_data = toml_tables(tables)
+        if "scene" in tables:
+            # the flat [scene] table of 0.2 and earlier: a field it lacks did not exist when it was packed, so the
+            # surrogate was computed with that version's behaviour — the reduced form, Netgen's plain grading, …
+            # (LEGACY_DEFAULTS) — not today's defaults, which a missing key would read as
+            for name, value in LEGACY_DEFAULTS.items():
+                base_data.setdefault(name, value)
         base = Scene.from_dict(base_data)
         axes = {k: np.asarray(ds[k].values, float) for k in ds["force"].dims if k != "time"}
         return cls(base=base, axes=axes, time=np.asarray(ds["time"].values, float),

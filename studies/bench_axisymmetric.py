@@ -99,4 +99,32 @@ if __name__ == "__main__":
         print(f"\naxisymmetric 'standard' / planar 'standard' wall time: {ratio:.2f} "
               f"(max |E_A error| {summary['axisymmetric/standard']['max_error']:.2f} % vs "
               f"{summary['planar/standard']['max_error']:.2f} %)")
-    (OUT / f"{TAG}bench-axisymmetric.json").write_text(json.dumps(summary, indent=2, default=float))
+
+    # the Fig. 5 analogue at L = 100: the seven baselines' force curves, E_A and force-curve labels of both
+    # geometries at their "standard" preset (read from the ladder's store; nothing is recomputed)
+    from ngcyto.plotting import subplots
+    from ngcyto.result import Result
+
+    fig, axes = subplots(1, 2, figsize=(10, 3.8))
+    print(f"\n{'regime':<7}" + "".join(f"{g + ' E_A':>20}{'label':>7}" for g in LADDER))
+    table = {}
+    for regime in REGIMES:
+        row = []
+        for ax, geo in zip(axes, LADDER):
+            scene = next(s for g, n, r, s in points if (g, n, r) == (geo, "standard", regime))
+            key = point_key(scene)
+            if not stores["ladder"].is_done(key):
+                row.append((float("nan"), "-"))
+                continue
+            rec, res = stores["ladder"].read(key), Result.load(stores["ladder"].point_dir(key))
+            ax.plot(res.time, res.force / max(abs(res.force).max(), 1e-300), label=regime)
+            row.append((rec["apparent_modulus"], rec["label"]))
+        table[regime] = row
+        print(f"{regime:<7}" + "".join(f"{E:>20.5f}{lab:>7}" for E, lab in row))
+    for ax, geo in zip(axes, LADDER):
+        ax.set(xlabel="t* (time on a/V)", ylabel="F* / max F*", title=f"{geo} (\"standard\", L = 100)")
+        ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(OUT / f"{TAG}bench-axisymmetric-baselines.png", dpi=120)
+    (OUT / f"{TAG}bench-axisymmetric.json").write_text(json.dumps(dict(settings=summary, baselines=table), indent=2,
+                                                                default=float))

@@ -1,11 +1,12 @@
 """Benchmark (issue 7, item 8): a 3-parameter fit (tau_ve, tau_pe, stiffness) of a 200-point curve with
 the shipped surrogate; target <= 2 min on 2 cores.  Also the surrogate-only fit (--no-local path).
 
-Run: python studies/bench_fit.py
+Run: python studies/bench_fit.py [--geometry axisymmetric]
 The curve is regime V (tau_ve = tau_pe = 1) simulated on the default mesh with a finer time grid than
 the fit uses, a = V = 0.5 um(/s), 2 % noise, 1 pN offset.  Both fits run in this process, one after
 the other, on the same recording.
 """
+import sys
 import time
 
 import numpy as np
@@ -16,7 +17,8 @@ from ngcyto.recording import Recording, force_scale
 from ngcyto.surrogate import default_surrogate
 
 D, V, C = 1e-6, 1e-6, 100.0  # bead diameter a (the model's unit of length), speed, stiffness: a/V = 1 s
-sur = default_surrogate()
+GEOMETRY = sys.argv[sys.argv.index("--geometry") + 1] if "--geometry" in sys.argv else "planar"
+sur = default_surrogate(GEOMETRY)  # the shipped surrogate of that geometry; its base scene is the model simulated
 truth = simulate(sur.base.replace(tau_ve=1.0, tau_pe=1.0, dt=0.005, hold_dt_growth=1.1))
 t = np.linspace(-0.1, sur.base.displacement + sur.base.hold_time, 200)
 F = np.where(t > 0, PchipInterpolator(truth.time, truth.force)(np.clip(t, 0, truth.time[-1])), 0.0) * force_scale(D, C)
@@ -36,4 +38,4 @@ for label, kwargs in (("full (surrogate + direct + profiles)", dict(local=True))
           f"{tm['regime_and_lumped']:.1f})  tau_ve {res.estimates['tau_ve']:.4g} tau_pe {res.estimates['tau_pe']:.4g} "
           f"c {res.dimensional['c']:.4g} Pa")
 full = rows[0][1]
-print(f"target: full 3-parameter fit <= 120 s: {full:.1f} s -> {'met' if full <= 120 else 'NOT met'}")
+print(f"geometry {GEOMETRY}; target: full 3-parameter fit <= 120 s: {full:.1f} s -> {'met' if full <= 120 else 'NOT met'}")

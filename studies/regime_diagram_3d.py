@@ -103,8 +103,11 @@ regions = {reg: boundary_label(x, y, summaries["axisymmetric"]["boundaries"]) fo
 print("baseline points in the 3D regions: " + ", ".join(f"{k}→{v}" for k, v in regions.items()))
 # every point converged, and the sphere's E_A against the disc's at the same point (the 3D / planar contrast)
 failed = {g: int((load_sweep(stores[g])["status"].values != "done").sum()) for g in SWEEPS}
-ratio = (load_sweep(stores["axisymmetric"])["apparent_modulus"] / load_sweep(stores["planar"])["apparent_modulus"]).values
-print(f"failed points: {failed}; E_A 3D / planar over the grid: {np.nanmin(ratio):.3g} … {np.nanmax(ratio):.3g}")
+E3, E2 = (load_sweep(stores[g])["apparent_modulus"].transpose("tau_ve", "tau_pe").values for g in SWEEPS)
+solid = E2 > 1e-2 * np.nanmax(E2)  # outside regime I, where E_A ≈ 0 (a viscous medium) and a ratio compares round-off
+ratio = E3[solid] / E2[solid]
+print(f"failed points: {failed}; E_A 3D / planar where the planar E_A > 1 % of its largest: "
+      f"{np.nanmin(ratio):.3g} … {np.nanmax(ratio):.3g}")
 result = dict(failed=failed, E_A_ratio_range=[float(np.nanmin(ratio)), float(np.nanmax(ratio))], boundaries={g: {k: float(summaries[g]["boundaries"][k]) for k in moved} for g in SWEEPS},
               label_agreement={g: float(summaries[g]["label_agreement"]) for g in SWEEPS}, moved_decades=moved,
               baseline_regions_3d=regions)

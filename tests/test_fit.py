@@ -484,7 +484,7 @@ def test_fit_geometry_is_checked_before_any_work(tiny_surrogate):
         fit(rec, geometry="axisymmetric", geometry_factor=2.0)
     with pytest.raises(FitError, match="but the surrogate given is 'planar'"):
         fit(rec, geometry="axisymmetric", surrogate=tiny_surrogate)
-    with pytest.raises(FitError, match="is 'planar', the fit 'axisymmetric'"):
+    with pytest.raises(FitError, match="but the surrogate given is .planar."):
         fit(rec, geometry="axisymmetric", surrogate=tiny_surrogate.source)
 
 

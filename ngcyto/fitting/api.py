@@ -219,6 +219,8 @@ def _resolve_geometry(geometry, base, surrogate, geometry_factor) -> str:
     a base or surrogate of another geometry, or g ≠ 1 in 3D, is refused."""
     if geometry is not None and geometry not in GEOMETRIES:
         raise FitError(f"geometry={geometry!r}: allowed {GEOMETRIES}")
+    if isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
+        surrogate = Surrogate.load(surrogate)  # a surrogate file implies its geometry (loaded again below; small)
     implied = base.geometry if base is not None else surrogate.base.geometry if isinstance(surrogate, Surrogate) \
         else None
     if geometry is not None and implied is not None and implied != geometry:
@@ -227,7 +229,8 @@ def _resolve_geometry(geometry, base, surrogate, geometry_factor) -> str:
     geometry = geometry or implied or DEFAULT_GEOMETRY
     if geometry == "axisymmetric" and geometry_factor != 1.0:
         raise FitError(f"geometry_factor={geometry_factor!r}: the axisymmetric model's force is a sphere's, in "
-                       "newtons, with no 2D-to-3D factor; it must be 1")
+                       "newtons, with no 2D-to-3D factor; it must be 1 (a geometry factor belongs to "
+                       "geometry='planar')")
     return geometry
 
 
