@@ -361,10 +361,11 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--no-local", action="store_true", help="surrogate only: no direct simulations (fast, approximate)")
     ft.add_argument("--max-simulations", type=int, default=40, help="budget of direct simulations (default 40)")
     ft.add_argument("--geometry", choices=("planar", "axisymmetric"),
-                    help="the model fitted: planar (2D disc; c up to the factor g) or axisymmetric (a spherical "
-                         "bead in 3D; c in Pa); default planar")
+                    help="the model fitted: axisymmetric (default: a spherical bead in 3D; c in Pa) or planar "
+                         "(the paper's 2D disc; c up to the factor g); default: that of --surrogate if given")
     ft.add_argument("--geometry-factor", type=float, default=1.0,
-                    help="2D-to-3D force factor g in F = pi a^2 c g F* (default 1; unknown to a 2D model)")
+                    help="2D-to-3D force factor g in F = pi a^2 c g F* of --geometry planar (default 1; unknown "
+                         "to a 2D model)")
     ft.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals (default 0.95)")
     ft.add_argument("--workers", type=int, help="processes for direct simulations (default: one per free timescale); "
                                                 "in a batch: recordings fitted at a time (default: one per core)")

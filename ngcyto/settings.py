@@ -338,7 +338,9 @@ class Solver(Group):
     pressure_level: str = param("auto", "how ∫ p_pore = 0 is imposed where no boundary fixes it: 'auto', 'shift' "
                                 "or 'multiplier' (ngcyto.pressure_level)", check=choice(*PRESSURE_LEVELS),
                                 execution=True)
-    compile: str = param("none", "form compilation: 'none', 'fast' (NGSolve Compile) or 'real' (C++; needs ngscxx)",
+    # "fast" by default: never slower than "none" here (0.23 s against 0.31 s on a 564-DOF test scene), and the
+    # axisymmetric forms run 4.3x slower uncompiled (docs/user-guide.md "Python")
+    compile: str = param("fast", "form compilation: 'none', 'fast' (NGSolve Compile) or 'real' (C++; needs ngscxx)",
                          check=choice(*COMPILE_MODES), execution=True)
 
 

@@ -148,7 +148,10 @@ class Surrogate:
             # (LEGACY_DEFAULTS) — not today's defaults, which a missing key would read as
             for name, value in LEGACY_DEFAULTS.items():
                 base_data.setdefault(name, value)
+        # execution settings (compile, linear solver, …) change no number: the ones of today, not the packer's
+        defaults = Scene()
         base = Scene.from_dict(base_data)
+        base = base.replace(**{name: getattr(defaults, name) for name in field_names(execution=True)})
         axes = {k: np.asarray(ds[k].values, float) for k in ds["force"].dims if k != "time"}
         return cls(base=base, axes=axes, time=np.asarray(ds["time"].values, float),
                    curves={k: np.asarray(ds[k].values, float) for k in SERIES if k in ds},

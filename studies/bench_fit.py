@@ -36,6 +36,8 @@ for label, kwargs in (("full (surrogate + direct + profiles)", dict(local=True))
     print(f"{label:<38} {wall:6.1f} s  (global {tm['global_stage']:.1f}, local {tm['local_stage']:.1f} with "
           f"{res.simulations} simulations, profiles {tm['uncertainty']:.1f}, regime+lumped "
           f"{tm['regime_and_lumped']:.1f})  tau_ve {res.estimates['tau_ve']:.4g} tau_pe {res.estimates['tau_pe']:.4g} "
-          f"c {res.dimensional['c']:.4g} Pa")
+          f"c {res.dimensional['c']:.4g} Pa; 95 % intervals "
+          + ", ".join(f"{k} [{res.intervals[k]['low'] or 0:.3g}, {res.intervals[k]['high'] or float('inf'):.3g}]"
+                      for k in ("tau_ve", "tau_pe") if k in res.intervals))
 full = rows[0][1]
 print(f"geometry {GEOMETRY}; target: full 3-parameter fit <= 120 s: {full:.1f} s -> {'met' if full <= 120 else 'NOT met'}")

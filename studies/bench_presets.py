@@ -6,7 +6,7 @@ batch (process start-up and form compilation included) with the per-point wall t
 The E_A error of each preset against the h/4 reference is measured by ``studies/presets.py``.
 
     python studies/bench_presets.py [--quality standard] [--workers 2] [--compile auto|fast|real|none] [--h-bead H]
-                                    [--formulation auto|reduced]
+                                    [--formulation auto|reduced] [--geometry planar|axisymmetric]
 
 ``--formulation reduced`` runs the reduced form's preset (REDUCED_QUALITY_PRESETS, the presets until
 2026-12-16) instead of the presets' ``auto`` (five-field on the baselines).
@@ -29,10 +29,13 @@ parser.add_argument("--compile", default="auto", choices=("auto", "fast", "real"
 parser.add_argument("--h-bead", type=float, default=None, help="override the preset's h_bead (a candidate setting)")
 parser.add_argument("--formulation", default=None, choices=("auto", "reduced", "five-field"),
                     help="override the preset's formulation (reduced: the reduced form's preset mesh)")
+parser.add_argument("--geometry", default="planar", choices=("planar", "axisymmetric"),
+                    help="axisymmetric: the spherical bead at its own presets (AXISYMMETRIC_QUALITY_PRESETS)")
 args = parser.parse_args()
 
 if __name__ == "__main__":
     extra = {} if args.h_bead is None else dict(h_bead=args.h_bead)
+    extra["geometry"] = args.geometry
     if args.formulation is not None:
         extra["formulation"] = args.formulation
     scenes = {reg: Scene.preset(args.quality, tau_ve=tv, tau_pe=tp, hold_time=1.0, output_times=(), **extra)

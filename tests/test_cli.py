@@ -22,7 +22,7 @@ def test_cli_run_writes_every_output(tmp_path):
     assert len(vtus) == 2 and (out / "fields" / "fields.pvd").exists()
     assert b"p_pore" in vtus[0].read_bytes()[:5000]
     r = Result.load(out)
-    assert r.scene == scene
+    assert r.scene == scene.replace(compile="none")  # the scene, run with the --compile given
     assert r.time[-1] == np.float64(0.2) or abs(r.time[-1] - 0.2) < 1e-12
     assert json.loads((out / "summary.json").read_text())["apparent_modulus"] == r.apparent_modulus
     import xarray as xr

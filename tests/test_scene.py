@@ -147,19 +147,19 @@ def test_quadrature_degree_range_depends_on_the_discretization():
 def test_groups_and_flat_fields_are_one_scene(tmp_path):
     from ngcyto.settings import Flow, Material, Solver
 
-    grouped = Scene(material=Material(tau_ve=2.0, alpha=1.05), flow=Flow(tau_pe=0.5), solver=Solver(compile="fast"))
-    flat = Scene(tau_ve=2.0, alpha=1.05, tau_pe=0.5, compile="fast")
+    grouped = Scene(material=Material(tau_ve=2.0, alpha=1.05), flow=Flow(tau_pe=0.5), solver=Solver(compile="none"))
+    flat = Scene(tau_ve=2.0, alpha=1.05, tau_pe=0.5, compile="none")
     assert grouped == flat and hash(grouped) == hash(flat)
-    assert flat.material.tau_ve == flat.tau_ve == 2.0 and flat.solver.compile == "fast"
+    assert flat.material.tau_ve == flat.tau_ve == 2.0 and flat.solver.compile == "none"
     # a flat field next to its group overrides it
     assert Scene(material=Material(tau_ve=2.0), tau_ve=3.0).tau_ve == 3.0
     # TOML: one table per group, round trip; the flat [scene] table of earlier versions still loads
     text = flat.to_toml(tmp_path / "s.toml")
     assert "[material]" in text and "[solver]" in text and "[scene]" not in text
     assert Scene.from_toml(tmp_path / "s.toml") == flat
-    (tmp_path / "old.toml").write_text("[scene]\ntau_ve = 2.0\nalpha = 1.05\ntau_pe = 0.5\ncompile = \"fast\"\n")
+    (tmp_path / "old.toml").write_text("[scene]\ntau_ve = 2.0\nalpha = 1.05\ntau_pe = 0.5\ncompile = \"none\"\n")
     assert Scene.from_toml(tmp_path / "old.toml") == flat
-    assert repr(flat) == "Scene(tau_ve=2.0, alpha=1.05, tau_pe=0.5, compile='fast')"
+    assert repr(flat) == "Scene(tau_ve=2.0, alpha=1.05, tau_pe=0.5, compile='none')"
 
 
 def test_group_tables_are_checked(tmp_path):
@@ -196,10 +196,10 @@ def test_field_metadata_drives_runtime_identity_and_axes():
     # runtime fields do not change the structure; structural ones do
     assert structure_key(Scene(tau_pe=0.1, hold_time=3.0, newton_rtol=1e-6)) == structure_key(Scene())
     assert structure_key(Scene(alpha=1.05)) != structure_key(Scene())
-    assert structure_key(Scene(compile="fast")) != structure_key(Scene())
+    assert structure_key(Scene(compile="none")) != structure_key(Scene())
     # execution settings change cost, not the numbers: not part of a result's identity
     assert set(field_names(execution=True)) == {"compile", "linear_solver", "pressure_level", "jacobian_reuse"}
-    assert Scene(compile="fast", linear_solver="umfpack").identity() == Scene().identity()
+    assert Scene(compile="none", linear_solver="umfpack").identity() == Scene().identity()
     assert Scene(tau_ve=2.0).identity() != Scene().identity()
     # the physical scales only report results in SI: neither identity nor structure
     assert set(field_names(reporting=True)) == {"bead_diameter", "bead_speed", "stiffness", "geometry_factor"}

@@ -109,11 +109,13 @@ def test_reused_jacobian_same_answer_fewer_linearizations(monkeypatch):
     assert plain.stats.get("chord_iterations", 0) == 0
     assert chord.stats["chord_iterations"] > chord.stats["nsteps"]
     assert chord.stats["newton_iterations"] < 0.5 * plain.stats["newton_iterations"]
-    # no chord step can contract 1e30-fold: each is undone and a full iteration follows from the same state
+    # no chord step can contract 1e30-fold: each is undone and a full iteration follows from the same state,
+    # unless it already meets the tolerance (then it ends the solve: at most one such step per solve)
     monkeypatch.setattr(newton_mod, "CHORD_CONTRACTION", 1e30)
     strict = simulate(sc, compile="fast")
-    assert strict.stats["chord_rejections"] == strict.stats["chord_iterations"] > 0
-    assert strict.stats["newton_iterations"] == plain.stats["newton_iterations"]
+    kept = strict.stats["chord_iterations"] - strict.stats["chord_rejections"]
+    assert strict.stats["chord_rejections"] > 0 and 0 <= kept <= strict.stats["predictor_solves"]
+    assert strict.stats["newton_iterations"] <= plain.stats["newton_iterations"]
     np.testing.assert_allclose(strict.force, plain.force, rtol=1e-9, atol=1e-14)
 
 
@@ -151,7 +153,7 @@ def test_a_run_remembers_its_round_off_floor(monkeypatch):
     """The axisymmetric bead at L = 100 (residual floor ~3e-12 above atol 1e-12): once a solve has stopped at the
     floor, later steps accept a residual below twice it instead of spending three more linearizations to see it
     again — the same E_A (both runs meet the floor) with far fewer Newton iterations; and a second run of the same
-    Problem starts without the floor, so it repeats the first run's numbers."""
+    Problem starts without the floor, so it repeats the first run's iterations."""
     import ngcyto.newton
     from ngcyto.experiments import EXPERIMENTS
     from ngcyto.problem import Problem
@@ -167,4 +169,8 @@ def test_a_run_remembers_its_round_off_floor(monkeypatch):
     assert fast.stats["round_off_stops"] >= 1
     assert fast.stats["newton_iterations"] <= 0.5 * slow.stats["newton_iterations"], (fast.stats, slow.stats)
     assert fast.apparent_modulus == pytest.approx(slow.apparent_modulus, rel=1e-8)
-    assert again.apparent_modulus == fast.apparent_modulus and np.array_equal(again.force, fast.force)
+    # the same iterations again (the floor was not inherited); the numbers to round-off (a refactorization in place
+    # is not bitwise the first factorization)
+    assert {k: again.stats[k] for k in ("newton_iterations", "chord_iterations", "round_off_stops", "nsteps")} == \
+        {k: fast.stats[k] for k in ("newton_iterations", "chord_iterations", "round_off_stops", "nsteps")}
+    assert again.apparent_modulus == pytest.approx(fast.apparent_modulus, rel=1e-12)

@@ -209,8 +209,10 @@ def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max
     return free, fixed, fixed_scale, area
 
 
-#: the geometry ``ngcyto fit`` uses unless told (``geometry=``, ``--geometry``)
-DEFAULT_GEOMETRY = "planar"
+#: the geometry ``ngcyto fit`` uses unless told (``geometry=``, ``--geometry``) or implied by a base scene or a
+#: surrogate: the spherical bead, whose stiffness is in pascals — verified by recovering SI truth
+#: (tests/test_fit.py) and by its shipped surrogate reproducing a direct simulation; "planar" is the paper's model
+DEFAULT_GEOMETRY = "axisymmetric"
 GEOMETRIES = ("planar", "axisymmetric")
 
 
