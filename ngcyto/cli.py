@@ -189,7 +189,8 @@ def _fit(args: argparse.Namespace) -> int:
                    stiffness=args.stiffness, surrogate=surrogate, local=not args.no_local,
                    max_simulations=args.max_simulations, geometry_factor=args.geometry_factor,
                    confidence=args.confidence, instrument=instrument or None, bead_path=args.bead_path,
-                   trap_stiffness=args.trap_stiffness, noise=args.noise, geometry=args.geometry)
+                   trap_stiffness=args.trap_stiffness, noise=args.noise, geometry=args.geometry,
+                   compare_geometries=not args.no_geometry_comparison)
     if not args.data and not args.manifest:
         print("ngcyto: fit needs a recording (DATA), several, or --manifest", file=sys.stderr)
         return 2
@@ -208,6 +209,27 @@ def _fit(args: argparse.Namespace) -> int:
     except (ConvergenceError, StepSizeError) as exc:  # a direct simulation failed: nothing has been written
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
+    print(result.table())
+    written = result.save(args.out)
+    print(f"\nwritten to {args.out}/: " + ", ".join(written))
+    return 0
+
+
+def _design(args: argparse.Namespace) -> int:
+    """``ngcyto design``: the predicted identifiability of a planned recording (ngcyto.fitting.design)."""
+    from .fitting.design import design
+
+    if args.diameter is None and args.radius is None:
+        print("ngcyto: design needs the bead size: --diameter or --radius", file=sys.stderr)
+        return 2
+    _output_directory(args.out, create=False)
+    try:
+        result = design(diameter=args.diameter, radius=args.radius, speed=args.speed, distance=args.distance,
+                        hold=args.hold, sample_rate=args.sample_rate, noise=args.noise,
+                        noise_correlation=args.noise_correlation, geometry=args.geometry, progress=not args.quiet)
+    except ValueError as exc:  # bad input: nothing has been written
+        print(f"ngcyto: {exc}", file=sys.stderr)
+        return 2
     print(result.table())
     written = result.save(args.out)
     print(f"\nwritten to {args.out}/: " + ", ".join(written))
@@ -363,6 +385,8 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--geometry", choices=("planar", "axisymmetric"),
                     help="the model fitted: axisymmetric (default: a spherical bead in 3D; c in Pa) or planar "
                          "(the paper's 2D disc; c up to the factor g); default: that of --surrogate if given")
+    ft.add_argument("--no-geometry-comparison", action="store_true",
+                    help="skip the other geometry's surrogate-only estimates beside the fit (a few seconds)")
     ft.add_argument("--geometry-factor", type=float, default=1.0,
                     help="2D-to-3D force factor g in F = pi a^2 c g F* of --geometry planar (default 1; unknown "
                          "to a 2D model)")
@@ -372,6 +396,27 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--out", default="ngcyto-fit", help="output directory (default: ngcyto-fit)")
     ft.add_argument("--quiet", action="store_true", help="no progress output")
     ft.set_defaults(func=_fit)
+    ds = sub.add_parser("design", help="before the experiment: which parameters a planned recording can determine",
+                        description="Predict, over the tau_ve x tau_pe plane, the 95 %% interval width a fit would "
+                                    "give for tau_ve, tau_pe and c from a planned protocol (linearized, from the "
+                                    "surrogate's sensitivities; no simulation when the shipped surrogate covers the "
+                                    "protocol). Writes design.json and design.png into --out.")
+    dsize = ds.add_mutually_exclusive_group()
+    dsize.add_argument("--diameter", help="bead diameter with unit, e.g. 1um")
+    dsize.add_argument("--radius", help="bead radius with unit, e.g. 0.5um")
+    ds.add_argument("--speed", required=True, help="pulling speed, e.g. 1um/s")
+    ds.add_argument("--distance", required=True, help="travel of the ramp, e.g. 100nm")
+    ds.add_argument("--hold", required=True, help="duration of the hold, e.g. 2s")
+    ds.add_argument("--sample-rate", default="200 Hz", help="samples per second (default 200 Hz)")
+    ds.add_argument("--noise", type=float, default=0.02,
+                    help="force noise (standard deviation) as a fraction of the peak force (default 0.02)")
+    ds.add_argument("--noise-correlation", type=float, default=0.0,
+                    help="lag-1 autocorrelation of the noise, [0, 1) (default 0: independent samples)")
+    ds.add_argument("--geometry", choices=("planar", "axisymmetric"), default="axisymmetric",
+                    help="the model (default axisymmetric, as ngcyto fit)")
+    ds.add_argument("--out", default="ngcyto-design", help="output directory (default: ngcyto-design)")
+    ds.add_argument("--quiet", action="store_true", help="no progress output")
+    ds.set_defaults(func=_design)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -480,8 +480,11 @@ def test_fit_geometry_is_checked_before_any_work(tiny_surrogate):
     rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), diameter=D, speed=V, distance=0.1 * D)
     with pytest.raises(FitError, match="geometry='spherical': allowed"):
         fit(rec, geometry="spherical")
-    with pytest.raises(FitError, match="geometry_factor=2.0: the axisymmetric model's force is a sphere's"):
+    with pytest.raises(FitError, match="geometry factor .planar only. given is 'planar'"):
         fit(rec, geometry="axisymmetric", geometry_factor=2.0)
+    from ngcyto.fitting.api import _resolve_geometry
+    assert _resolve_geometry(None, None, "auto", 2.0) == "planar"  # only a planar model has a geometry factor
+    assert _resolve_geometry(None, None, "auto", 1.0) == "axisymmetric"  # the default
     with pytest.raises(FitError, match="but the surrogate given is 'planar'"):
         fit(rec, geometry="axisymmetric", surrogate=tiny_surrogate)
     with pytest.raises(FitError, match="but the surrogate given is .planar."):
@@ -532,6 +535,69 @@ def test_axisymmetric_fit_recovers_si_truth_with_c_in_pascals(tmp_path_factory, 
     assert dim["k"] == pytest.approx(k, rel=0.15)
     assert dim["c"] == pytest.approx(c, rel=0.05)
     assert "axisymmetric 3D" in res.table() and "no geometry factor" in res.table()
+    # the planar model on the same recording (issue 19 item 8): its disc needs a far stiffer c for the same force
+    gc = res.geometry_comparison
+    assert gc["geometry"] == "planar" and gc["method"] == "surrogate only", gc
+    assert gc["c_SI"] > 3 * dim["c"], gc
+    assert "the planar model on the same recording" in res.table()
     written = res.save(tmp_path / "fit")
     report = json.loads(written["fit.json"].read_text())
     assert report["geometry"] == "axisymmetric" and "2D-to-3D" not in report["note"]
+
+
+# ---------------------------------------------------------------------------- design (issue 19 item 7)
+def test_design_widths_scale_with_the_noise_and_the_samples_and_bad_input_is_named(tiny_surrogate, tmp_path):
+    from ngcyto.fitting.design import design
+
+    kw = dict(diameter=D, speed=V, distance=0.1 * D, hold=1.0, surrogate=tiny_surrogate, points=9)
+    base, noisier = design(noise=0.02, **kw), design(noise=0.04, **kw)
+    for k in ("tau_ve", "tau_pe", "c"):  # linearized widths are proportional to σ
+        finite = np.isfinite(base.width[k])
+        assert np.allclose(noisier.width[k][finite], 2 * base.width[k][finite], rtol=1e-10)
+    dense = design(noise=0.02, sample_rate=800.0, **{**kw})  # 4× the samples: about half the width
+    ratio = np.nanmedian(dense.width["tau_ve"] / design(noise=0.02, sample_rate=200.0, **kw).width["tau_ve"])
+    assert 0.45 < ratio < 0.55, ratio
+    correlated = design(noise=0.02, noise_correlation=0.9, **kw)
+    assert np.allclose(correlated.width["c"], np.sqrt(1.9 / 0.1) * base.width["c"], rtol=1e-10)
+    for bad, match in ((dict(noise=1.5), "noise=1.5: allowed"), (dict(noise_correlation=1.0), "noise_correlation"),
+                       (dict(points=2), "points=2"), (dict(speed="1 um"), "speed")):
+        with pytest.raises(ValueError, match=match):
+            design(**{**kw, **bad})
+    written = base.save(tmp_path / "d")
+    assert json.loads(written["design.json"].read_text())["protocol"]["samples"] == base.protocol["samples"]
+    assert written["design.png"].stat().st_size > 10_000
+
+
+def test_design_predicts_the_interval_a_fit_then_gives(tiny_surrogate):
+    """The predicted 95 % widths against the profile-likelihood intervals of a fit of a recording with that protocol
+    and noise, built from the surrogate's own curve (the model the prediction linearizes, so the surrogate-only
+    fit has no model error) at a point inside the diagram where both timescales are identified.  Measured over
+    three noise draws: ratios 1.22–1.30 (τ_ve) and 0.97–1.30 (τ_pe); asserted within 1.4 (the profile is not the
+    linearization, and the draw moves the interval)."""
+    from ngcyto.fitting.design import design
+
+    s = tiny_surrogate
+    t = np.linspace(-0.05, 1.1, 200)
+    F = np.where(t > 0, PchipInterpolator(s.time, s.curve(tau_ve=0.3, tau_pe=3.0))(np.clip(t, 0, None)), 0.0)
+    F = F * force_scale(D, C)
+    rec = Recording(time=t, force=F + np.random.default_rng(5).normal(0, 0.02 * F.max(), t.size), diameter=D,
+                    speed=V, distance=0.1 * D, force_unit="pN", source="surrogate curve")
+    res = fit(rec, surrogate=s, local=False, lumped=False, noise="iid", compare_geometries=False)
+    predicted = design(diameter=D, speed=V, distance=0.1 * D, hold=1.0, sample_rate=199 / 1.15, noise=0.02,
+                       surrogate=s, points=41).at(0.3, 3.0)
+    for name in ("tau_ve", "tau_pe"):
+        iv = res.intervals[name]
+        measured = math.log10(iv["high"] / iv["low"])
+        assert 1 / 1.4 < predicted[name] / measured < 1.4, (name, predicted[name], measured)
+
+
+def test_cli_design_writes_the_maps_and_refuses_bad_input(tmp_path, capsys):
+    out = tmp_path / "plan"
+    plan = ["design", "--diameter", "1um", "--speed", "1um/s", "--distance", "100nm", "--hold", "2s", "--quiet"]
+    assert main([*plan, "--out", str(out)]) == 0
+    report = json.loads((out / "design.json").read_text())
+    assert report["geometry"] == "axisymmetric" and report["protocol"]["samples"] == 420  # (0.1 s + 2 s) × 200 Hz
+    assert "identified over" in capsys.readouterr().out
+    assert main([*plan, "--noise", "1.5", "--out", str(tmp_path / "bad")]) == 2
+    assert "noise=1.5: allowed (0, 1)" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+    assert main(["design", "--speed", "1um/s", "--distance", "100nm", "--hold", "2s"]) == 2

@@ -32,7 +32,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         local: bool = True, max_simulations: int = 40, geometry_factor: float = 1.0, confidence: float = 0.95,
         lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "fast",
         workers: int | None = None, progress: bool = False, instrument: dict[str, Any] | None = None,
-        bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None) -> FitResult:
+        bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None,
+        compare_geometries: bool = True) -> FitResult:
     """Fit the model to a force-relaxation recording (see :mod:`ngcyto.fitting` for the method).
 
     data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
@@ -56,6 +57,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         geometry of ``base`` / of a given surrogate.  Each has its shipped surrogate (:data:`ngcyto.surrogate.SHIPPED`).
     geometry_factor : g in F = π a² c g F* (2D-to-3D; unknown to a 2D model, 1 by default; must be 1 with the
         axisymmetric geometry, whose force is a sphere's).
+    compare_geometries : also fit the other geometry's shipped surrogate alone (a few seconds; skipped when it does
+        not cover the recording's protocol or a free parameter is not on it) and report its estimates beside these
+        (``result.geometry_comparison``): how much the planar model's numbers differ from the sphere's.
     bead_path : the bead's prescribed motion in the direct simulations: ``"measured"`` (the recording's
         displacement record as a ``loading = "trace"`` path; the report then compares the fit with the ideal
         ramp at the same parameters), ``"ideal"`` (the constant-speed ramp and hold), ``"auto"`` (measured
@@ -83,6 +87,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
                              displacement_unit=displacement_unit, trap_stiffness=trap_stiffness)
     if isinstance(data, Recording) and (diameter is not None or radius is not None):
         raise FitError("the bead size is given twice: the Recording carries its diameter; drop diameter/radius")
+    if isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
+        surrogate = Surrogate.load(surrogate)  # once: it implies the geometry and feeds the global stage
     geometry = _resolve_geometry(geometry, base, surrogate, geometry_factor)
     rec, checks = oriented(rec)  # guardrails: the sign convention, the ramp start (fitting.guardrails)
     checks += ramp_start_warnings(rec)
@@ -145,9 +151,32 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
             result.warnings.extend(correlation_warnings(result.noise_model["rho"], rec.time.size))
         if fit_base.loading == "trace":
             result.path_comparison = _ideal_path_comparison(obj, est, result.scene)
-        return result
     finally:
         obj.close()
+    if compare_geometries:
+        result.geometry_comparison = _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise)
+    return result
+
+
+def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise) -> dict[str, Any]:
+    """The estimates of the other geometry's shipped surrogate alone (issue 19 item 8: the planar and 3D numbers of
+    one recording side by side), or why there are none."""
+    other = "planar" if geometry == "axisymmetric" else "axisymmetric"
+    sur = default_surrogate(other)
+    if not sur.covers(rec.nondimensional_displacement, rec.nondimensional_hold):
+        return dict(geometry=other, skipped="its shipped surrogate does not cover this protocol")
+    if any(p not in sur.axes and p != "scale" for p in free):
+        return dict(geometry=other, skipped=f"free {list(free)} are not all on its surrogate's axes")
+    try:
+        res = fit(rec, geometry=other, surrogate=sur, local=False, lumped=False, free=free, fixed=fixed,
+                  stiffness=stiffness, confidence=confidence, noise=noise, compare_geometries=False,
+                  bead_path="ideal")
+    except (FitError, ValueError) as exc:
+        return dict(geometry=other, skipped=f"its fit failed: {exc}")
+    out = dict(geometry=other, method="surrogate only", regime=res.regime,
+               **{k: res.estimates.get(k) for k in ("tau_ve", "tau_pe", "apparent_modulus") if k in res.estimates})
+    out.update({f"{k}_SI": res.dimensional.get(k) for k in ("t_ve", "k", "c", "E_A") if k in res.dimensional})
+    return out
 
 
 def _ideal_path_comparison(obj, est, scene) -> dict[str, float]:
@@ -217,17 +246,17 @@ GEOMETRIES = ("planar", "axisymmetric")
 
 
 def _resolve_geometry(geometry, base, surrogate, geometry_factor) -> str:
-    """The geometry fitted: the one asked for, else that of ``base`` or of a given surrogate, else the default;
-    a base or surrogate of another geometry, or g ≠ 1 in 3D, is refused."""
+    """The geometry fitted: the one asked for, else that of ``base`` or of a given surrogate, else planar when a
+    geometry factor g ≠ 1 is given (only a planar model has one), else the default; a base or surrogate of another
+    geometry, or g ≠ 1 in 3D, is refused."""
     if geometry is not None and geometry not in GEOMETRIES:
         raise FitError(f"geometry={geometry!r}: allowed {GEOMETRIES}")
-    if isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
-        surrogate = Surrogate.load(surrogate)  # a surrogate file implies its geometry (loaded again below; small)
     implied = base.geometry if base is not None else surrogate.base.geometry if isinstance(surrogate, Surrogate) \
-        else None
+        else "planar" if geometry_factor != 1.0 else None
     if geometry is not None and implied is not None and implied != geometry:
-        raise FitError(f"geometry={geometry!r} but the {'base scene' if base is not None else 'surrogate'} given is "
-                       f"{implied!r}: drop one or make them agree")
+        given = "base scene" if base is not None else "surrogate" if isinstance(surrogate, Surrogate) else \
+            "geometry factor (planar only)"
+        raise FitError(f"geometry={geometry!r} but the {given} given is {implied!r}: drop one or make them agree")
     geometry = geometry or implied or DEFAULT_GEOMETRY
     if geometry == "axisymmetric" and geometry_factor != 1.0:
         raise FitError(f"geometry_factor={geometry_factor!r}: the axisymmetric model's force is a sphere's, in "
@@ -242,11 +271,6 @@ def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress, ge
     sur = None
     if isinstance(surrogate, Surrogate):
         sur = surrogate
-    elif isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
-        sur = Surrogate.load(surrogate)
-        if sur.base.geometry != geometry:
-            raise FitError(f"surrogate {str(surrogate)!r} is {sur.base.geometry!r}, the fit {geometry!r}: pass "
-                           f"geometry={sur.base.geometry!r} or another surrogate")
     elif surrogate == "default":
         sur = default_surrogate(geometry)
     # the shipped surrogate, loaded once: the default base and the first candidate of "auto"

@@ -50,6 +50,8 @@ class FitResult:
     surrogate_source: str = ""
     regime_grid: dict[str, Any] = field(default_factory=dict, repr=False)
     path_comparison: dict[str, float] = field(default_factory=dict)
+    #: the other geometry's surrogate-only estimates for the same recording (``fit(compare_geometries=True)``)
+    geometry_comparison: dict[str, Any] = field(default_factory=dict)
     noise_model: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -156,6 +158,15 @@ class FitResult:
                           f"the same parameters fits {pc['rss_ratio']:.3g}x the RSS (E_A {pc['apparent_modulus_ideal']:.4g} "
                           f"against {self.estimates['apparent_modulus']:.4g}); refit with bead_path='ideal' to compare "
                           "estimates"]
+        gc = self.geometry_comparison
+        if gc.get("skipped"):
+            lines += ["", f"{gc['geometry']} model: not compared ({gc['skipped']})"]
+        elif gc:
+            g_note = " (times the unknown 1/g)" if gc["geometry"] == "planar" else ""
+            lines += ["", f"the {gc['geometry']} model on the same recording (its surrogate alone): tau_ve "
+                          f"{gc.get('tau_ve', float('nan')):.3g}, tau_pe {gc.get('tau_pe', float('nan')):.3g}, c "
+                          f"{gc.get('c_SI') or float('nan'):.3g} Pa{g_note}, E_A {gc.get('E_A_SI') or float('nan'):.3g} "
+                          f"Pa, regime {gc.get('regime')}"]
         lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
@@ -168,6 +179,7 @@ class FitResult:
                     profiles=self.profiles, timings=self.timings, simulations=self.simulations,
                     confidence=self.confidence, geometry_factor=self.geometry_factor, warnings=self.warnings,
                     surrogate=self.surrogate_source, path_comparison=self.path_comparison,
+                    geometry_comparison=self.geometry_comparison,
                     noise_model=self.noise_model,
                     length_unit="bead diameter",
                     protocol=dict(diameter_m=self.recording.diameter, radius_m=self.recording.radius, speed_m_per_s=self.recording.speed,
