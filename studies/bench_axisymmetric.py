@@ -11,6 +11,12 @@ wall time of the seven runs (the paper's hold, 1.0); then the cost ratio axisymm
 that reach the same accuracy.
 
     python studies/bench_axisymmetric.py [--quick]
+    python studies/bench_axisymmetric.py --compiled [--quality draft]
+
+``--compiled``: the seven baselines at one preset of each geometry with the forms compiled to C++
+(``compile = "real"``, what a sweep of ≥ 50 points per worker uses), in this process with one NGSolve thread,
+each geometry's Problem built (and compiled) once and reused by its seven runs; prints the compilation time and
+the wall time of the seven runs of each, and their ratio.
 """
 import json
 import sys
@@ -63,7 +69,37 @@ def report(rec: dict) -> None:
           flush=True)
 
 
-if __name__ == "__main__":
+def compiled_ratio(quality: str) -> None:
+    import time
+
+    import ngsolve as ngs
+
+    from ngcyto import simulate
+    from ngcyto.experiments import EXPERIMENTS
+    from ngcyto.problem import Problem
+
+    ngs.SetNumThreads(1)
+    walls = {}
+    for geo in LADDER:
+        scenes = [Scene.preset(quality, geometry=geo, tau_ve=tv, tau_pe=tp, compile="real", **base)
+                  for tv, tp in REGIMES.values()]
+        exp = EXPERIMENTS[scenes[0].experiment]
+        t0 = time.perf_counter()
+        problem = Problem(scenes[0], exp.mesh(scenes[0]), exp.boundary_spec(scenes[0]))
+        simulate(scenes[1], problem=problem)  # compiles the forms (and warms the caches)
+        build = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        E = [simulate(sc, problem=problem).apparent_modulus for sc in scenes]
+        walls[geo] = time.perf_counter() - t0
+        print(f"{geo:<13} {quality}: build + compile + one run {build:.1f} s; seven runs {walls[geo]:.1f} s; E_A "
+              + ", ".join(f"{r} {e:.5f}" for r, e in zip(REGIMES, E)), flush=True)
+    print(f"axisymmetric / planar, seven runs with compiled forms at '{quality}': "
+          f"{walls['axisymmetric'] / walls['planar']:.2f}")
+
+
+if __name__ == "__main__" and "--compiled" in sys.argv:
+    compiled_ratio(sys.argv[sys.argv.index("--quality") + 1] if "--quality" in sys.argv else "draft")
+elif __name__ == "__main__":
     # the references first (the most expensive), so that the two workers finish together
     # (the references in a store of their own: the ladder's store can be deleted to time it again, side by side)
     todo = sorted(points, key=lambda p: (p[1] != "reference", p[3].h_bead))
