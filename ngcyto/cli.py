@@ -190,7 +190,7 @@ def _fit(args: argparse.Namespace) -> int:
                    max_simulations=args.max_simulations, geometry_factor=args.geometry_factor,
                    confidence=args.confidence, instrument=instrument or None, bead_path=args.bead_path,
                    trap_stiffness=args.trap_stiffness, noise=args.noise, geometry=args.geometry,
-                   compare_geometries=not args.no_geometry_comparison)
+                   compare_geometries=not args.no_geometry_comparison, drift=args.drift)
     if not args.data and not args.manifest:
         print("ngcyto: fit needs a recording (DATA), several, or --manifest", file=sys.stderr)
         return 2
@@ -385,6 +385,8 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--geometry", choices=("planar", "axisymmetric"),
                     help="the model fitted: axisymmetric (default: a spherical bead in 3D; c in Pa) or planar "
                          "(the paper's 2D disc; c up to the factor g); default: that of --surrogate if given")
+    ft.add_argument("--drift", action="store_true",
+                    help="fit a linear force drift beside the offset (slow trap or stage drift)")
     ft.add_argument("--no-geometry-comparison", action="store_true",
                     help="skip the other geometry's surrogate-only estimates beside the fit (a few seconds)")
     ft.add_argument("--geometry-factor", type=float, default=1.0,

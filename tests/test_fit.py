@@ -601,3 +601,29 @@ def test_cli_design_writes_the_maps_and_refuses_bad_input(tmp_path, capsys):
     assert main([*plan, "--noise", "1.5", "--out", str(tmp_path / "bad")]) == 2
     assert "noise=1.5: allowed (0, 1)" in capsys.readouterr().err and not (tmp_path / "bad").exists()
     assert main(["design", "--speed", "1um/s", "--distance", "100nm", "--hold", "2s"]) == 2
+
+
+def test_a_linear_drift_is_fitted_beside_the_offset(tiny_surrogate):
+    """A recording of the surrogate's own curve plus a force drift of 10 % of the peak per second.  The drift term is
+    eliminated exactly, like the offset: with ``drift=True`` the estimates are those of the same recording without
+    the drift, and the reported rate differs between the two by exactly the drift added (N/s); without the term the
+    misfit is far above the noise, with it the noise level comes back."""
+    s = tiny_surrogate
+    t = np.linspace(-0.05, 1.1, 200)
+    F = np.where(t > 0, PchipInterpolator(s.time, s.curve(tau_ve=0.3, tau_pe=3.0))(np.clip(t, 0, None)), 0.0)
+    F = F * force_scale(D, C)
+    rate = 0.1 * F.max()  # N/s (a/V = 1 s)
+    clean = F + np.random.default_rng(8).normal(0, 0.01 * F.max(), t.size) + 1e-12
+
+    def recording(y):
+        return Recording(time=t, force=y, diameter=D, speed=V, distance=0.1 * D, force_unit="pN", source="drifting")
+
+    kw = dict(surrogate=s, local=False, lumped=False, noise="iid", compare_geometries=False)
+    plain, drifting = fit(recording(clean + rate * t), **kw), fit(recording(clean + rate * t), drift=True, **kw)
+    reference = fit(recording(clean), drift=True, **kw)
+    assert "drift" not in plain.estimates and plain.noise > 1.5 * drifting.noise
+    assert drifting.noise == pytest.approx(0.01 * F.max(), rel=0.2)
+    for name in ("tau_ve", "tau_pe", "scale"):
+        assert drifting.estimates[name] == pytest.approx(reference.estimates[name], rel=1e-6), name
+    assert drifting.estimates["drift"] - reference.estimates["drift"] == pytest.approx(rate, rel=1e-6)
+    assert "drift" in drifting.table()

@@ -33,7 +33,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "fast",
         workers: int | None = None, progress: bool = False, instrument: dict[str, Any] | None = None,
         bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None,
-        compare_geometries: bool = True) -> FitResult:
+        compare_geometries: bool = True, drift: bool = False) -> FitResult:
     """Fit the model to a force-relaxation recording (see :mod:`ngcyto.fitting` for the method).
 
     data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
@@ -57,6 +57,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         geometry of ``base`` / of a given surrogate.  Each has its shipped surrogate (:data:`ngcyto.surrogate.SHIPPED`).
     geometry_factor : g in F = π a² c g F* (2D-to-3D; unknown to a 2D model, 1 by default; must be 1 with the
         axisymmetric geometry, whose force is a sphere's).
+    drift : fit a linear force drift d·t beside the offset (a slow trap or stage drift; eliminated in closed form
+        like the offset, one more parameter in the noise estimate); reported as ``estimates["drift"]`` (N/s).
     compare_geometries : also fit the other geometry's shipped surrogate alone (a few seconds; skipped when it does
         not cover the recording's protocol or a free parameter is not on it) and report its estimates beside these
         (``result.geometry_comparison``): how much the planar model's numbers differ from the sphere's.
@@ -117,7 +119,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     bounds = _bounds(sur, names, fit_base, warnings)
     if workers is None:
         workers = max(1, min(len(names), os.cpu_count() or 1))
-    obj = Objective(rec, fit_base, names, fixed_scale, sur, bounds, compile, workers=workers)
+    obj = Objective(rec, fit_base, names, fixed_scale, sur, bounds, compile, workers=workers, drift=drift)
     if local and names:
         obj.start_workers()
     try:
@@ -154,11 +156,11 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     finally:
         obj.close()
     if compare_geometries:
-        result.geometry_comparison = _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise)
+        result.geometry_comparison = _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, drift)
     return result
 
 
-def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise) -> dict[str, Any]:
+def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, drift=False) -> dict[str, Any]:
     """The estimates of the other geometry's shipped surrogate alone (issue 19 item 8: the planar and 3D numbers of
     one recording side by side), or why there are none."""
     other = "planar" if geometry == "axisymmetric" else "axisymmetric"
@@ -170,7 +172,7 @@ def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise) ->
     try:
         res = fit(rec, geometry=other, surrogate=sur, local=False, lumped=False, free=free, fixed=fixed,
                   stiffness=stiffness, confidence=confidence, noise=noise, compare_geometries=False,
-                  bead_path="ideal")
+                  bead_path="ideal", drift=drift)
     except (FitError, ValueError) as exc:
         return dict(geometry=other, skipped=f"its fit failed: {exc}")
     out = dict(geometry=other, method="surrogate only", regime=res.regime,
@@ -187,7 +189,7 @@ def _ideal_path_comparison(obj, est, scene) -> dict[str, float]:
     t, F, E = simulate_force(scene.replace(loading="ramp-hold", trace=(), trace_loading_end=None).to_dict(),
                              obj.compile)
     m_ideal = obj._to_data_times(np.asarray(t), np.asarray(F))
-    rss_ideal = float(np.sum((obj.y - (est.S_hat * m_ideal + est.b_hat)) ** 2))
+    rss_ideal = float(np.sum((obj.y - (est.S_hat * m_ideal + obj.baseline(est.m_hat, est.S_hat, est.b_hat))) ** 2))
     return dict(rss_measured=est.rss_hat * obj.y_unit ** 2, rss_ideal=rss_ideal * obj.y_unit ** 2,
                 rss_ratio=rss_ideal / est.rss_hat if est.rss_hat > 0 else float("inf"),
                 apparent_modulus_ideal=float(E))
@@ -332,7 +334,7 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
     from scipy.stats import chi2
 
     n = rec.time.size
-    p = len(names) + (1 if fixed_scale is None else 0) + 1
+    p = len(names) + (1 if fixed_scale is None else 0) + 1 + (1 if obj.drift else 0)
     if n - p < 5:
         raise FitError(f"{n} samples for {p} parameters: too few to estimate the noise")
     q = float(chi2.ppf(confidence, 1))
@@ -351,7 +353,8 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
             obj.correction = m_hat - obj.surrogate_curves(x_hat[None, :], corrected=False)[0]
         S, b, rss = obj.project(m_hat[None, :])
         est = _Estimate(x_hat, m_hat, float(S[0]), float(b[0]), float(rss[0]), float(rss[0]) / (n - p), p, {}, {}, 0)
-        est.noise_model = correlated_noise(obj.y - (est.S_hat * m_hat + est.b_hat), noise)
+        est.noise_model = correlated_noise(obj.y - (est.S_hat * m_hat + obj.baseline(m_hat, est.S_hat, est.b_hat)),
+                                           noise)
         est.sigma2 *= est.noise_model["inflation"]  # σ² of the intervals: n_eff = n / inflation
         t_u = _time.perf_counter()
         clock.say(f"{obj.simulations} simulations so far; profile likelihoods")
@@ -404,6 +407,8 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
         estimates.setdefault(k, getattr(scene, k))
     estimates["scale"] = fixed_scale if fixed_scale is not None else est.S_hat * obj.y_unit
     estimates["offset"] = est.b_hat * obj.y_unit
+    if obj.drift:  # per t* → per second: t* = t V / a
+        estimates["drift"] = obj.drift_rate(est.m_hat, est.S_hat) * obj.y_unit / rec.time_scale
     estimates["apparent_modulus"] = E_star = fitted_apparent_modulus(obj, est.x_hat)
     c = estimates["scale"] / area
     dimensional = dict(c=c, E_A=c * E_star, **dimensional_parameters(
@@ -433,7 +438,7 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
                    simulation=obj.simulation_time)
     return FitResult(recording=rec, scene=scene, free=free, estimates=estimates, intervals=est.intervals,
                      dimensional=dimensional, regime=regime, regime_probability=regime_probability_,
-                     model_force=(est.S_hat * est.m_hat + est.b_hat) * obj.y_unit, rss=est.rss_hat * obj.y_unit ** 2,
+                     model_force=(est.S_hat * est.m_hat + obj.baseline(est.m_hat, est.S_hat, est.b_hat)) * obj.y_unit, rss=est.rss_hat * obj.y_unit ** 2,
                      noise=math.sqrt(est.sigma2 / est.noise_model["inflation"]) * obj.y_unit, n_parameters=est.p, lumped=lumped_fits,
                      profiles=est.profiles, timings=timings, simulations=obj.simulations, warnings=warnings,
                      geometry_factor=geometry_factor, confidence=confidence, boundaries=dict(boundaries),

@@ -148,7 +148,7 @@ def _wald_variances(A: np.ndarray, rcond: float = 1e-8) -> np.ndarray:
 
 
 def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[str, dict[str, Any]]:
-    """Wald intervals from the Jacobian of the residual in (θ, S, b) (θ by forward differences of
+    """Wald intervals from the Jacobian of the residual in (θ, S, b, and the drift d if fitted) (θ by forward differences of
     0.01 in the fit coordinates, with direct simulations)."""
     from scipy.stats import norm
 
@@ -161,6 +161,8 @@ def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[st
         cols.append(m_hat[:, None])
         full_names.append("scale")
     cols.append(np.ones((obj.t.size, 1)))
+    if obj.drift:
+        cols.append(obj.t[:, None])
     A = np.hstack(cols)
     var = sigma2 * _wald_variances(A)
     z = float(norm.ppf(0.5 + confidence / 2))

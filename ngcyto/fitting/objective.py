@@ -25,13 +25,15 @@ class Objective:
 
     def __init__(self, rec: Recording, base: Scene, names: list[str], fixed_scale: float | None,
                  surrogate: Surrogate | None, bounds: dict[str, tuple[float, float]], compile: str,
-                 workers: int = 1):
+                 workers: int = 1, drift: bool = False):
         self.rec = rec
+        self.drift = drift  # a linear drift d·t* beside the offset b in the baseline (eliminated like b)
         self.base = base
         self.names = names
         self.t = rec.nondimensional_time
         self.y_unit = float(np.max(np.abs(rec.force))) or 1.0
         self.y = rec.force / self.y_unit
+        self._tc = self.t - self.t.mean()  # the drift's direction, orthogonal to the offset's
         self.fixed_scale = None if fixed_scale is None else fixed_scale / self.y_unit
         self.surrogate = surrogate
         self.lo = np.array([to_coordinate(k, bounds[k][0]) for k in names], float)
@@ -132,7 +134,10 @@ class Objective:
 
     # ------------------------------------------------------------------ variable projection
     def project(self, M: np.ndarray, scale: np.ndarray | None = None):
-        """(S, b, rss) of y ≈ S m + b for each row m of M (S fixed to ``scale`` or self.fixed_scale if given)."""
+        """(S, b, rss) of y ≈ S m + b (+ d t* with :attr:`drift`) for each row m of M (S fixed to ``scale`` or
+        self.fixed_scale if given); b is the offset at t* = 0, d is :meth:`drift_rate`."""
+        if self.drift:
+            return self._project_with_drift(np.atleast_2d(M), scale)
         M = np.atleast_2d(M)
         y = self.y
         ym = y.mean()
@@ -149,9 +154,36 @@ class Objective:
         R = y[None, :] - S[:, None] * M - b[:, None]
         return S, b, np.einsum("ij,ij->i", R, R)
 
+    def _project_with_drift(self, M: np.ndarray, scale):
+        # the baseline b + d t* spans {1, t* − mean t*}: project it out of y and of each m, solve for S on the rest
+        tc, tt = self._tc, float(self._tc @ self._tc)
+        yp = self.y - self.y.mean() - (self.y @ tc / tt) * tc
+        Mp = M - M.mean(axis=1)[:, None] - np.outer(M @ tc / tt, tc)
+        fixed = self.fixed_scale if scale is None else scale
+        if fixed is None:
+            var = np.einsum("ij,ij->i", Mp, Mp)
+            S = np.where(var > 1e-300, (Mp @ yp) / np.where(var > 1e-300, var, 1.0), 0.0)
+        else:
+            S = np.broadcast_to(np.asarray(fixed, float), M.shape[:1]).copy()
+        R = yp[None, :] - S[:, None] * Mp
+        rest = self.y[None, :] - S[:, None] * M
+        d = rest @ tc / tt
+        b = rest.mean(axis=1) - d * self.t.mean()
+        return S, b, np.einsum("ij,ij->i", R, R)
+
+    def drift_rate(self, m: np.ndarray, S: float) -> float:
+        """d of the baseline b + d t* for the curve m at scale S (0 without :attr:`drift`), in data units per t*."""
+        if not self.drift:
+            return 0.0
+        return float((self.y - S * m) @ self._tc / (self._tc @ self._tc))
+
+    def baseline(self, m: np.ndarray, S: float, b: float) -> np.ndarray:
+        """b + d t* at the sample times (b alone without :attr:`drift`)."""
+        return b + self.drift_rate(m, S) * self.t
+
     def residual(self, m: np.ndarray, scale=None) -> np.ndarray:
         S, b, _ = self.project(m[None, :], scale)
-        return self.y - S[0] * m - b[0]
+        return self.y - S[0] * m - self.baseline(m, S[0], b[0])
 
 
 def build_problem(scene_data: dict, compile: str) -> bool:

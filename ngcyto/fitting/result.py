@@ -124,6 +124,9 @@ class FitResult:
             lines.append(f"{name:<11}{shown:>12.4g}  {rng:<26}{dim}")
         off = ureg.Quantity(self.estimates["offset"], "N").to(fu).magnitude
         lines.append(f"{'offset':<11}{off:>12.4g}  {fu}")
+        if "drift" in self.estimates:
+            rate = ureg.Quantity(self.estimates["drift"], "N/s").to(f"{fu}/s").magnitude
+            lines.append(f"{'drift':<11}{rate:>12.4g}  {fu}/s (a linear baseline drift, fitted beside the offset)")
         lines.append(f"{'E_A':<11}{self.estimates['apparent_modulus']:>12.4g}  (model units; "
                      f"E_A = {ureg.Quantity(dims['E_A'], 'Pa').to_compact():~.3g})")
         if "D_p" in dims:
