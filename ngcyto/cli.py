@@ -209,9 +209,14 @@ def _fit(args: argparse.Namespace) -> int:
     except (ConvergenceError, StepSizeError) as exc:  # a direct simulation failed: nothing has been written
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
+    return _report(result, args.out)
+
+
+def _report(result, out: str) -> int:
+    """Print a fit's or a design's table and write its files into ``out``."""
     print(result.table())
-    written = result.save(args.out)
-    print(f"\nwritten to {args.out}/: " + ", ".join(written))
+    written = result.save(out)
+    print(f"\nwritten to {out}/: " + ", ".join(written))
     return 0
 
 
@@ -230,10 +235,7 @@ def _design(args: argparse.Namespace) -> int:
     except ValueError as exc:  # bad input: nothing has been written
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 2
-    print(result.table())
-    written = result.save(args.out)
-    print(f"\nwritten to {args.out}/: " + ", ".join(written))
-    return 0
+    return _report(result, args.out)
 
 
 def _is_batch(args: argparse.Namespace) -> bool:

@@ -25,16 +25,18 @@ TINY = dict(LEGACY_DEFAULTS, domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time
 D, V, C = 1e-6, 1e-6, 100.0  # bead diameter a (m; the model's unit of length), speed (m/s), stiffness (Pa): a/V = 1 s
 
 
+def tiny_surrogate_of(base: Scene, root) -> Surrogate:
+    """A 5 × 5 surrogate over τ_ve, τ_pe ∈ [1e-2, 1e2] of ``base`` (swept into ``root``, packed, reloaded)."""
+    definition = Sweep(base=base, axes=(Axis.parse("tau_ve", {"log": [1e-2, 1e2], "n": 5}),
+                                        Axis.parse("tau_pe", {"log": [1e-2, 1e2], "n": 5})), compile="fast")
+    sweep(definition, root / "store", workers=2, progress=False)
+    Surrogate.from_sweep(root / "store").save(root / "tiny.nc")
+    return Surrogate.load(root / "tiny.nc")
+
+
 @pytest.fixture(scope="module")
 def tiny_surrogate(tmp_path_factory):
-    root = tmp_path_factory.mktemp("surrogate")
-    definition = Sweep(base=Scene(**TINY), axes=(Axis.parse("tau_ve", {"log": [1e-2, 1e2], "n": 5}),
-                                                 Axis.parse("tau_pe", {"log": [1e-2, 1e2], "n": 5})),
-                       compile="fast")
-    sweep(definition, root / "store", workers=2, progress=False)
-    s = Surrogate.from_sweep(root / "store")
-    s.save(root / "tiny.nc")
-    return Surrogate.load(root / "tiny.nc")
+    return tiny_surrogate_of(Scene(**TINY), tmp_path_factory.mktemp("surrogate"))
 
 
 def synthetic(scene: Scene, noise: float = 0.02, seed: int = 0, offset: float = 2e-12, n: int = 200) -> Recording:
@@ -512,12 +514,7 @@ def test_axisymmetric_fit_recovers_si_truth_with_c_in_pascals(tmp_path_factory, 
     """The spherical-bead fit from SI truth (a 1 µm bead at 0.5 µm/s, 100 nm, t_ve 0.6 s, c 100 Pa, k for τ_pe = 3):
     the recording is the axisymmetric model's force in newtons, F = π a² c F* with no geometry factor, and the fit
     returns t_ve, k and c in SI; the report and fit.json name the geometry."""
-    root = tmp_path_factory.mktemp("axi-surrogate")
-    definition = Sweep(base=Scene(**TINY_AXI), axes=(Axis.parse("tau_ve", {"log": [1e-2, 1e2], "n": 5}),
-                                                     Axis.parse("tau_pe", {"log": [1e-2, 1e2], "n": 5})),
-                       compile="fast")
-    sweep(definition, root / "store", workers=2, progress=False)
-    sur = Surrogate.from_sweep(root / "store")
+    sur = tiny_surrogate_of(Scene(**TINY_AXI), tmp_path_factory.mktemp("axi-surrogate"))
     a, v, travel, t_ve, c = 1e-6, 0.5e-6, 1e-7, 0.6, 100.0
     k = v * a / (c * 3.0)
     groups = nondimensional_parameters(diameter=a, speed=v, stiffness=c, t_ve=t_ve, k=k)
