@@ -155,6 +155,31 @@ def test_drained_cylinder_settles_by_load_over_the_constrained_modulus():
     assert r.series["settlement"][-1] == pytest.approx(sc.load * sc.column_height / M, rel=3e-3)
 
 
+def test_terzaghi_consolidation_in_a_cylinder_follows_the_planar_column():
+    """Terzaghi's step-loaded column (τ_ve = ∞, drained top, backward Euler as in tests/test_terzaghi.py) in a
+    cylinder and in the planar column, each with τ_pe = its own constrained modulus M (c_v = M/τ_pe = 1): the
+    normalized settlements s(t)/(q0 H/M) are the same curve — Terzaghi's series — in both geometries (a uniaxial
+    consolidation does not see the hoop direction; the two networks differ only through M)."""
+    from ngcyto import terzaghi
+
+    common = dict(experiment="confined-compression", tau_ve=math.inf, load=1e-4, hold_time=0.5, dt=0.0025, h_bead=0.05,
+                  h_far=1.0, time_integrator="backward-euler")
+    curves = {}
+    for name, extra in (("planar", dict(output_times=())), ("axisymmetric", AXI)):
+        sc = Scene(**common, **extra)
+        M = small_strain_moduli(sc)["M"]
+        r = simulate(sc.replace(tau_pe=M), compile="fast")
+        curves[name] = (r.time, r.settlement / (sc.load * sc.column_height / M))
+    t, planar = curves["planar"]
+    axi = np.interp(t, *curves["axisymmetric"])
+    series = terzaghi.settlement(t, Scene(**common).replace(tau_pe=terzaghi.constrained_modulus(Scene(**common))))
+    series = series / (1e-4 * 1.0 / terzaghi.constrained_modulus(Scene(**common)))
+    late = t >= 0.05
+    # measured: 1.9e-5 between the geometries, 0.55 % from the series (the discretization's, as in the planar test)
+    assert np.max(np.abs(axi - planar)[late] / planar[late]) < 1e-3
+    assert np.max(np.abs(axi - series)[late] / series[late]) < 0.01
+
+
 def test_axisymmetric_poroviscoelastic_bead_relaxes():
     sc = Scene(domain_size=20.0, h_bead=0.2, h_far=2.0, hold_time=0.5, dt=0.02, **AXI)
     r = simulate(sc, compile="fast")
