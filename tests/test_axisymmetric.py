@@ -162,7 +162,7 @@ def test_terzaghi_consolidation_in_a_cylinder_follows_the_planar_column():
     consolidation does not see the hoop direction; the two networks differ only through M)."""
     from ngcyto import terzaghi
 
-    common = dict(experiment="confined-compression", tau_ve=math.inf, load=1e-4, hold_time=0.5, dt=0.0025, h_bead=0.05,
+    common = dict(experiment="confined-compression", tau_ve=math.inf, load=1e-4, hold_time=0.5, dt=0.0025, h_bead=0.1,
                   h_far=1.0, time_integrator="backward-euler")
     curves = {}
     for name, extra in (("planar", dict(output_times=())), ("axisymmetric", AXI)):
@@ -175,7 +175,8 @@ def test_terzaghi_consolidation_in_a_cylinder_follows_the_planar_column():
     series = terzaghi.settlement(t, Scene(**common).replace(tau_pe=terzaghi.constrained_modulus(Scene(**common))))
     series = series / (1e-4 * 1.0 / terzaghi.constrained_modulus(Scene(**common)))
     late = t >= 0.05
-    # measured: 1.9e-5 between the geometries, 0.55 % from the series (the discretization's, as in the planar test)
+    # measured (h 0.1, Δt 0.0025): 2.1e-5 between the geometries, 0.20 % from the series (backward Euler's error:
+    # 2.0 % at Δt 0.01)
     assert np.max(np.abs(axi - planar)[late] / planar[late]) < 1e-3
     assert np.max(np.abs(axi - series)[late] / series[late]) < 0.01
 

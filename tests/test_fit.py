@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
 
-from ngcyto import Scene, fit, simulate
+from ngcyto import Scene, simulate
+from ngcyto import fit as ngcyto_fit
 from ngcyto.cli import main
 from ngcyto.fitting import FitError
 from ngcyto.lumped import MODELS, fit_lumped, sls_basis
@@ -22,6 +23,13 @@ from ngcyto.sweeps import Axis, Sweep, sweep
 # coarse points (~0.5 s each) with a hold of 1.0 (ten ramp durations)
 TINY = dict(LEGACY_DEFAULTS, domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
             viscoelastic_weight="exact-linear", output_times=())
+def fit(*args, **kwargs):
+    """``ngcyto.fit`` without the other geometry's comparison unless asked for: it is tested once (the SI-truth
+    recovery of the spherical bead), and skipping it elsewhere keeps the suite a minute shorter."""
+    kwargs.setdefault("compare_geometries", False)
+    return ngcyto_fit(*args, **kwargs)
+
+
 D, V, C = 1e-6, 1e-6, 100.0  # bead diameter a (m; the model's unit of length), speed (m/s), stiffness (Pa): a/V = 1 s
 
 
@@ -253,6 +261,7 @@ def test_cli_fit_writes_scene_report_and_plot(tiny_surrogate, tmp_path):
     csv = write_recording(tmp_path / "rec.csv", rec.time, rec.force * 1e12, "pN")
     out = tmp_path / "fit"
     code = main(["fit", str(csv), "--radius", "0.5um", "--speed", "1um/s", "--distance", "100nm",
+                 "--no-geometry-comparison",
                  "--surrogate", tiny_surrogate.source, "--no-local", "--out", str(out), "--quiet"])
     assert code == 0
     scene = Scene.from_toml(out / "scene.toml")
@@ -409,8 +418,8 @@ def test_a_batch_fits_every_recording_resumes_and_records_failures(tiny_surrogat
     (tmp_path / "bad.csv").write_text("time [s], force [pN]\n0,1\n1,2\n")
     files.append(str(tmp_path / "bad.csv"))
     out = tmp_path / "batch"
-    argv = ["fit", *files, "--diameter", "1um", "--speed", "1um/s", "--distance", "100nm", "--surrogate",
-            tiny_surrogate.source, "--no-local", "--out", str(out), "--quiet", "--workers", "2"]
+    argv = ["fit", *files, "--diameter", "1um", "--speed", "1um/s", "--distance", "100nm", "--no-geometry-comparison",
+            "--surrogate", tiny_surrogate.source, "--no-local", "--out", str(out), "--quiet", "--workers", "2"]
     assert main(argv) == 1  # one recording failed
     printed = capsys.readouterr().out
     assert "2 of 3 recordings fitted" in printed
@@ -525,7 +534,7 @@ def test_axisymmetric_fit_recovers_si_truth_with_c_in_pascals(tmp_path_factory, 
     F = F + np.random.default_rng(11).normal(0, 0.01 * F.max(), F.size)
     csv = write_recording(tmp_path / "si.csv", t_star * a / v, F * 1e12, "pN")
     res = fit(csv, diameter="1 um", speed="0.5 um/s", distance="100 nm", surrogate=sur, workers=2, lumped=False,
-              geometry="axisymmetric")
+              geometry="axisymmetric", compare_geometries=True)
     assert res.geometry == "axisymmetric" and res.scene.geometry_factor == 1.0
     dim = res.dimensional
     assert dim["t_ve"] == pytest.approx(t_ve, rel=0.1)
