@@ -14,6 +14,7 @@ import numpy as np
 from ..instruments import is_instrument_file, read_bluelake
 from ..recording import Recording, dimensional_parameters, force_scale, read_recording
 from ..scene import Scene
+from ..settings import GEOMETRIES
 from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, same_model, surrogate_for,
                          to_coordinate)
 from .guardrails import NOISE_MODELS, correlated_noise, correlation_warnings, oriented, ramp_start_warnings
@@ -244,7 +245,6 @@ def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max
 #: surrogate: the spherical bead, whose stiffness is in pascals — verified by recovering SI truth
 #: (tests/test_fit.py) and by its shipped surrogate reproducing a direct simulation; "planar" is the paper's model
 DEFAULT_GEOMETRY = "axisymmetric"
-GEOMETRIES = ("planar", "axisymmetric")
 
 
 def _resolve_geometry(geometry, base, surrogate, geometry_factor) -> str:
