@@ -77,7 +77,7 @@ for kind in ("white", "ar1"):
         for model in ("auto", "iid") if kind == "ar1" else ("auto",):  # white: auto is iid (nothing detected)
             t0 = time.perf_counter()
             res = fit(rec, surrogate=SURROGATE, noise=model, free=("tau_ve", "tau_pe", "scale"), lumped=False,
-                      workers=2)
+                      workers=2, compare_geometries=False)  # the other geometry's estimates: not about intervals
             row = dict(noise=kind, seed=seed, model=model, method=res.noise_model["method"],
                        rho=res.noise_model["rho"], wall_s=time.perf_counter() - t0)
             for key, truth in (("tau_ve", TRUTH["tau_ve"]), ("tau_pe", TRUTH["tau_pe"]), ("c", C)):

@@ -483,6 +483,70 @@ def test_correlated_noise_widens_the_intervals(tiny_surrogate):
     assert any("residuals are correlated" in w for w in narrow.warnings)
 
 
+def test_anchored_surrogate_has_the_direct_models_slope(tiny_surrogate):
+    """At an off-node point, 0.05 decade away from the anchor along each τ, the surrogate anchored in value and
+    slope is closer to a direct simulation there than the value-only correction (the curve error that set the
+    profile intervals' curvature), by at least 3× (measured 7× and 15×: the value-only surrogate's change over
+    the 0.05 decade is 16 % and 25 % off the direct one)."""
+    from ngcyto.fitting.objective import Objective
+
+    rec = synthetic(Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0), noise=0.0)
+    obj = Objective(rec, tiny_surrogate.base.replace(hold_time=1.0), ["tau_ve", "tau_pe"], None, tiny_surrogate,
+                    {k: tiny_surrogate.bounds(k) for k in ("tau_ve", "tau_pe")}, "fast")
+    x = np.log10([0.3, 3.0])
+    m = obj.direct_curve(x)
+    obj.anchor(x, m, [0, 1])
+    assert np.allclose(obj.surrogate_curves(x[None, :])[0], m, atol=1e-12)
+    for i in range(2):
+        xo = x.copy()
+        xo[i] += 0.05
+        direct = obj.direct_curve(xo)
+        anchored = obj.surrogate_curves(xo[None, :])[0]
+        value_only = obj.surrogate_curves(xo[None, :], corrected=False)[0] + obj.correction
+        assert np.abs(anchored - direct).max() < np.abs(value_only - direct).max() / 3, i
+
+
+def test_ar1_correlation_product_is_the_dense_one():
+    from ngcyto.fitting.guardrails import _ar1_correlation_times
+
+    X = np.random.default_rng(0).normal(size=(50, 3))
+    R = 0.7 ** np.abs(np.subtract.outer(np.arange(50), np.arange(50)))
+    assert np.allclose(_ar1_correlation_times(X, 0.7), R @ X, atol=1e-12)
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.5, 0.9])
+def test_correlated_noise_intervals_cover_a_linear_fit(rho):
+    """Least squares on smooth columns (a relaxation, a ramp, an offset) with AR(1) noise: the 95 % intervals σ²ᵢ
+    (AᵀA)⁻¹ᵢᵢ of the noise model "auto" cover the true coefficients in ≥ 90 % of 400 draws for ρ = 0, 0.5 and
+    0.9 — the AR(1) coefficient found from the residuals (a fit makes them less correlated than the noise) and
+    each parameter widened by its sandwich variance.  At ρ = 0.9 no widening covers < 60 %, and the bare
+    effective-sample-size factor (1 + ρ̂)/(1 − ρ̂) of the residuals' ρ̂ covers the relaxation's coefficient
+    less (measured 89 % against 94 %)."""
+    from ngcyto.fitting.guardrails import correlated_noise
+
+    rng = np.random.default_rng(7)
+    n = 240
+    t = np.linspace(0, 1, n)
+    A = np.column_stack([np.exp(-t / 0.3), np.minimum(t / 0.1, 1), np.ones(n)])
+    diag = np.diag(np.linalg.inv(A.T @ A))[:2]
+    covered = {"auto": [], "bare": [], "iid": []}
+    for _ in range(400):
+        e = rng.normal(size=n)
+        for i in range(1, n):
+            e[i] = rho * e[i - 1] + math.sqrt(1 - rho ** 2) * e[i]
+        beta = np.linalg.lstsq(A, e, rcond=None)[0]
+        r = e - A @ beta
+        s2 = r @ r / (n - 3)
+        nm = correlated_noise(r, "auto", A, ("a", "b"))
+        bare = correlated_noise(r, "auto")["inflation"]
+        for key, f in (("auto", np.array([nm["inflations"]["a"], nm["inflations"]["b"]])), ("bare", bare), ("iid", 1)):
+            covered[key].append(np.abs(beta[:2]) <= 1.96 * np.sqrt(s2 * f * diag))
+    coverage = {k: np.mean(v, axis=0) for k, v in covered.items()}
+    assert (coverage["auto"] >= 0.90).all(), coverage
+    if rho == 0.9:
+        assert coverage["bare"].min() < coverage["auto"].min() - 0.03 and (coverage["iid"] < 0.6).all(), coverage
+
+
 # ---------------------------------------------------------------------------- the spherical bead (issue 20 item 7)
 TINY_AXI = dict(TINY, geometry="axisymmetric", network_quadrature=11, domain_size=10.0, h_bead=0.3, h_far=2.5)
 

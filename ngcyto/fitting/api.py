@@ -21,7 +21,7 @@ from .guardrails import NOISE_MODELS, correlated_noise, correlation_warnings, or
 from .intervals import fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError, Objective
 from .result import FitResult
-from .stages import global_start, local_stage
+from .stages import anchored_stage, global_start, local_stage
 
 MAX_RESTARTS = 2  # local-stage restarts from a better point found by the profiles
 
@@ -140,7 +140,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         clock.mark("local_and_uncertainty")
         wald_names = [k for k in free if k not in est.intervals]
         if wald_names and est.sigma2 > 0:
-            est.intervals.update(wald(obj, est.x_hat, est.m_hat, est.S_hat, names, wald_names, est.sigma2,
+            est.intervals.update(wald(obj, est.x_hat, est.m_hat, est.S_hat, names, wald_names, est.sigma2_of,
                                       confidence))
         clock.mark("wald")
         if fixed_scale is None and not est.S_hat > 0:
@@ -326,6 +326,7 @@ class _Estimate:
     profiles: dict
     uncertainty_time: float
     noise_model: dict | None = None
+    sigma2_of: dict | None = None  # σ² of each parameter's interval (the noise model's widening included)
 
 
 def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_simulations, confidence,
@@ -343,25 +344,30 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
         if local and names:
             clock.say(f"local stage: direct simulations (at most {max_simulations - obj.simulations} more, "
                       f"{obj.workers} worker(s))")
-            x_hat, converged = local_stage(obj, x_start, max_simulations)
+            if sur is not None and len(sur_idx) == len(names):  # every free timescale is a surrogate axis
+                x_hat, converged = anchored_stage(obj, x_start, max_simulations, sur_idx)
+            else:
+                x_hat, converged = local_stage(obj, x_start, max_simulations)
         else:
             x_hat = x_start
         m_hat = obj.direct_curve(x_hat) if (local or sur is None or not names) \
             else obj.surrogate_curves(x_hat[None])[0]
-        obj.correction = np.zeros_like(obj.t)
-        if local and sur is not None:
-            obj.correction = m_hat - obj.surrogate_curves(x_hat[None, :], corrected=False)[0]
+        if local or sur is None:  # the surrogate (if any) agrees with the direct model at x̂ in value and slope
+            obj.anchor(x_hat, m_hat, sur_idx)
         S, b, rss = obj.project(m_hat[None, :])
         est = _Estimate(x_hat, m_hat, float(S[0]), float(b[0]), float(rss[0]), float(rss[0]) / (n - p), p, {}, {}, 0)
+        interval_names = names + (["scale"] if fixed_scale is None else [])
         est.noise_model = correlated_noise(obj.y - (est.S_hat * m_hat + obj.baseline(m_hat, est.S_hat, est.b_hat)),
-                                           noise)
-        est.sigma2 *= est.noise_model["inflation"]  # σ² of the intervals: n_eff = n / inflation
+                                           noise, obj.design(x_hat, m_hat, est.S_hat), interval_names)
+        # σ² of each parameter's interval (widened for correlated noise), and of the regime probability (the widest)
+        est.sigma2_of = {k: est.sigma2 * est.noise_model["inflations"][k] for k in interval_names}
+        est.sigma2 *= est.noise_model["inflation"]
         t_u = _time.perf_counter()
         clock.say(f"{obj.simulations} simulations so far; profile likelihoods")
         x_better, rss_better = None, est.rss_hat
         if sur is not None and est.sigma2 > 0:
             est.intervals, est.profiles, x_better, rss_better = profiles(
-                obj, names, sur_idx, x_hat, est.S_hat, est.rss_hat, est.sigma2, q, fixed_scale is None)
+                obj, names, sur_idx, x_hat, est.S_hat, est.rss_hat, est.sigma2_of, q, fixed_scale is None)
         t_unc += _time.perf_counter() - t_u
         if x_better is None or rss_better > est.rss_hat - 0.5 * est.sigma2:
             break
@@ -376,8 +382,8 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
                         "restarted from the best point of the profiles")
         x_start = x_better
     if local and names and not converged:
-        warnings.append(f"the local stage stopped at its budget of {max_simulations} simulations "
-                        "(max_simulations); the estimate is the best point found")
+        warnings.append(f"the local stage did not converge within its budget ({obj.simulations} of at most "
+                        f"{max_simulations} simulations, max_simulations); the estimate is the best point found")
     est.uncertainty_time = t_unc
     return est
 

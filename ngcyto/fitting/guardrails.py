@@ -83,18 +83,96 @@ def correlation_warnings(rho: float, n: int) -> list[str]:
 NOISE_MODELS = ("auto", "iid", "ar1")
 
 
-def correlated_noise(residuals: np.ndarray, model: str = "auto") -> dict:
-    """The noise model of the intervals from the residuals: ``{"method", "rho", "inflation"}``.
+def correlated_noise(residuals: np.ndarray, model: str = "auto", design: np.ndarray | None = None,
+                     parameters: tuple[str, ...] | list[str] = ()) -> dict:
+    """The noise model of the intervals from the residuals: ``{"method", "rho", "rho_noise", "inflation",
+    "inflations"}``.
 
     Optical-trap force noise is correlated in time (the trap's corner frequency, drift), and so is the misfit of
     a model that misses part of the curve; intervals that assume independent samples are then too narrow.  The
-    AR(1) correction uses the lag-1 autocorrelation ρ̂ of the residuals: the variance of a smooth fit's parameters
-    grows by (1 + ρ̂)/(1 − ρ̂) (the effective sample size n (1 − ρ̂)/(1 + ρ̂)), applied to σ² of the profile, Wald
-    and regime-probability calculations.  ``"auto"`` applies it when ρ̂ > 2/√n (twice its spread for independent
-    samples), ``"ar1"`` always (for ρ̂ > 0), ``"iid"`` never."""
+    AR(1) correction models the noise as a stationary AR(1) process and widens each parameter's σ² by the ratio
+    of its variance under that noise to its variance under independent noise (``"inflations"``, one per name
+    in ``parameters``; ``"inflation"`` is the largest).  ``"auto"`` applies it when the lag-1 autocorrelation ρ̂
+    of the residuals exceeds 2/√n (twice its spread for independent samples), ``"ar1"`` always, ``"iid"`` never.
+
+    With ``design`` — the n × q Jacobian of the fitted curve, the columns of ``parameters`` first, then those of
+    the baseline — the widening is exact for a linearized least-squares fit (docs/user-guide.md, "Correlated
+    noise"): the AR(1) coefficient ρ is the one whose *expected* lag-1 autocorrelation of the fit's residuals
+    (the fit's projection P = I − A A⁺ included) equals ρ̂ — a fit absorbs part of the noise's slow content, so
+    ρ̂ underestimates ρ (0.79–0.89 for ρ = 0.9 at 240 samples) — and a parameter's variance is the sandwich
+    (AᵀA)⁻¹AᵀΣA(AᵀA)⁻¹ with Σ the AR(1) covariance whose level matches the residual sum of squares, against
+    σ²(AᵀA)⁻¹ with σ² = RSS/(n − q) (White 1980; a likelihood rescaled so for a profile: Chandler & Bate 2007,
+    Biometrika 94, 167).  Without ``design``: the factor (1 + ρ̂)/(1 − ρ̂) of a smooth fit's parameters."""
     rho = lag1_autocorrelation(residuals)
-    rho_c = min(max(rho, 0.0), 0.98)
-    use = model == "ar1" or (model == "auto" and rho > 2 / np.sqrt(max(np.size(residuals), 1)))
-    if not use or rho_c == 0.0:
-        return dict(method="iid", rho=rho, inflation=1.0)
-    return dict(method="ar1", rho=rho, inflation=(1 + rho_c) / (1 - rho_c))
+    n = int(np.size(residuals))
+    use = model == "ar1" or (model == "auto" and rho > 2 / np.sqrt(max(n, 1)))
+    names = list(parameters)
+    iid = dict(method="iid", rho=rho, rho_noise=0.0, inflation=1.0, inflations={k: 1.0 for k in names})
+    if not use:
+        return iid
+    if design is None or n <= np.shape(design)[1] + 2:
+        rho_c = min(max(rho, 0.0), 0.98)
+        if rho_c == 0.0:
+            return iid
+        f = (1 + rho_c) / (1 - rho_c)
+        return dict(method="ar1", rho=rho, rho_noise=rho_c, inflation=f, inflations={k: f for k in names})
+    r = np.asarray(residuals, float)
+    A = np.asarray(design, float)
+    norms = np.linalg.norm(A, axis=0)
+    ok = norms > 0
+    U, sv, Vt = np.linalg.svd(A[:, ok] / norms[ok], full_matrices=False)
+    keep = sv > 1e-8 * sv.max()
+    Q = U[:, keep]
+    rho_noise = _ar1_coefficient_of_residuals(rho, Q)
+    if rho_noise == 0.0:
+        return iid
+    B = _ar1_correlation_times(Q, rho_noise)  # R Q
+    G = Q.T @ B  # Qᵀ R Q
+    q = Q.shape[1]
+    level = float(r @ r) / (n - float(np.trace(G)))  # E[rᵀr] = σ_e² tr(P R P) = σ_e² (n − tr G)
+    sigma2_iid = float(r @ r) / (n - q)
+    # coefficient covariances in the unit-norm columns: V S⁻¹ (·) S⁻¹ Vᵀ with (·) = G (AR(1)) or I (iid)
+    W = Vt[keep].T / sv[keep]  # (q_ok, q)
+    sandwich = level * np.einsum("ik,kl,il->i", W, G, W)
+    independent = sigma2_iid * np.einsum("ik,ik->i", W, W)
+    ratio = np.full(A.shape[1], (1 + rho_noise) / (1 - rho_noise))
+    ratio[np.flatnonzero(ok)] = np.where(independent > 0, sandwich / np.where(independent > 0, independent, 1), 1.0)
+    inflations = {k: float(max(ratio[j], 1.0)) for j, k in enumerate(names)}
+    return dict(method="ar1", rho=rho, rho_noise=rho_noise,
+                inflation=max(inflations.values()) if inflations else float((1 + rho_noise) / (1 - rho_noise)),
+                inflations=inflations)
+
+
+def _ar1_correlation_times(X: np.ndarray, rho: float) -> np.ndarray:
+    """R X for the AR(1) correlation matrix R_ij = ρ^|i−j| (a forward and a backward recursion, O(n) a column)."""
+    from scipy.signal import lfilter
+
+    forward = lfilter([1.0], [1.0, -rho], X, axis=0)
+    backward = lfilter([1.0], [1.0, -rho], X[::-1], axis=0)[::-1]
+    return forward + backward - X
+
+
+def _expected_residual_lag1(rho: float, Q: np.ndarray) -> float:
+    """E[Σ r_i r_(i+1)] / E[Σ r_i²] of the residuals r = P e of AR(1) noise e (coefficient ρ, unit variance) after
+    the projection P = I − Q Qᵀ of a least-squares fit onto the orthonormal columns Q."""
+    n = Q.shape[0]
+    B = _ar1_correlation_times(Q, rho)
+    G = Q.T @ B
+    # tr(L P R P) with L the lag (sub-diagonal) and P R P = R − Q Bᵀ − B Qᵀ + Q G Qᵀ
+    num = (n - 1) * rho - float(np.sum(Q[1:] * B[:-1])) - float(np.sum(B[1:] * Q[:-1])) \
+        + float(np.sum((Q[1:] @ G) * Q[:-1]))
+    return num / (n - float(np.trace(G)))
+
+
+def _ar1_coefficient_of_residuals(rho_residuals: float, Q: np.ndarray, ceiling: float = 0.995) -> float:
+    """The AR(1) coefficient ρ ∈ [0, ceiling] whose residuals after the fit Q have the expected lag-1
+    autocorrelation ``rho_residuals`` (0 if even white noise's residuals are as correlated, ``ceiling`` if no ρ
+    reaches it)."""
+    from scipy.optimize import brentq
+
+    f = (lambda x: _expected_residual_lag1(x, Q) - rho_residuals)
+    if f(0.0) >= 0:
+        return 0.0
+    if f(ceiling) <= 0:
+        return ceiling
+    return float(brentq(f, 0.0, ceiling, xtol=1e-6))

@@ -57,7 +57,7 @@ def _profile_interval(at, grid: np.ndarray, coarse: np.ndarray, x_hat: float, rs
 def profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, scale_free):
     """Profile-likelihood intervals of every surrogate-axis parameter (and of the scale), and the best
     full parameter vector any profile met (a better fit than ``x_hat`` means the local stage stopped
-    early)."""
+    early).  ``sigma2`` maps each parameter (and ``"scale"``) to the σ² of its interval."""
     intervals: dict[str, dict[str, Any]] = {}
     profiles: dict[str, dict[str, list]] = {}
     best = {"x": None, "rss": rss_hat}
@@ -80,7 +80,7 @@ def profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, scale_free):
         for x, r in zip(xs, warm):
             keep(x, r)
         coarse = np.minimum(coarse, warm)
-        iv, delta = _profile_interval(at, grid, coarse, x_hat[i], rss_hat, sigma2, q)
+        iv, delta = _profile_interval(at, grid, coarse, x_hat[i], rss_hat, sigma2[k], q)
         conv = (lambda v, k=k: None if v is None else float(from_coordinate(k, v)))
         intervals[k] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
                             range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
@@ -93,7 +93,8 @@ def profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, scale_free):
 
         s_hat = math.log10(abs(S_hat))
         grid = np.unique(np.r_[s_hat + np.linspace(-SCALE_SPAN, SCALE_SPAN, PROFILE_POINTS), s_hat])
-        iv, delta = _profile_interval(at_scale, grid, np.array([at_scale(g) for g in grid]), s_hat, rss_hat, sigma2, q)
+        iv, delta = _profile_interval(at_scale, grid, np.array([at_scale(g) for g in grid]), s_hat, rss_hat,
+                                      sigma2["scale"], q)
         conv = (lambda v: None if v is None else float(sign * 10 ** v * obj.y_unit))
         intervals["scale"] = dict(low=conv(iv["low"]), high=conv(iv["high"]), status=iv["status"],
                                   range=[conv(iv["range"][0]), conv(iv["range"][1])], method="profile likelihood")
@@ -149,7 +150,7 @@ def _wald_variances(A: np.ndarray, rcond: float = 1e-8) -> np.ndarray:
 
 def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[str, dict[str, Any]]:
     """Wald intervals from the Jacobian of the residual in (θ, S, b, and the drift d if fitted) (θ by forward differences of
-    0.01 in the fit coordinates, with direct simulations)."""
+    0.01 in the fit coordinates, with direct simulations); ``sigma2`` is one σ² or a map parameter → σ²."""
     from scipy.stats import norm
 
     pts = fd_points(obj, x_hat)
@@ -164,7 +165,8 @@ def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[st
     if obj.drift:
         cols.append(obj.t[:, None])
     A = np.hstack(cols)
-    var = sigma2 * _wald_variances(A)
+    var = _wald_variances(A) * np.array([sigma2.get(k, max(sigma2.values())) if isinstance(sigma2, dict) else sigma2
+                                         for k in full_names + [None] * (A.shape[1] - len(full_names))])
     z = float(norm.ppf(0.5 + confidence / 2))
     out = {}
     for k in wanted:

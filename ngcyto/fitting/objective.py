@@ -39,7 +39,12 @@ class Objective:
         self.lo = np.array([to_coordinate(k, bounds[k][0]) for k in names], float)
         self.hi = np.array([to_coordinate(k, bounds[k][1]) for k in names], float)
         self.compile = compile
-        self.correction = np.zeros_like(self.t)
+        self.correction = np.zeros_like(self.t)  # direct − surrogate curve at the anchor (see :meth:`anchor`)
+        self._anchor: np.ndarray | None = None
+        self._slope = np.zeros((len(names),) + self.t.shape)  # d(direct − surrogate)/dx at the anchor
+        self._span = np.zeros(len(names))  # how far from the anchor the slope correction reaches
+        self.jacobian: np.ndarray | None = None  # d(direct curve)/dx at the anchor, one row per fit coordinate
+        self._jacobian_at: np.ndarray | None = None
         self.simulations = 0
         self.simulation_time = 0.0
         self._cache: dict[tuple, tuple[np.ndarray, float]] = {}
@@ -75,8 +80,53 @@ class Objective:
         few model times is 3x cheaper than on the data times, and a spline in parameter space would
         overshoot where E_A changes by decades between nodes (measured: up to 12x the peak force)."""
         s = self.surrogate
+        X = np.atleast_2d(X)
         curves = self._to_data_times(s.time, s.evaluate(self.surrogate_coords(X)))
-        return curves + self.correction if corrected else curves
+        if not corrected:
+            return curves
+        curves = curves + self.correction
+        if self._anchor is not None:
+            dx = np.clip(X - self._anchor, -self._span, self._span)
+            curves = curves + dx @ self._slope
+        return curves
+
+    def anchor(self, x: np.ndarray, m: np.ndarray, axes: list[int], jacobian: np.ndarray | None = None) -> None:
+        """Make the corrected surrogate agree with the direct model at ``x`` in value and in slope.
+
+        The surrogate interpolates curves between nodes a node spacing apart; near an estimate the curvature of the
+        RSS — hence every profile interval — comes from the surrogate's slope, whose interpolation error is not
+        small (on a 5-node axis it made the 95 % intervals cover the truth in 65–85 % of draws).  So the
+        correction is first order: the difference of the direct and the surrogate curves at ``x``, plus the
+        difference of their forward-difference slopes (steps of :data:`FD_STEP`, simulations that the local
+        stage's last Jacobian has mostly cached) times the distance from ``x``, clipped at one node spacing along
+        each of ``axes`` (beyond it the surrogate's own shape is kept: a linear term extrapolated over decades
+        would dominate it).  ``m`` is the direct curve at ``x``; :attr:`jacobian` keeps the direct slopes
+        (every fit coordinate) for the noise model and the Wald intervals; a given ``jacobian`` replaces the
+        forward differences."""
+        x = np.asarray(x, float)
+        self._anchor = None
+        self.correction = np.zeros_like(self.t)
+        self._slope[:] = 0.0
+        pts = fd_points(self, x)
+        if jacobian is None:
+            direct = self.direct_curves(pts)
+            self.jacobian = np.array([(d - m) / (p[i] - x[i]) for i, (d, p) in enumerate(zip(direct, pts))]) \
+                if pts else np.empty((0,) + self.t.shape)
+            self._jacobian_at = x.copy()
+        else:  # a secant estimate (the anchored stage's Broyden updates): not the forward differences at x
+            self.jacobian, self._jacobian_at = np.asarray(jacobian, float), None
+        if self.surrogate is None:
+            return
+        s0 = self.surrogate_curves(x[None, :], corrected=False)[0]
+        self.correction = m - s0
+        if axes:
+            sur = self.surrogate_curves(np.array([pts[i] for i in axes]), corrected=False)
+            for j, i in enumerate(axes):
+                h = pts[i][i] - x[i]
+                self._slope[i] = self.jacobian[i] - (sur[j] - s0) / h
+                nodes = to_coordinate(self.names[i], self.surrogate.axes[self.names[i]])
+                self._span[i] = float(np.max(np.diff(nodes))) if len(nodes) > 1 else 0.0
+            self._anchor = x.copy()
 
     def scene_at(self, x: np.ndarray) -> Scene:
         changes = {k: float(from_coordinate(k, v)) for k, v in zip(self.names, x)}
@@ -180,6 +230,23 @@ class Objective:
     def baseline(self, m: np.ndarray, S: float, b: float) -> np.ndarray:
         """b + d t* at the sample times (b alone without :attr:`drift`)."""
         return b + self.drift_rate(m, S) * self.t
+
+    def design(self, x: np.ndarray, m: np.ndarray, S: float) -> np.ndarray:
+        """The Jacobian of the fitted curve S m(x) + baseline at ``x``: one column per fit coordinate (the direct
+        slopes of :meth:`anchor` if it was anchored at ``x``, else the surrogate's), the scale's (m) if it is free,
+        the offset's and the drift's."""
+        x = np.asarray(x, float)
+        if self.jacobian is not None and self._jacobian_at is not None and np.array_equal(self._jacobian_at, x):
+            J = self.jacobian
+        elif self.surrogate is not None and len(x):
+            pts = fd_points(self, x)
+            J = np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(self.surrogate_curves(np.array(pts)), pts))])
+        else:
+            J = np.empty((0,) + self.t.shape)
+        cols = [S * J.T] + ([m[:, None]] if self.fixed_scale is None else []) + [np.ones((self.t.size, 1))]
+        if self.drift:
+            cols.append(self.t[:, None])
+        return np.hstack(cols)
 
     def residual(self, m: np.ndarray, scale=None) -> np.ndarray:
         S, b, _ = self.project(m[None, :], scale)

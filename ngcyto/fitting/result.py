@@ -152,9 +152,11 @@ class FitResult:
         if nm:
             lines += ["", "intervals: independent noise (lag-1 autocorrelation of the residuals "
                           f"{nm['rho']:.2f})" if nm["method"] == "iid" else
-                      f"intervals: widened for correlated residuals (AR(1), lag-1 autocorrelation {nm['rho']:.2f}: σ² "
-                      f"× {nm['inflation']:.3g}, effective samples {self.recording.time.size / nm['inflation']:.0f} of "
-                      f"{self.recording.time.size})"]
+                      "intervals: widened for correlated residuals (AR(1) noise, coefficient "
+                      f"{nm.get('rho_noise', nm['rho']):.2f} from the residuals' lag-1 autocorrelation {nm['rho']:.2f}; "
+                      "variance × " + ", ".join(f"{k} {v:.3g}" for k, v in nm.get("inflations", {}).items())
+                      + f"; effective samples {self.recording.time.size / nm['inflation']:.0f} of "
+                      f"{self.recording.time.size} for the widest)"]
         if self.path_comparison:
             pc = self.path_comparison
             lines += ["", f"bead path: the measured one (a trace of {len(self.scene.trace)} samples); the ideal ramp at "

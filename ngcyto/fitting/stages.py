@@ -98,3 +98,72 @@ def local_stage(obj: Objective, x0: np.ndarray, max_simulations: int):
     except _Budget:
         return best["x"], False
 
+
+
+ANCHORED_XTOL = 2e-3  # the anchored stage stops when its next step is shorter (fit coordinates: decades)
+ANCHORED_ITERATIONS = 20
+
+
+def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: list[int]):
+    """The local stage on the anchored surrogate; returns (x, converged within the budget).
+
+    Each iteration anchors the surrogate at the current point x in value and slope (:meth:`Objective.anchor`)
+    and takes the step s to the anchored surrogate's least-squares minimum; x + s and x + g s are simulated side
+    by side and the better of them is kept if the direct RSS decreases, else the step is quartered.  g starts
+    at 2 and doubles each time the longer step wins: along a valley that the surrogate sees too steeply curved
+    the anchored steps are short, and the reach grows geometrically instead of needing one iteration per
+    short step.  The slopes are forward differences at the start and
+    secant (Broyden) updates from each simulated step after it, so an iteration costs one round of simulations;
+    the stage ends only where the anchored step is shorter than :data:`ANCHORED_XTOL` with forward-difference
+    slopes at that point.  At such a fixed point the direct RSS gradient vanishes (the anchored surrogate has the
+    direct slopes), so the result is the direct least-squares estimate; the surrogate supplies the curvature a
+    Gauss–Newton step on differences would take iterations to learn (space mapping: Bandler et al., IEEE Trans.
+    MTT 52, 337, 2004; Broyden, Math. Comp. 19, 577, 1965).  Every free parameter must be a surrogate axis; the
+    first-order correction reaches one node spacing, which bounds a step."""
+
+    class _Budget(Exception):
+        pass
+
+    def simulate(points):
+        new = {obj.key(p) for p in points if obj.key(p) not in obj._cache}
+        if new and obj.simulations + len(new) > max_simulations:
+            raise _Budget
+        return obj.direct_curves(points)
+
+    def direct_rss(m):
+        r = obj.residual(m)
+        return float(r @ r)
+
+    def differences(x, m):
+        pts = fd_points(obj, x)
+        return np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(simulate(pts), pts))])
+
+    x = np.clip(np.asarray(x0, float), obj.lo, obj.hi)
+    try:
+        m = simulate([x] + fd_points(obj, x))[0]
+        rss_x, J, exact = direct_rss(m), differences(x, m), True
+        shrink, reach = 1.0, 2.0
+        for _ in range(ANCHORED_ITERATIONS):
+            obj.anchor(x, m, axes, jacobian=None if exact else J)
+            step = shrink * np.clip(polish_surrogate(obj, x, axes, {})[0] - x, -obj._span, obj._span)
+            if np.max(np.abs(step)) < ANCHORED_XTOL:
+                if exact:
+                    return x, True
+                J, exact, shrink = differences(x, m), True, 1.0  # confirm with forward differences at x
+                continue
+            cands = [np.clip(x + f * step, obj.lo, obj.hi) for f in (1.0, reach)]
+            curves = simulate(cands)
+            for c, mc in zip(cands, curves):  # Broyden: J ← J + (Δm − J s) sᵀ / sᵀs for each simulated step
+                d = c - x
+                if d @ d > 0:
+                    J = J + np.outer(d, (mc - m) - d @ J) / (d @ d)
+            rss = [direct_rss(mc) for mc in curves]
+            k = int(np.argmin(rss))
+            if rss[k] < rss_x:
+                x, m, rss_x, exact, shrink = cands[k], curves[k], rss[k], False, 1.0
+                reach = 2 * reach if k == 1 else 2.0
+            else:
+                shrink, reach = shrink / 4, 2.0
+        return x, False
+    except _Budget:
+        return x, False
