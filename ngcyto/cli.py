@@ -383,7 +383,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="auto (default: shipped, or built and cached on first use), default, none, or a "
                          "surrogate .nc file")
     ft.add_argument("--no-local", action="store_true", help="surrogate only: no direct simulations (fast, approximate)")
-    ft.add_argument("--max-simulations", type=int, default=40, help="budget of direct simulations (default 40)")
+    ft.add_argument("--max-simulations", type=int, default=60, help="budget of direct simulations (default 60)")
     ft.add_argument("--geometry", choices=("planar", "axisymmetric"),
                     help="the model fitted: axisymmetric (default: a spherical bead in 3D; c in Pa) or planar "
                          "(the paper's 2D disc; c up to the factor g); default: that of --surrogate if given")

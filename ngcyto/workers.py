@@ -26,6 +26,20 @@ MAX_CACHED_PROBLEMS = 4
 REAL_COMPILE_MIN_POINTS = 50
 
 
+def fit_compile(mode: str, geometry: str) -> str:
+    """The compile mode of a fit's direct simulations: ``auto`` → ``real`` (C++) for the axisymmetric geometry when
+    ngscxx is available and runs through ccache (NGSolve's ngscxx uses /usr/bin/ccache when it exists), else
+    ``fast``.  An axisymmetric simulation of the shipped surrogate's scene ran 3.4× faster with C++ forms
+    (7 s against 24 s, the machine busy) and the build took 15.6 s with ccache's cache warm, 136 s cold (once
+    per machine and form set); without ccache every fit would pay the cold build, and the planar forms gain
+    too little to pay for it (docs/performance.md "Fit time")."""
+    if mode != "auto":
+        return mode
+    if geometry == "axisymmetric" and Path("/usr/bin/ccache").exists() and resolve_compile("auto") == "real":
+        return "real"
+    return "fast"
+
+
 def resolve_compile(mode: str, points_per_worker: float | None = None) -> str:
     """``auto`` → ``real`` when the ngscxx compiler wrapper is available and the work per process is long
     enough to pay for the compilation (``points_per_worker`` ≥ :data:`REAL_COMPILE_MIN_POINTS`, or unknown),

@@ -27,6 +27,7 @@ def fit(*args, **kwargs):
     """``ngcyto.fit`` without the other geometry's comparison unless asked for: it is tested once (the SI-truth
     recovery of the spherical bead), and skipping it elsewhere keeps the suite a minute shorter."""
     kwargs.setdefault("compare_geometries", False)
+    kwargs.setdefault("compile", "fast")  # a C++ build per form set would cost minutes on a fresh CI machine
     return ngcyto_fit(*args, **kwargs)
 
 
@@ -504,6 +505,56 @@ def test_anchored_surrogate_has_the_direct_models_slope(tiny_surrogate):
         anchored = obj.surrogate_curves(xo[None, :])[0]
         value_only = obj.surrogate_curves(xo[None, :], corrected=False)[0] + obj.correction
         assert np.abs(anchored - direct).max() < np.abs(value_only - direct).max() / 3, i
+
+
+def _direct_profile_delta(res, rec, name, value, sur):
+    """ΔRSS/σ² of the direct model's profile at ``name`` = ``value`` (the other timescale by least squares on
+    direct simulations, scale and offset projected), against the fit's RSS and σ²."""
+    from scipy.optimize import least_squares
+
+    from ngcyto.fitting.objective import Objective
+
+    names = ["tau_ve", "tau_pe"]
+    obj = Objective(rec, res.scene.replace(tau_ve=sur.base.tau_ve, tau_pe=sur.base.tau_pe), names, None, sur,
+                    {k: sur.bounds(k) for k in names}, "fast")
+    i, other = names.index(name), 1 - names.index(name)
+    x = np.log10([res.estimates["tau_ve"], res.estimates["tau_pe"]])
+    x[i] = math.log10(value)
+
+    def fun(z):
+        xx = x.copy()
+        xx[other] = z[0]
+        return obj.residual(obj.direct_curve(xx))
+
+    rss = 2 * least_squares(fun, [x[other]], diff_step=0.01, xtol=1e-4).cost
+    m = obj.direct_curve(np.log10([res.estimates["tau_ve"], res.estimates["tau_pe"]]))
+    rss_hat = float(obj.project(m[None, :])[2][0])
+    return (rss - rss_hat) / (rss_hat / (rec.time.size - res.n_parameters))
+
+
+@pytest.mark.slow
+def test_interval_ends_are_checked_by_direct_simulation(tiny_surrogate, monkeypatch):
+    """A draw whose likelihood trades τ_pe against τ_ve (regime V, 2 % noise, 240 samples; seed 2 of
+    studies/fit_correlated_noise.py): the surrogate profile's upper τ_pe end lies where the direct profile is
+    only ~2.5 (q = 3.84); after the ends are checked by simulation the direct profile at the reported end is
+    within 15 % of q, and every finite end says it was checked."""
+    from scipy.stats import chi2
+
+    import ngcyto.fitting.api as api
+
+    q = chi2.ppf(0.95, 1)
+    rec = synthetic(Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0), noise=0.02, seed=102, n=240)
+    kw = dict(surrogate=tiny_surrogate, free=("tau_ve", "tau_pe", "scale"), lumped=False, workers=2)
+    checked = fit(rec, **kw)
+    for k in ("tau_ve", "tau_pe", "scale"):
+        iv = checked.intervals[k]
+        assert all(side in iv["checked"] for side in ("low", "high") if iv[side] is not None), (k, iv)
+    monkeypatch.setattr(api, "check_ends", lambda *a, **k: (None, math.inf))
+    unchecked = fit(rec, **kw)
+    d_checked = _direct_profile_delta(checked, rec, "tau_pe", checked.intervals["tau_pe"]["high"], tiny_surrogate)
+    d_unchecked = _direct_profile_delta(unchecked, rec, "tau_pe", unchecked.intervals["tau_pe"]["high"],
+                                        tiny_surrogate)
+    assert abs(d_checked - q) < 0.15 * q < abs(d_unchecked - q), (d_checked, d_unchecked)
 
 
 def test_ar1_correlation_product_is_the_dense_one():

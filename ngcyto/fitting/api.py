@@ -18,7 +18,7 @@ from ..settings import GEOMETRIES
 from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, same_model, surrogate_for,
                          to_coordinate)
 from .guardrails import NOISE_MODELS, correlated_noise, correlation_warnings, oriented, ramp_start_warnings
-from .intervals import fitted_apparent_modulus, profiles, regime_probability, wald
+from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError, Objective
 from .result import FitResult
 from .stages import anchored_stage, global_start, local_stage
@@ -30,8 +30,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         time_unit: str | None = None, force_unit: str | None = None, displacement_unit: str | None = None,
         free: tuple[str, ...] | list[str] = ("tau_ve", "tau_pe", "scale"), fixed: dict[str, Any] | None = None,
         stiffness=None, base: Scene | None = None, surrogate: Surrogate | str | Path | None = "auto",
-        local: bool = True, max_simulations: int = 40, geometry_factor: float = 1.0, confidence: float = 0.95,
-        lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "fast",
+        local: bool = True, max_simulations: int = 60, geometry_factor: float = 1.0, confidence: float = 0.95,
+        lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "auto",
         workers: int | None = None, progress: bool = False, instrument: dict[str, Any] | None = None,
         bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None,
         compare_geometries: bool = True, drift: bool = False) -> FitResult:
@@ -67,9 +67,12 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         displacement record as a ``loading = "trace"`` path; the report then compares the fit with the ideal
         ramp at the same parameters), ``"ideal"`` (the constant-speed ramp and hold), ``"auto"`` (measured
         when the recording has a displacement record).  The surrogate stage always uses the ideal ramp.
-    noise : the noise model of the intervals: ``"iid"`` (independent samples), ``"ar1"`` (the residuals' lag-1
-        autocorrelation ρ̂ widens them by the AR(1) effective sample size, σ² × (1 + ρ̂)/(1 − ρ̂)), ``"auto"``
-        (ar1 when ρ̂ exceeds 2/√n, its noise level for independent samples).  The report names the one used.
+    noise : the noise model of the intervals: ``"iid"`` (independent samples), ``"ar1"`` (AR(1) noise: each
+        parameter's σ² widened by its sandwich-variance factor, :func:`~ngcyto.fitting.guardrails.correlated_noise`),
+        ``"auto"`` (ar1 when the residuals' lag-1 autocorrelation ρ̂ exceeds 2/√n, its noise level for
+        independent samples).  The report names the one used.
+    compile : the direct simulations' forms: ``"auto"`` (C++ for the axisymmetric geometry when ngscxx runs through
+        ccache, else NGSolve's fast Compile: :func:`ngcyto.workers.fit_compile`), ``"fast"``, ``"real"``, ``"none"``.
     trap_stiffness : the displacement record is the trap's position; the bead's is trap − F/k_trap (a quantity,
         e.g. ``"0.3 pN/nm"``).
     instrument : for an instrument file (``.h5``, LUMICKS Bluelake): the reader's options —
@@ -120,6 +123,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     bounds = _bounds(sur, names, fit_base, warnings)
     if workers is None:
         workers = max(1, min(len(names), os.cpu_count() or 1))
+    from ..workers import fit_compile
+
+    compile = fit_compile(compile, fit_base.geometry)
     obj = Objective(rec, fit_base, names, fixed_scale, sur, bounds, compile, workers=workers, drift=drift)
     if local and names:
         obj.start_workers()
@@ -368,6 +374,12 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
         if sur is not None and est.sigma2 > 0:
             est.intervals, est.profiles, x_better, rss_better = profiles(
                 obj, names, sur_idx, x_hat, est.S_hat, est.rss_hat, est.sigma2_of, q, fixed_scale is None)
+            if local and (x_better is None or rss_better > est.rss_hat - 0.5 * est.sigma2):
+                clock.say("checking the interval ends with direct simulations")
+                x_end, rss_end = check_ends(obj, names, sur_idx, x_hat, est.S_hat, est.rss_hat, est.sigma2_of, q,
+                                            est.intervals, max_simulations)
+                if x_end is not None and rss_end < rss_better:
+                    x_better, rss_better = x_end, rss_end
         t_unc += _time.perf_counter() - t_u
         if x_better is None or rss_better > est.rss_hat - 0.5 * est.sigma2:
             break

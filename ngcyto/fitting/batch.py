@@ -22,6 +22,8 @@ from pathlib import Path
 from typing import Any
 
 RECORDING_SUFFIXES = (".csv", ".txt", ".tsv", ".h5", ".hdf5")
+#: direct simulations of a typical fit (free τ_ve, τ_pe, scale; the anchored local stage), for the compile choice
+TYPICAL_SIMULATIONS_PER_FIT = 15
 PER_FILE = ("diameter", "radius", "speed", "distance", "ramp_start")
 #: the columns of the batch table, in order (SI values in their unit's name)
 COLUMNS = ("name", "file", "status", "error", "geometry", "regime", "regime_probability",
@@ -137,7 +139,9 @@ def fit_batch(inputs: list[str], out: str | Path, *, manifest: str | None = None
               progress: bool = False, **options: Any) -> list[dict[str, Any]]:
     """Fit every recording of ``inputs`` (see :func:`collect`) into ``out`` and write the batch table and the
     population figure; returns the rows.  ``options`` are :func:`ngcyto.fit`'s (each fit runs its direct
-    simulations in its own process: ``workers`` recordings at a time, default one per core)."""
+    simulations in its own process: ``workers`` recordings at a time, default one per core); ``compile``
+    defaults to ``"auto"``: C++-compiled forms when a worker will run at least
+    :data:`ngcyto.workers.REAL_COMPILE_MIN_POINTS` simulations (``TYPICAL_SIMULATIONS_PER_FIT`` a recording)."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
     import multiprocessing as mp
 
@@ -157,6 +161,13 @@ def fit_batch(inputs: list[str], out: str | Path, *, manifest: str | None = None
         else:
             todo.append((name, job))
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    if options.get("compile", "auto") == "auto":
+        # a worker process fits several recordings with one built Problem: C++-compiled forms pay for their build
+        # once a worker runs enough simulations (ngcyto.workers.resolve_compile)
+        from ..workers import resolve_compile
+
+        if resolve_compile("auto", len(todo) / n_workers * TYPICAL_SIMULATIONS_PER_FIT) == "real":
+            options["compile"] = "real"  # else each fit decides (ngcyto.workers.fit_compile)
     bar = None
     if progress:
         from tqdm import tqdm

@@ -102,6 +102,121 @@ def profiles(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, scale_free):
     return intervals, profiles, best["x"], best["rss"]
 
 
+#: an end checked by simulation moves at most this many times its distance from the estimate outwards per round
+END_REACH = 2.0
+#: rounds of end checks, and the |Δ_d − q| / q below which an end is accepted
+END_ROUNDS, END_TOLERANCE = 4, 0.05
+
+
+def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals, max_simulations):
+    """Check every finite profile-interval end with direct simulations and rescale the profile there.
+
+    An end is where the profile ΔRSS/σ² of the anchored surrogate reaches q, often half a decade or more from
+    the estimate, beyond what the correction at the estimate describes (one white-noise draw: the surrogate's
+    τ_pe end 3.28 where the direct profile is 2.47).  Each round simulates the profile's full parameter vector at
+    every unsettled end (the other parameters re-optimized on the surrogate; for the scale, the scale held), side
+    by side, giving the direct Δ_d; an end within :data:`END_TOLERANCE` of q is kept.  In the first round the end
+    moves to where the anchored surrogate's profile reaches q Δ_s / Δ_d — the surrogate's profile shape scaled
+    to the direct level there, exact when its sensitivities are off by a factor, its commonest error; from the
+    second round on by a secant through the last two direct points in ζ = √Δ (linear in the parameter for a
+    quadratic profile; it follows a valley that the surrogate sees too steep) — outwards at most
+    :data:`END_REACH` times the end's distance from the estimate.  At most :data:`END_ROUNDS` rounds; an end
+    moved past the range becomes a bound.  The direct Δ_d is an upper bound of the direct profile's (the other
+    parameters are the surrogate's optimum), so a checked end errs inwards.  Each interval records ``checked``:
+    {side: {"delta_surrogate" (at the first end), "delta_direct" (at the last simulated end), "moved" (fit
+    coordinates, decades), "rounds"}}.  Returns the best (x, direct RSS) met — a lower RSS than ``rss_hat``
+    means the local stage stopped early — or (None, rss_hat); a round that would exceed ``max_simulations`` is
+    not run."""
+    from scipy.optimize import brentq
+
+    sign = float(np.sign(S_hat)) or 1.0
+
+    def profile(k, v, start=None):
+        """(x, surrogate RSS) of the profile of ``k`` held at ``v`` (for the scale: log10 |S|)."""
+        if k == "scale":
+            return _profile_point(obj, sur_idx, {}, x_hat if start is None else start, scale=sign * 10 ** v)
+        i = names.index(k)
+        return _profile_point(obj, [j for j in sur_idx if j != i], {i: v}, x_hat if start is None else start)
+
+    ends = {}
+    for k in [names[i] for i in sur_idx] + (["scale"] if "scale" in intervals and obj.fixed_scale is None else []):
+        for side in ("low", "high"):
+            end = intervals[k].get(side)
+            if end is None or (k == "scale" and end * sign <= 0):
+                continue
+            if k == "scale":
+                v, centre, lo, hi = math.log10(abs(end / obj.y_unit)), math.log10(abs(S_hat)), -math.inf, math.inf
+            else:
+                i = names.index(k)
+                v, centre, lo, hi = float(to_coordinate(k, end)), float(x_hat[i]), obj.lo[i], obj.hi[i]
+            x_e, r_e = profile(k, v)
+            ends[(k, side)] = dict(v=v, v0=v, x=x_e, centre=centre, lo=lo, hi=hi, out=-1.0 if side == "low" else 1.0,
+                                   delta=(r_e - rss_hat) / sigma2[k], delta_surrogate=(r_e - rss_hat) / sigma2[k],
+                                   seen=[])
+    best = (None, rss_hat)
+    active = list(ends)
+    for rounds in range(1, END_ROUNDS + 1):
+        new = {obj.key(ends[e]["x"]) for e in active if obj.key(ends[e]["x"]) not in obj._cache}
+        if not active or obj.simulations + len(new) > max_simulations:
+            break
+        curves = obj.direct_curves([ends[e]["x"] for e in active])
+        still = []
+        for (k, side), m in zip(active, curves):
+            e = ends[(k, side)]
+            free_rss = float(obj.project(m[None, :])[2][0])
+            if free_rss < best[1]:
+                best = (np.array(e["x"], float), free_rss)
+            s2 = sigma2[k]
+            rss_d = free_rss if k != "scale" else float(obj.project(m[None, :], sign * 10 ** e["v"])[2][0])
+            delta_d = (rss_d - rss_hat) / s2
+            e["delta_direct"], e["rounds"] = delta_d, rounds
+            e["seen"].append((e["v"], delta_d))
+            if abs(delta_d - q) <= END_TOLERANCE * q or delta_d <= 0:
+                continue
+            reach = END_REACH * abs(e["v"] - e["centre"])
+            v_new = None
+            if len(e["seen"]) >= 2:
+                (v0, d0), (v1, d1) = e["seen"][-2], e["seen"][-1]
+                z0, z1 = math.sqrt(max(d0, 0.0)), math.sqrt(max(d1, 0.0))
+                if (z1 - z0) * (v1 - v0) * e["out"] > 0:
+                    v_new = v1 + (math.sqrt(q) - z1) * (v1 - v0) / (z1 - z0)
+            if v_new is None and e["delta"] > 0:
+                level = q * e["delta"] / delta_d  # the anchored surrogate's level that corresponds to q
+                f = (lambda u, k=k, level=level, s2=s2: (profile(k, u)[1] - rss_hat) / s2 - level)
+                try:
+                    if level > e["delta"]:  # the direct profile is flatter: the end lies further out
+                        far = e["v"] + e["out"] * reach
+                        far = float(np.clip(far, e["lo"], e["hi"]))
+                        v_new = brentq(f, e["v"], far, xtol=1e-4) if f(far) > 0 else far
+                    else:  # steeper: further in, between the estimate and the end
+                        v_new = brentq(f, e["centre"], e["v"], xtol=1e-4)
+                except ValueError:
+                    v_new = None
+            if v_new is None:
+                continue
+            v_new = float(np.clip(v_new, e["centre"] - reach, e["centre"] + reach))
+            v_new = float(np.clip(v_new, e["lo"], e["hi"]))
+            if v_new == e["v"]:
+                continue
+            x_new, r_new = profile(k, v_new)
+            e.update(v=v_new, x=x_new, delta=(r_new - rss_hat) / s2)
+            if e["lo"] < v_new < e["hi"]:
+                still.append((k, side))
+        active = still
+    for (k, side), e in ends.items():
+        iv = intervals[k]
+        if k == "scale":
+            iv[side] = float(sign * 10 ** e["v"] * obj.y_unit)
+        else:
+            iv[side] = float(from_coordinate(k, e["v"])) if e["lo"] < e["v"] < e["hi"] else None
+            iv["status"] = _STATUS[(iv["low"] is not None, iv["high"] is not None)]
+        if "delta_direct" in e:
+            iv.setdefault("checked", {})[side] = dict(delta_surrogate=float(e["delta_surrogate"]),
+                                                      delta_direct=float(e["delta_direct"]),
+                                                      moved=float(e["v"] - e["v0"]), rounds=e["rounds"])
+    return best
+
+
 def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarray, scale=None):
     """(x, RSS) of the profile with ``fixed`` held: the best of a 7-point-per-axis grid over ``idx`` and the
     estimate itself, polished by least squares on the corrected surrogate."""

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import time as _time
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -127,6 +128,18 @@ class Objective:
                 nodes = to_coordinate(self.names[i], self.surrogate.axes[self.names[i]])
                 self._span[i] = float(np.max(np.diff(nodes))) if len(nodes) > 1 else 0.0
             self._anchor = x.copy()
+
+    @contextmanager
+    def corrected_at(self, x: np.ndarray, m: np.ndarray):
+        """Within the block the surrogate is corrected by its value difference from the direct curve ``m`` at ``x``
+        alone (a local correction away from the anchor); the anchor's correction is restored after it."""
+        saved = (self.correction, self._anchor)
+        self.correction = m - self.surrogate_curves(np.asarray(x, float)[None, :], corrected=False)[0]
+        self._anchor = None
+        try:
+            yield self
+        finally:
+            self.correction, self._anchor = saved
 
     def scene_at(self, x: np.ndarray) -> Scene:
         changes = {k: float(from_coordinate(k, v)) for k, v in zip(self.names, x)}

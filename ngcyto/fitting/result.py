@@ -157,6 +157,14 @@ class FitResult:
                       "variance × " + ", ".join(f"{k} {v:.3g}" for k, v in nm.get("inflations", {}).items())
                       + f"; effective samples {self.recording.time.size / nm['inflation']:.0f} of "
                       f"{self.recording.time.size} for the widest)"]
+        checked = [c for iv in self.intervals.values() for c in (iv.get("checked") or {}).values()]
+        if checked:
+            from scipy.stats import chi2
+
+            d = [c["delta_direct"] for c in checked]
+            lines += [f"interval ends: checked by direct simulation of the profile's end points "
+                      f"({sum(c['rounds'] for c in checked)} simulations); at the last ones simulated ΔRSS/σ² = "
+                      f"{min(d):.2f}–{max(d):.2f} (the interval's level: {chi2.ppf(self.confidence, 1):.2f})"]
         if self.path_comparison:
             pc = self.path_comparison
             lines += ["", f"bead path: the measured one (a trace of {len(self.scene.trace)} samples); the ideal ramp at "

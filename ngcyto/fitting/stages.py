@@ -102,6 +102,9 @@ def local_stage(obj: Objective, x0: np.ndarray, max_simulations: int):
 
 ANCHORED_XTOL = 2e-3  # the anchored stage stops when its next step is shorter (fit coordinates: decades)
 ANCHORED_ITERATIONS = 20
+#: ... or when the anchored surrogate promises less than this many σ² of RSS (a change of ΔRSS/σ² by 0.01 moves
+#: no interval end that the χ² threshold 3.84 sets)
+ANCHORED_GAIN = 0.01
 
 
 def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: list[int]):
@@ -114,8 +117,8 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
     the anchored steps are short, and the reach grows geometrically instead of needing one iteration per
     short step.  The slopes are forward differences at the start and
     secant (Broyden) updates from each simulated step after it, so an iteration costs one round of simulations;
-    the stage ends only where the anchored step is shorter than :data:`ANCHORED_XTOL` with forward-difference
-    slopes at that point.  At such a fixed point the direct RSS gradient vanishes (the anchored surrogate has the
+    the stage ends only where the anchored step is shorter than :data:`ANCHORED_XTOL`, or promises less than
+    :data:`ANCHORED_GAIN` σ², with forward-difference slopes at that point.  At such a fixed point the direct RSS gradient vanishes (the anchored surrogate has the
     direct slopes), so the result is the direct least-squares estimate; the surrogate supplies the curvature a
     Gauss–Newton step on differences would take iterations to learn (space mapping: Bandler et al., IEEE Trans.
     MTT 52, 337, 2004; Broyden, Math. Comp. 19, 577, 1965).  Every free parameter must be a surrogate axis; the
@@ -145,8 +148,10 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
         shrink, reach = 1.0, 2.0
         for _ in range(ANCHORED_ITERATIONS):
             obj.anchor(x, m, axes, jacobian=None if exact else J)
-            step = shrink * np.clip(polish_surrogate(obj, x, axes, {})[0] - x, -obj._span, obj._span)
-            if np.max(np.abs(step)) < ANCHORED_XTOL:
+            proposal, rss_predicted = polish_surrogate(obj, x, axes, {})
+            step = shrink * np.clip(proposal - x, -obj._span, obj._span)
+            sigma2 = rss_x / max(obj.t.size - len(x) - 2, 1)
+            if np.max(np.abs(step)) < ANCHORED_XTOL or rss_x - rss_predicted < ANCHORED_GAIN * sigma2:
                 if exact:
                     return x, True
                 J, exact, shrink = differences(x, m), True, 1.0  # confirm with forward differences at x
