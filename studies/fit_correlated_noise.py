@@ -14,7 +14,7 @@
 # The scene and surrogate are the coarse ones of `fit_synthetic.py --quick` (a 5 × 5 surrogate on an h_bead
 # 0.25 mesh), so the study measures the statistics of the intervals, not the mesh.
 #
-# Run: `python studies/fit_correlated_noise.py [--quick] [--draws N]`; writes
+# Run: `python studies/fit_correlated_noise.py [--quick] [--draws N] [--no-iid]`; writes
 # `studies/out/fit_correlated_noise.csv`.
 # %%
 import csv
@@ -37,6 +37,7 @@ from _headline import output_folder, write_headline
 quick = "--quick" in sys.argv  # coarse meshes and short runs (what the tests run)
 out = None  # output folder (None: studies/out)
 draws = None  # draws per noise model (default 3 quick, 20 full; script: --draws N)
+compare_iid = True  # also fit the AR(1) draws with independent-noise intervals (script: --no-iid skips them)
 
 # %%
 QUICK = bool(quick)
@@ -44,6 +45,7 @@ DRAWS = int(draws) if draws is not None else int(sys.argv[sys.argv.index("--draw
     if "--draws" in sys.argv else (3 if QUICK else 20)
 OUT = output_folder(out)
 TAG = "quick-" if QUICK else ""
+COMPARE_IID = bool(compare_iid) and "--no-iid" not in sys.argv
 D, V, C, NOISE = 1e-6, 1e-6, 100.0, 0.02
 TINY = dict(LEGACY_DEFAULTS, domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
             viscoelastic_weight="exact-linear", output_times=())
@@ -74,7 +76,7 @@ for kind in ("white", "ar1"):
     for seed in range(DRAWS):
         rec = Recording(time=t, force=F + noise(kind, 100 + seed), diameter=D, speed=V, distance=0.1 * D,
                         force_unit="pN", source=f"{kind} seed {seed}")
-        for model in ("auto", "iid") if kind == "ar1" else ("auto",):  # white: auto is iid (nothing detected)
+        for model in ("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",):  # white: auto is iid
             t0 = time.perf_counter()
             res = fit(rec, surrogate=SURROGATE, noise=model, free=("tau_ve", "tau_pe", "scale"), lumped=False,
                       workers=2, compare_geometries=False)  # the other geometry's estimates: not about intervals
@@ -100,6 +102,8 @@ with open(OUT / f"{TAG}fit_correlated_noise.csv", "w", newline="") as fh:
 coverage = {}
 for kind, model in (("white", "auto"), ("ar1", "auto"), ("ar1", "iid")):
     rs = [r for r in rows if r["noise"] == kind and r["model"] == model]
+    if not rs:
+        continue
     cov = {k: float(np.mean([r[f"{k}_covered"] for r in rs])) for k in ("tau_ve", "tau_pe", "c")}
     width = float(np.nanmedian([r["tau_ve_width"] for r in rs]))
     coverage[f"{kind}/{model}"] = dict(cov, tau_ve_width_decades=width,

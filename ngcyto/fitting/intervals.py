@@ -115,14 +115,16 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
     the estimate, beyond what the correction at the estimate describes (one white-noise draw: the surrogate's
     τ_pe end 3.28 where the direct profile is 2.47).  Each round simulates the profile's full parameter vector at
     every unsettled end (the other parameters re-optimized on the surrogate; for the scale, the scale held), side
-    by side, giving the direct Δ_d; an end within :data:`END_TOLERANCE` of q is kept.  In the first round the end
-    moves to where the anchored surrogate's profile reaches q Δ_s / Δ_d — the surrogate's profile shape scaled
-    to the direct level there, exact when its sensitivities are off by a factor, its commonest error; from the
-    second round on by a secant through the last two direct points in ζ = √Δ (linear in the parameter for a
-    quadratic profile; it follows a valley that the surrogate sees too steep) — outwards at most
-    :data:`END_REACH` times the end's distance from the estimate.  At most :data:`END_ROUNDS` rounds; an end
-    moved past the range becomes a bound.  The direct Δ_d is an upper bound of the direct profile's (the other
-    parameters are the surrogate's optimum), so a checked end errs inwards.  Each interval records ``checked``:
+    by side, giving the direct Δ_d.  The direct profile at the end is at most Δ_d (the other parameters are the
+    surrogate's optimum, not the direct one), so only a Δ_d below q proves something — that the end lies further
+    out — and only then does the end move (checks only widen an interval; Δ_d within :data:`END_TOLERANCE` of q
+    or above it keeps the end).  In the first round the end moves to where the anchored surrogate's profile
+    reaches q Δ_s / Δ_d — the surrogate's profile shape scaled to the direct level there, exact when its
+    sensitivities are off by a factor, its commonest error; from the second round on by a secant through the
+    last two direct points in ζ = √Δ (linear in the parameter for a quadratic profile; it follows a valley that
+    the surrogate sees too steep) — outwards at most :data:`END_REACH` times the end's distance from the
+    estimate.  At most :data:`END_ROUNDS` rounds; an end moved past the range becomes a bound.  Each interval
+    records ``checked``:
     {side: {"delta_surrogate" (at the first end), "delta_direct" (at the last simulated end), "moved" (fit
     coordinates, decades), "rounds"}}.  Returns the best (x, direct RSS) met — a lower RSS than ``rss_hat``
     means the local stage stopped early — or (None, rss_hat); a round that would exceed ``max_simulations`` is
@@ -171,7 +173,10 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
             delta_d = (rss_d - rss_hat) / s2
             e["delta_direct"], e["rounds"] = delta_d, rounds
             e["seen"].append((e["v"], delta_d))
-            if abs(delta_d - q) <= END_TOLERANCE * q or delta_d <= 0:
+            if delta_d >= (1 - END_TOLERANCE) * q or delta_d <= 0:
+                # only a direct Δ below q proves something: the direct profile at v is at most Δ_d (the other
+                # parameters are the surrogate's optimum, not the direct one), so the end lies further out; a Δ_d
+                # above q may be that suboptimality alone, and the end is kept
                 continue
             reach = END_REACH * abs(e["v"] - e["centre"])
             v_new = None
@@ -192,7 +197,7 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
                         v_new = brentq(f, e["centre"], e["v"], xtol=1e-4)
                 except ValueError:
                     v_new = None
-            if v_new is None:
+            if v_new is None or (v_new - e["v"]) * e["out"] <= 0:
                 continue
             v_new = float(np.clip(v_new, e["centre"] - reach, e["centre"] + reach))
             v_new = float(np.clip(v_new, e["lo"], e["hi"]))
