@@ -7,9 +7,9 @@
 # widening when the residuals' lag-1 autocorrelation is significant) and, for comparison, `"iid"`.
 # **Expected:** with independent-noise intervals the AR(1) draws are covered far less often than 95 %; the AR(1)
 # correction should bring them to the white-noise coverage.  **Measured** (20 draws each, docs/performance.md
-# "Interval coverage under correlated noise"): AR(1) coverage 40 % → 75–85 %, equal to the white-noise coverage
-# (65–85 %), which is itself below 95 %: the fit's intervals are too narrow here for a reason the noise model
-# does not explain (open, issue 19 item 5).
+# "Interval coverage under correlated noise"): with the 0.2 intervals AR(1) coverage 40 % → 75–85 % and white
+# 65–85 %; with the surrogate anchored in value and slope and the interval ends checked by simulation (0.3)
+# white 90 % (τ_ve), 90 % (τ_pe), 85 % (c) — the misses are likelihood valleys, see the docs.
 #
 # The scene and surrogate are the coarse ones of `fit_synthetic.py --quick` (a 5 × 5 surrogate on an h_bead
 # 0.25 mesh), so the study measures the statistics of the intervals, not the mesh.
