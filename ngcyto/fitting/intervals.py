@@ -133,12 +133,12 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
 
     sign = float(np.sign(S_hat)) or 1.0
 
-    def profile(k, v, start=None):
+    def profile(k, v):
         """(x, surrogate RSS) of the profile of ``k`` held at ``v`` (for the scale: log10 |S|)."""
         if k == "scale":
-            return _profile_point(obj, sur_idx, {}, x_hat if start is None else start, scale=sign * 10 ** v)
+            return _profile_point(obj, sur_idx, {}, x_hat, scale=sign * 10 ** v)
         i = names.index(k)
-        return _profile_point(obj, [j for j in sur_idx if j != i], {i: v}, x_hat if start is None else start)
+        return _profile_point(obj, [j for j in sur_idx if j != i], {i: v}, x_hat)
 
     ends = {}
     for k in [names[i] for i in sur_idx] + (["scale"] if "scale" in intervals and obj.fixed_scale is None else []):
@@ -186,15 +186,12 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
                 if (z1 - z0) * (v1 - v0) * e["out"] > 0:
                     v_new = v1 + (math.sqrt(q) - z1) * (v1 - v0) / (z1 - z0)
             if v_new is None and e["delta"] > 0:
-                level = q * e["delta"] / delta_d  # the anchored surrogate's level that corresponds to q
+                # Δ_d < q: the surrogate level that corresponds to q lies above Δ_s, so the end lies further out
+                level = q * e["delta"] / delta_d
                 f = (lambda u, k=k, level=level, s2=s2: (profile(k, u)[1] - rss_hat) / s2 - level)
+                far = float(np.clip(e["v"] + e["out"] * reach, e["lo"], e["hi"]))
                 try:
-                    if level > e["delta"]:  # the direct profile is flatter: the end lies further out
-                        far = e["v"] + e["out"] * reach
-                        far = float(np.clip(far, e["lo"], e["hi"]))
-                        v_new = brentq(f, e["v"], far, xtol=1e-4) if f(far) > 0 else far
-                    else:  # steeper: further in, between the estimate and the end
-                        v_new = brentq(f, e["centre"], e["v"], xtol=1e-4)
+                    v_new = brentq(f, e["v"], far, xtol=1e-4) if f(far) > 0 else far
                 except ValueError:
                     v_new = None
             if v_new is None or (v_new - e["v"]) * e["out"] <= 0:
