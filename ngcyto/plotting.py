@@ -112,8 +112,9 @@ def plot_fit(fit, path: str | Path | None = None):
     axd.set_ylim(1e-4, 5e3)
     axd.set_xlabel("τ_ve")
     axd.set_ylabel("τ_pe")
-    p = fit.regime_probability.get(fit.regime, 0.0)
-    axd.set_title(f"regime {fit.regime} (p = {p:.0%}); red contour: {fit.confidence:.0%} joint region", fontsize=9)
+    p = fit.regime_probability.get(fit.regime)
+    axd.set_title(f"regime {fit.regime} (p = {p:.0%}); red contour: {fit.confidence:.0%} joint region" if p is not None
+                  else f"regime {fit.regime} (no intervals computed)", fontsize=9)
     axd.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     if path is not None:

@@ -86,21 +86,48 @@ class Surrogate:
                 and self.base.hold_time >= hold_time * (1 - 1e-9))
 
     def _interpolator(self, series: str):
-        from scipy.interpolate import RegularGridInterpolator
+        """The interpolant of one series: PCHIP along the last axis built once (the whole grid's work), or
+        scipy's linear grid interpolator where an axis has fewer than four nodes."""
+        from scipy.interpolate import PchipInterpolator, RegularGridInterpolator
 
         if series not in self._interp:
             grid = tuple(to_coordinate(k, v) for k, v in self.axes.items())
-            method = "pchip" if all(len(v) >= 4 for v in self.axes.values()) else "linear"
-            self._interp[series] = RegularGridInterpolator(grid, self.curves[series], method=method)
+            if all(len(v) >= 4 for v in self.axes.values()):
+                self._interp[series] = ("pchip", grid, PchipInterpolator(grid[-1], self.curves[series],
+                                                                         axis=len(grid) - 1))
+            else:
+                self._interp[series] = ("linear", grid, RegularGridInterpolator(grid, self.curves[series]))
         return self._interp[series]
 
     def evaluate(self, coords: np.ndarray, series: str = "force") -> np.ndarray:
         """Curves at interpolation coordinates ``coords`` (shape (m, n_axes), ordered as :attr:`axes`),
-        on :attr:`time`; coordinates are clipped to the grid."""
+        on :attr:`time`; coordinates are clipped to the grid.
+
+        Tensor-product PCHIP in the order of ``scipy.interpolate.RegularGridInterpolator(method="pchip")`` (the
+        last axis first, then folding towards the first), so the values are that interpolator's; but the first
+        pass reuses one interpolant of the whole grid and each later pass is one PCHIP build for all m points
+        (PCHIP's slopes are computed column by column, so stacking points changes nothing) — a fit evaluates the
+        surrogate thousands of times, where scipy's per-point loop cost 4 ms a call."""
+        from scipy.interpolate import PchipInterpolator
+
         c = np.atleast_2d(np.asarray(coords, float))
         lo = np.array([to_coordinate(k, v[0]) for k, v in self.axes.items()])
         hi = np.array([to_coordinate(k, v[-1]) for k, v in self.axes.items()])
-        return self._interpolator(series)(np.clip(c, lo, hi))
+        c = np.clip(c, lo, hi)
+        kind, grid, interp = self._interpolator(series)
+        if kind == "linear":
+            return interp(c)
+        n = len(grid)
+        folded = np.moveaxis(interp(c[:, -1]), n - 1, 0)  # (m, n_0, …, n_{n-2}, time)
+        rows = np.arange(c.shape[0])
+        for i in range(n - 2, -1, -1):  # fold axis i (position i + 1 of `folded`) at each point's own coordinate
+            pp = PchipInterpolator(grid[i], folded, axis=i + 1)
+            coef = pp.c  # (4, intervals, m, n_0, …, n_{i-1}, time): the folded axis was the last grid axis left
+            seg = np.clip(np.searchsorted(grid[i], c[:, i], side="right") - 1, 0, len(grid[i]) - 2)
+            dx = (c[:, i] - grid[i][seg]).reshape((-1,) + (1,) * (coef.ndim - 3))
+            k = coef[:, seg, rows]  # (4, m, …): the cubic of each point's interval, PPoly's local power basis
+            folded = ((k[0] * dx + k[1]) * dx + k[2]) * dx + k[3]
+        return folded
 
     def curve(self, series: str = "force", **params) -> np.ndarray:
         """One curve on :attr:`time` at parameter values (every axis must be given)."""

@@ -213,6 +213,29 @@ def test_surrogate_reproduces_its_nodes(tiny_surrogate, tmp_path):
     assert np.array_equal(Surrogate.load(path).curves["force"], s.curves["force"])
 
 
+@pytest.mark.parametrize("shape", [(5, 4, 6), (4, 7)])
+def test_surrogate_interpolation_is_scipys_tensor_pchip(shape):
+    """The batched PCHIP of Surrogate.evaluate gives RegularGridInterpolator(method="pchip")'s values at points
+    inside, on and outside (clipped to) the grid, for 2 and 3 axes and several points at once."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    from ngcyto.surrogate import to_coordinate
+
+    rng = np.random.default_rng(3)
+    names = ("tau_ve", "tau_pe", "alpha")[:len(shape)]
+    axes = {k: (np.logspace(-2, 2, n) if k != "alpha" else np.linspace(1.0, 1.2, n)) for k, n in zip(names, shape)}
+    curves = rng.lognormal(size=shape + (9,)) * np.linspace(0, 1, 9)  # rough data: PCHIP's limiter is active
+    s = Surrogate(base=Scene(**TINY), axes=axes, time=np.linspace(0, 1, 9), curves={"force": curves},
+                  apparent_modulus=np.ones(shape), boundaries={})
+    grid = [to_coordinate(k, v) for k, v in axes.items()]
+    X = np.column_stack([rng.uniform(g[0] - 0.3, g[-1] + 0.3, 40) for g in grid])
+    X[0] = [g[1] for g in grid]  # a node
+    expected = RegularGridInterpolator(grid, curves, method="pchip")(np.clip(X, [g[0] for g in grid],
+                                                                          [g[-1] for g in grid]))
+    assert np.allclose(s.evaluate(X), expected, rtol=1e-12, atol=1e-13 * np.abs(curves).max())
+    assert np.allclose(s.evaluate(X[0]), curves[(1,) * len(shape)], rtol=1e-12)
+
+
 def test_surrogate_protocol_mismatch_is_an_error(tiny_surrogate):
     rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), diameter=D, speed=V, distance=0.2 * D)
     with pytest.raises(FitError, match="displacement"):
@@ -389,6 +412,23 @@ def test_a_flipped_curve_is_fitted_with_a_positive_stiffness(tiny_surrogate):
     res = fit(dataclasses.replace(rec, force=-rec.force), surrogate=tiny_surrogate, local=False, lumped=False)
     assert res.dimensional["c"] > 0 and res.estimates["apparent_modulus"] > 0
     assert any("sign flipped" in w for w in res.warnings) and "sign flipped" in res.table()
+
+
+def test_point_estimates_without_intervals_are_the_fits(tiny_surrogate):
+    """fit(intervals=False) (what the geometry comparison runs) stops before the profiles: the same estimate as the
+    full surrogate-only fit when its profiles find no better point, no intervals, and a report that says so."""
+    rec = synthetic(Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0), noise=0.02, seed=4)
+    full = fit(rec, surrogate=tiny_surrogate, local=False, lumped=False)
+    quick = fit(rec, surrogate=tiny_surrogate, local=False, lumped=False, intervals=False)
+    assert not any(w.startswith("restart") for w in full.warnings) and full.intervals
+    for k in ("tau_ve", "tau_pe", "scale"):
+        assert quick.estimates[k] == pytest.approx(full.estimates[k], rel=1e-12)
+    assert quick.intervals == {} and quick.regime_probability == {} and quick.regime == full.regime
+    table = quick.table()
+    assert "no interval (intervals=False)" in table and "probability not assessed" in table
+    from ngcyto.plotting import plot_fit
+
+    plot_fit(quick)
 
 
 @pytest.mark.slow

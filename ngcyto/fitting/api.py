@@ -34,7 +34,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "auto",
         workers: int | None = None, progress: bool = False, instrument: dict[str, Any] | None = None,
         bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None,
-        compare_geometries: bool = True, drift: bool = False) -> FitResult:
+        compare_geometries: bool = True, drift: bool = False, intervals: bool = True) -> FitResult:
     """Fit the model to a force-relaxation recording (see :mod:`ngcyto.fitting` for the method).
 
     data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
@@ -60,6 +60,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         axisymmetric geometry, whose force is a sphere's).
     drift : fit a linear force drift d·t beside the offset (a slow trap or stage drift; eliminated in closed form
         like the offset, one more parameter in the noise estimate); reported as ``estimates["drift"]`` (N/s).
+    intervals : compute the intervals and the regime probability (profile likelihoods, end checks, Wald); ``False``
+        gives point estimates only (``result.intervals`` empty, the regime's probability not assessed) — what the
+        geometry comparison uses.
     compare_geometries : also fit the other geometry's shipped surrogate alone (a few seconds; skipped when it does
         not cover the recording's protocol or a free parameter is not on it) and report its estimates beside these
         (``result.geometry_comparison``): how much the planar model's numbers differ from the sphere's.
@@ -142,9 +145,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         clock.mark("global")
         clock.say(f"global stage done: {', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_glob))}")
         est = _estimate(obj, rec, names, sur, sur_idx, x_glob, fixed_scale, local, max_simulations, confidence,
-                        warnings, clock, noise)
+                        warnings, clock, noise, intervals)
         clock.mark("local_and_uncertainty")
-        wald_names = [k for k in free if k not in est.intervals]
+        wald_names = [k for k in free if k not in est.intervals] if intervals else []
         if wald_names and est.sigma2 > 0:
             est.intervals.update(wald(obj, est.x_hat, est.m_hat, est.S_hat, names, wald_names, est.sigma2_of,
                                       confidence))
@@ -154,7 +157,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
                            "force does not rise with the pull as the model's does; check the ramp start and the "
                            "force channel")
         result = _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lumped, warnings,
-                           geometry_factor, confidence, clock)
+                           geometry_factor, confidence, clock, intervals)
         result.noise_model = dict(est.noise_model)
         if result.noise_model["method"] == "iid":  # uncorrected: say when the residuals are not noise-like
             result.warnings.extend(correlation_warnings(result.noise_model["rho"], rec.time.size))
@@ -179,7 +182,7 @@ def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, dr
     try:
         res = fit(rec, geometry=other, surrogate=sur, local=False, lumped=False, free=free, fixed=fixed,
                   stiffness=stiffness, confidence=confidence, noise=noise, compare_geometries=False,
-                  bead_path="ideal", drift=drift)
+                  bead_path="ideal", drift=drift, intervals=False)  # only its point estimates are reported
     except (FitError, ValueError) as exc:
         return dict(geometry=other, skipped=f"its fit failed: {exc}")
     out = dict(geometry=other, method="surrogate only", regime=res.regime,
@@ -336,7 +339,7 @@ class _Estimate:
 
 
 def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_simulations, confidence,
-              warnings, clock, noise: str = "auto") -> _Estimate:
+              warnings, clock, noise: str = "auto", intervals: bool = True) -> _Estimate:
     """Stages 2 and 3: the local stage and the profiles, repeated from a better point if a profile finds one."""
     from scipy.stats import chi2
 
@@ -371,7 +374,7 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
         t_u = _time.perf_counter()
         clock.say(f"{obj.simulations} simulations so far; profile likelihoods")
         x_better, rss_better = None, est.rss_hat
-        if sur is not None and est.sigma2 > 0:
+        if intervals and sur is not None and est.sigma2 > 0:
             est.intervals, est.profiles, x_better, rss_better = profiles(
                 obj, names, sur_idx, x_hat, est.S_hat, est.rss_hat, est.sigma2_of, q, fixed_scale is None)
             if local and (x_better is None or rss_better > est.rss_hat - 0.5 * est.sigma2):
@@ -401,7 +404,7 @@ def _estimate(obj, rec, names, sur, sur_idx, x_start, fixed_scale, local, max_si
 
 
 def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lumped, warnings, geometry_factor,
-              confidence, clock) -> FitResult:
+              confidence, clock, intervals: bool = True) -> FitResult:
     """Stages 4 and 5 (regime, lumped models) and the result in physical units."""
     from ..analysis import boundary_label
 
@@ -410,7 +413,9 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
     boundaries = sur.boundaries if sur is not None else DARCY_BOUNDARIES
     regime = boundary_label(scene.tau_ve, scene.tau_pe, boundaries)
     regime_probability_, regime_grid = {regime: 1.0}, {}
-    if sur is not None and est.sigma2 > 0:
+    if not intervals:
+        regime_probability_ = {}
+    elif sur is not None and est.sigma2 > 0:
         regime_probability_, regime_grid = regime_probability(obj, est.x_hat, names, est.sigma2, boundaries, scene,
                                                               est.intervals)
     lumped_fits = []

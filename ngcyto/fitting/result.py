@@ -24,7 +24,8 @@ class FitResult:
     estimates : {"tau_ve", "tau_pe", ("tau_vis"), "alpha", "scale" (N per unit F*), "offset" (N)}.
     intervals : {free name: {"low", "high", "status", "method"}} in the parameter's own units (None =
         unbounded on that side within the explored range, which ``range`` gives).
-    regime, regime_probability : label I–VII of the estimate and the probability of each label.
+    regime, regime_probability : label I–VII of the estimate and the probability of each label (both
+        ``intervals`` and ``regime_probability`` are empty for ``fit(intervals=False)``).
     """
 
     recording: Recording
@@ -101,7 +102,7 @@ class FitResult:
             est = self.estimates[name]
             iv = self.intervals.get(name)
             if iv is None:
-                rng = "fixed"
+                rng = "no interval (intervals=False)" if name in self.free and not self.intervals else "fixed"
             else:
                 lo = "" if iv["low"] is None else f"{iv['low']:.3g}"
                 hi = "" if iv["high"] is None else f"{iv['high']:.3g}"
@@ -137,7 +138,8 @@ class FitResult:
                          f"{ureg.Quantity(dims['D_p'], 'm**2/s').to('um**2/s'):~.3gP}{shown}")
         probs = ", ".join(f"{k} {v:.0%}" for k, v in sorted(self.regime_probability.items(), key=lambda kv: -kv[1])
                           if v >= 0.005)
-        lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; {probs})"]
+        lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; {probs})"
+                  if self.regime_probability else f"regime: {self.regime}  (probability not assessed: intervals=False)"]
         ic = self.information_criteria
         lines += ["", f"{'model':<22}{'k':>3}{'RSS/n':>12}{'AIC':>11}{'ΔAIC':>8}{'BIC':>11}"]
         entries = [("poroviscoelastic", self.n_parameters, self.rss, ic["aic"], ic["bic"])]
