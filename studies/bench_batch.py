@@ -1,7 +1,10 @@
 """Benchmark (issue 19, targets): a batch of 20 recordings fitted by `ngcyto fit FILES --out DIR` machinery
 (`ngcyto.fitting.batch.fit_batch`) in <= 10 min on 2 cores, with the shipped surrogate of the geometry.
 
-Run: python studies/bench_batch.py [--geometry axisymmetric|planar] [--recordings 20] [--samples 500]
+Run: python studies/bench_batch.py [--geometry axisymmetric|planar] [--recordings 20] [--samples 500] [--data DIR]
+
+--data DIR keeps the simulated recordings (and their truths, truths.json) in DIR and reuses them when the same
+command runs again (the 20 truths take minutes to simulate; they are not part of the timed batch).
 
 The recordings are simulations of the shipped surrogate's base scene (finer time steps than the fit's: dt 0.005,
 hold growth 1.1) at 20 (tau_ve, tau_pe) surrogate nodes drawn from [1e-2, 1e2]^2, a = 1 um, V = 1 um/s, c = 100 Pa, 2 % white noise and a
@@ -11,6 +14,7 @@ other geometry's comparison included).  Prints the wall time, the status of ever
 the 95 % intervals contain the truth.
 """
 import csv
+import json
 import sys
 import tempfile
 import time
@@ -41,9 +45,12 @@ rng = np.random.default_rng(19)
 picked = [inner[k] for k in rng.choice(len(inner), size=N_RECORDINGS, replace=False)]
 t = np.linspace(-0.1, sur.base.displacement + sur.base.hold_time, SAMPLES)  # a/V = 1 s: t* = t
 
-folder = Path(tempfile.mkdtemp(prefix="ngcyto-bench-batch-"))
-truths = {}
-for n, (i, j) in enumerate(picked):
+folder = Path(arg("--data", "") or tempfile.mkdtemp(prefix="ngcyto-bench-batch-"))
+folder.mkdir(parents=True, exist_ok=True)
+stamp = dict(geometry=GEOMETRY, recordings=N_RECORDINGS, samples=SAMPLES)
+known = json.loads((folder / "truths.json").read_text()) if (folder / "truths.json").exists() else {}
+truths = known.get("truths", {}) if known.get("stamp") == stamp else {}
+for n, (i, j) in enumerate([] if truths else picked):  # none to simulate when this command's are in the folder
     r = simulate(sur.base.replace(tau_ve=float(ve[i]), tau_pe=float(pe[j]), dt=0.005, hold_dt_growth=1.1))
     F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(D, C)
     y = F + rng.normal(0, NOISE * F.max(), t.size) + 1e-12
@@ -53,11 +60,13 @@ for n, (i, j) in enumerate(picked):
         w = csv.writer(fh)
         w.writerow(["time [s]", "force [pN]"])
         w.writerows(zip(t, y * 1e12))
+if not known or known.get("stamp") != stamp:
+    (folder / "truths.json").write_text(json.dumps(dict(stamp=stamp, truths=truths), indent=1))
 
-out = folder / "fits"
+out = Path(tempfile.mkdtemp(prefix="ngcyto-bench-batch-fits-"))  # fresh: a batch resumes finished fits
 t0 = time.perf_counter()
-rows = fit_batch([str(folder)], out, workers=2, diameter=D, speed=V, distance=sur.base.displacement * D,
-                 geometry=GEOMETRY)
+rows = fit_batch([str(folder)], out, workers=2, diameter=f"{D * 1e6:g} um", speed=f"{V * 1e6:g} um/s",
+                 distance=f"{sur.base.displacement * D * 1e9:g} nm", geometry=GEOMETRY)
 wall = time.perf_counter() - t0
 covered = {"tau_ve": 0, "tau_pe": 0, "c": 0}
 for row in rows:
@@ -76,5 +85,5 @@ done = sum(r["status"] == "done" for r in rows)
 print(f"geometry {GEOMETRY}: {len(rows)} recordings of {SAMPLES} samples, {done} fitted, in {wall:.0f} s "
       f"({wall / max(len(rows), 1):.1f} s per recording on 2 workers); 95 % intervals containing the truth: "
       + ", ".join(f"{k} {v}/{done}" for k, v in covered.items()))
-print(f"target: 20 recordings <= 600 s: {'met' if wall <= 600 and len(rows) >= 20 else 'NOT met'} ({wall:.0f} s); "
+print(f"target: 20 recordings <= 600 s: {'met' if wall <= 600 and done >= 20 else 'NOT met'} ({wall:.0f} s); "
       f"outputs in {out}")

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import time as _time
-from contextlib import contextmanager
 
 import numpy as np
 
@@ -129,18 +128,6 @@ class Objective:
                 self._span[i] = float(np.max(np.diff(nodes))) if len(nodes) > 1 else 0.0
             self._anchor = x.copy()
 
-    @contextmanager
-    def corrected_at(self, x: np.ndarray, m: np.ndarray):
-        """Within the block the surrogate is corrected by its value difference from the direct curve ``m`` at ``x``
-        alone (a local correction away from the anchor); the anchor's correction is restored after it."""
-        saved = (self.correction, self._anchor)
-        self.correction = m - self.surrogate_curves(np.asarray(x, float)[None, :], corrected=False)[0]
-        self._anchor = None
-        try:
-            yield self
-        finally:
-            self.correction, self._anchor = saved
-
     def scene_at(self, x: np.ndarray) -> Scene:
         changes = {k: float(from_coordinate(k, v)) for k, v in zip(self.names, x)}
         return self.base.replace(**changes)
@@ -185,6 +172,14 @@ class Objective:
 
     def direct_curve(self, x: np.ndarray) -> np.ndarray:
         return self.direct_curves([x])[0]
+
+    def direct_curves_within(self, X, max_simulations: int) -> list[np.ndarray]:
+        """:meth:`direct_curves`, or :class:`BudgetExhausted` before any simulation if the points not yet simulated
+        would take the fit past ``max_simulations``."""
+        new = {self.key(x) for x in X if self.key(x) not in self._cache}
+        if new and self.simulations + len(new) > max_simulations:
+            raise BudgetExhausted
+        return self.direct_curves(X)
 
     @staticmethod
     def key(x) -> tuple:
@@ -264,6 +259,10 @@ class Objective:
     def residual(self, m: np.ndarray, scale=None) -> np.ndarray:
         S, b, _ = self.project(m[None, :], scale)
         return self.y - S[0] * m - self.baseline(m, S[0], b[0])
+
+
+class BudgetExhausted(Exception):
+    """A round of direct simulations would exceed the fit's ``max_simulations`` (the local stages stop on it)."""
 
 
 def build_problem(scene_data: dict, compile: str) -> bool:

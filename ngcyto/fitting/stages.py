@@ -1,11 +1,11 @@
 """Stages 1 and 2 of a fit: the global start on the surrogate and the local least-squares with simulations."""
 from __future__ import annotations
 
-import numpy as np
-
 import math
 
-from .objective import Objective, fd_points, points_on_grid, regime_labels, surrogate_rss
+import numpy as np
+
+from .objective import BudgetExhausted, Objective, fd_points, points_on_grid, regime_labels, surrogate_rss
 
 CANDIDATE_WINDOW = 25.0  # regime candidates within this many σ² of the best surrogate RSS are simulated
 
@@ -66,19 +66,10 @@ def local_stage(obj: Objective, x0: np.ndarray, max_simulations: int):
     timescale) whose simulations run side by side in the worker processes."""
     from scipy.optimize import least_squares
 
-    class _Budget(Exception):
-        pass
-
     best = {"x": np.array(x0, float), "rss": math.inf}
 
-    def check(points):
-        new = [p for p in points if obj.key(p) not in obj._cache]
-        if new and obj.simulations + len(new) > max_simulations:
-            raise _Budget
-
     def fun(z):
-        check([z])
-        r = obj.residual(obj.direct_curve(z))
+        r = obj.residual(obj.direct_curves_within([z], max_simulations)[0])
         rss = float(r @ r)
         if rss < best["rss"]:
             best.update(x=np.array(z, float), rss=rss)
@@ -86,8 +77,7 @@ def local_stage(obj: Objective, x0: np.ndarray, max_simulations: int):
 
     def jac(z):
         pts = fd_points(obj, z)
-        check([z] + pts)
-        curves = obj.direct_curves([z] + pts)
+        curves = obj.direct_curves_within([z] + pts, max_simulations)
         r0 = obj.residual(curves[0])
         return np.column_stack([(obj.residual(c) - r0) / (p[i] - z[i]) for i, (c, p) in enumerate(zip(curves[1:], pts))])
 
@@ -95,7 +85,7 @@ def local_stage(obj: Objective, x0: np.ndarray, max_simulations: int):
     try:
         sol = least_squares(fun, z0, jac=jac, bounds=(obj.lo, obj.hi), xtol=2e-3, ftol=1e-6, gtol=1e-10)
         return sol.x, sol.status > 0
-    except _Budget:
+    except BudgetExhausted:
         return best["x"], False
 
 
@@ -124,14 +114,8 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
     MTT 52, 337, 2004; Broyden, Math. Comp. 19, 577, 1965).  Every free parameter must be a surrogate axis; the
     first-order correction reaches one node spacing, which bounds a step."""
 
-    class _Budget(Exception):
-        pass
-
     def simulate(points):
-        new = {obj.key(p) for p in points if obj.key(p) not in obj._cache}
-        if new and obj.simulations + len(new) > max_simulations:
-            raise _Budget
-        return obj.direct_curves(points)
+        return obj.direct_curves_within(points, max_simulations)
 
     def direct_rss(m):
         r = obj.residual(m)
@@ -170,5 +154,5 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
             else:
                 shrink, reach = shrink / 4, 2.0
         return x, False
-    except _Budget:
+    except BudgetExhausted:
         return x, False
