@@ -55,7 +55,10 @@ rows = ["case,formulation,tau_ve,tau_pe,tau_vis,alpha,theta_ve,h_bead,domain_siz
         "wall_s,E_A,error"]
 failed = 0
 store = Store(OUT / f"{TAG}extremes")
-for name, sw in (("corners", corners), ("theta", theta), ("auto", auto), ("h_bead", meshes), ("L", sizes)):
+studied = (("corners", corners), ("theta", theta), ("auto", auto), ("h_bead", meshes), ("L", sizes))
+if QUICK:  # CI: tests/test_extremes.py runs the θ_ve = 0 and the presets' formulation corners itself
+    studied = tuple(kv for kv in studied if kv[0] not in ("theta", "auto"))
+for name, sw in studied:
     ds = sweep(sw, store.root, progress=not QUICK)
     flat = ds.stack(point=list(ds["apparent_modulus"].dims))
     for i in range(flat.sizes["point"]):

@@ -36,13 +36,13 @@ from _headline import output_folder, write_headline
 # parameters (papermill: -p quick True -p out DIR); as a script: --quick
 quick = "--quick" in sys.argv  # coarse meshes and short runs (what the tests run)
 out = None  # output folder (None: studies/out)
-draws = None  # draws per noise model (default 3 quick, 20 full; script: --draws N)
+draws = None  # draws per noise model (default 2 quick, 20 full; script: --draws N)
 compare_iid = True  # also fit the AR(1) draws with independent-noise intervals (script: --no-iid skips them)
 
 # %%
 QUICK = bool(quick)
 DRAWS = int(draws) if draws is not None else int(sys.argv[sys.argv.index("--draws") + 1]) \
-    if "--draws" in sys.argv else (3 if QUICK else 20)
+    if "--draws" in sys.argv else (2 if QUICK else 20)
 OUT = output_folder(out)
 TAG = "quick-" if QUICK else ""
 COMPARE_IID = bool(compare_iid) and "--no-iid" not in sys.argv

@@ -278,7 +278,9 @@ def simulate_force(scene_data: dict, compile: str) -> tuple[np.ndarray, np.ndarr
     from ..simulate import simulate
 
     scene = Scene.from_dict(scene_data)
-    result = simulate(scene, problem=cached_problem(scene, compile))
+    # one NGSolve thread, also in the parent (workers=1, every fit of a batch): NGSolve's TaskManager otherwise
+    # starts one spinning thread per core in each process, and two fits side by side ran 10x slower
+    result = simulate(scene, problem=cached_problem(scene, compile), threads=1)
     return result.time, result.force, float(result.apparent_modulus)
 
 
