@@ -788,3 +788,28 @@ def test_a_linear_drift_is_fitted_beside_the_offset(tiny_surrogate):
         assert drifting.estimates[name] == pytest.approx(reference.estimates[name], rel=1e-6), name
     assert drifting.estimates["drift"] - reference.estimates["drift"] == pytest.approx(rate, rel=1e-6)
     assert "drift" in drifting.table()
+
+
+def test_a_fits_own_simulations_run_on_one_ngsolve_thread(monkeypatch):
+    """A fit that simulates in its own process (workers=1: every fit of a batch) must not start NGSolve's
+    TaskManager on every core: two batch fits side by side then spun each other's threads and ran 6–10× slower."""
+    import ngsolve as ngs
+
+    from ngcyto.fitting.objective import simulate_force
+    from ngcyto.problem import Problem
+
+    seen = []
+    advance = Problem.advance
+
+    def spy(self, *args, **kwargs):
+        seen.append(ngs.GetNumThreads())  # the TaskManager's active threads during the step
+        return advance(self, *args, **kwargs)
+
+    monkeypatch.setattr(Problem, "advance", spy)
+    saved = ngs.GetNumThreads()
+    try:
+        ngs.SetNumThreads(2)  # a caller's setting (or NGSolve's default of one per core) must not leak in
+        simulate_force(Scene(**TINY).replace(hold_time=0.1).to_dict(), "none")
+    finally:
+        ngs.SetNumThreads(saved)
+    assert seen and set(seen) == {1}, seen
