@@ -110,11 +110,8 @@ class Surrogate:
         surrogate thousands of times, where scipy's per-point loop cost 4 ms a call."""
         from scipy.interpolate import PchipInterpolator
 
-        c = np.atleast_2d(np.asarray(coords, float))
-        lo = np.array([to_coordinate(k, v[0]) for k, v in self.axes.items()])
-        hi = np.array([to_coordinate(k, v[-1]) for k, v in self.axes.items()])
-        c = np.clip(c, lo, hi)
         kind, grid, interp = self._interpolator(series)
+        c = np.clip(np.atleast_2d(np.asarray(coords, float)), [g[0] for g in grid], [g[-1] for g in grid])
         if kind == "linear":
             return interp(c)
         n = len(grid)

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..surrogate import from_coordinate, to_coordinate
-from .objective import Objective, fd_points, points_on_grid, regime_labels, surrogate_rss
+from .objective import BudgetExhausted, Objective, fd_points, points_on_grid, regime_labels, surrogate_rss
 from .stages import polish_surrogate
 
 PROFILE_POINTS = 25
@@ -158,10 +158,12 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
     best = (None, rss_hat)
     active = list(ends)
     for rounds in range(1, END_ROUNDS + 1):
-        new = {obj.key(ends[e]["x"]) for e in active if obj.key(ends[e]["x"]) not in obj._cache}
-        if not active or obj.simulations + len(new) > max_simulations:
+        if not active:
             break
-        curves = obj.direct_curves([ends[e]["x"] for e in active])
+        try:
+            curves = obj.direct_curves_within([ends[e]["x"] for e in active], max_simulations)
+        except BudgetExhausted:
+            break
         still = []
         for (k, side), m in zip(active, curves):
             e = ends[(k, side)]
