@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 import ngsolve as ngs
-from netgen.meshing import MeshingParameters
+from netgen.meshing import BoundaryLayerParameters, MeshingParameters
 from netgen.occ import Circle, OCCGeometry, Rectangle, X, Y, gp_Pnt2d  # noqa: F401
 
 #: bead surface (prescribed displacement, no-penetration)
@@ -38,6 +38,21 @@ def _check_sizes(domain_size: float, h_bead: float, h_far: float, layer_refineme
         raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
 
 
+def _bead_wall_layers(wall_layers, h_far: float, project: str | None) -> list:
+    """Netgen boundary layers on the bead: one row of quadrilaterals per entry of ``wall_layers`` (its
+    thickness, from the bead outward), in the medium, so that a thin layer normal to the bead (Brinkman's
+    no-slip layer, docs/model.md "No-slip") is resolved without refining along the surface."""
+    layers = [float(t) for t in wall_layers]
+    if not layers:
+        return []
+    if not all(t > 0 and math.isfinite(t) for t in layers) or sum(layers) >= h_far:
+        raise ValueError(f"wall_layers={tuple(layers)!r}: need positive thicknesses summing to less than "
+                         f"h_far={h_far}")
+    # no new material: the rows belong to the medium's domain (a named one would add an interface boundary)
+    return [BoundaryLayerParameters(boundary=BEAD, thickness=layers, new_material=None, domain=".*",
+                                    project_boundaries=project)]
+
+
 def bead_domain(
     domain_size: float = 100.0,
     h_bead: float = 0.05,
@@ -46,6 +61,7 @@ def bead_domain(
     order: int = 1,
     grading: float = 0.3,
     layer_refinement: float = 0.0,
+    wall_layers: tuple[float, ...] = (),
 ) -> ngs.Mesh:
     """Mesh of the square of side ``domain_size`` with the bead hole at its centre.
 
@@ -63,6 +79,8 @@ def bead_domain(
         the bead drags a thin shear layer along the filaments tangent to it, far into the domain
         (docs/performance.md "Mesh convergence"); graded elements away from the bead are too coarse for it and
         make E_A converge slowly.  0 gives Netgen's plain grading.
+    wall_layers : thicknesses of rows of quadrilaterals grown from the bead into the medium (Netgen boundary
+        layers; empty: none): resolve a layer normal to the bead, e.g. Brinkman's no-slip layer.
     """
     _check_sizes(domain_size, h_bead, h_far, layer_refinement)
     half = domain_size / 2
@@ -104,7 +122,8 @@ def bead_domain(
                 for sx in ((1.0, -1.0) if x > 0 else (1.0,)):
                     mp.RestrictH(x=sx * x, y=y, z=0.0, h=h)
             x += 0.5 * h  # two restriction points per element keep the size between them
-    mesh = ngs.Mesh(geo.GenerateMesh(mp=mp))
+    layers = _bead_wall_layers(wall_layers, h_far, SYMMETRY if symmetric else None)
+    mesh = ngs.Mesh(geo.GenerateMesh(mp=mp, boundary_layers=layers) if layers else geo.GenerateMesh(mp=mp))
     if order > 1:
         mesh.Curve(order)
     return mesh
@@ -118,6 +137,7 @@ def axisymmetric_bead_domain(
     order: int = 1,
     grading: float = 0.3,
     layer_refinement: float = 0.0,
+    wall_layers: tuple[float, ...] = (),
 ) -> ngs.Mesh:
     """Meridian section (mesh x = r ≥ 0, mesh y = z) of a spherical bead of diameter 1 at the origin inside a
     cylinder of diameter and height ``domain_size`` (``outer_shape="box"``) or a sphere of diameter
@@ -126,7 +146,7 @@ def axisymmetric_bead_domain(
 
     ``layer_refinement`` > 0 restricts the element size along the cylinder r = a/2 (a the bead diameter, the
     surface the bead drags its shear layer along) to ``h_bead + layer_refinement * |z|``, as in
-    :func:`bead_domain`.
+    :func:`bead_domain`, and ``wall_layers`` grows rows of quadrilaterals from the bead as there.
     """
     _check_sizes(domain_size, h_bead, h_far, layer_refinement)
     if outer_shape not in ("box", "sphere"):
@@ -154,7 +174,9 @@ def axisymmetric_bead_domain(
             for sz in ((1.0, -1.0) if z > 0 else (1.0,)):
                 mp.RestrictH(x=r, y=sz * z, z=0.0, h=h)
             z += 0.5 * h
-    mesh = ngs.Mesh(OCCGeometry(face, dim=2).GenerateMesh(mp=mp))
+    layers = _bead_wall_layers(wall_layers, h_far, AXIS)
+    geo = OCCGeometry(face, dim=2)
+    mesh = ngs.Mesh(geo.GenerateMesh(mp=mp, boundary_layers=layers) if layers else geo.GenerateMesh(mp=mp))
     if order > 1:
         mesh.Curve(order)
     return mesh

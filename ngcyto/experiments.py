@@ -85,9 +85,10 @@ class BeadPull(Experiment):
     def mesh(self, scene):
         if scene.geometry == "axisymmetric":
             return axisymmetric_bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.outer_shape,
-                                            order=scene.displacement_order, layer_refinement=scene.layer_refinement)
+                                            order=scene.displacement_order, layer_refinement=scene.layer_refinement,
+                                            wall_layers=scene.wall_layer_thicknesses)
         return bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.symmetric, order=scene.displacement_order,
-                           layer_refinement=scene.layer_refinement)
+                           layer_refinement=scene.layer_refinement, wall_layers=scene.wall_layer_thicknesses)
 
     def boundary_spec(self, scene):
         """Bead: u = Δx(t) e_pull; outer: clamped or traction-free; the symmetry line (planar) or the axis

@@ -51,18 +51,39 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
     if getattr(problem, "brinkman", False):
         from .brinkman import viscous_traction
 
-        tv = viscous_traction(vol(problem.F_cf), vol(problem.grad_w_cf), problem.scene.tau_vis, n)
-        if getattr(problem.formulation, "weak_walls", False):  # Nitsche's consistent flux: σN − (γ τ_vis / h) w
-            from .brinkman import NITSCHE_PENALTY
-
-            tv = tv - NITSCHE_PENALTY * problem.scene.tau_vis / ngs.specialcf.mesh_size * problem.w_cf
-        f_vis = -integral(phi * tv[k])  # Eq. 43 F_vis with n̂ = −n
+        if getattr(problem.formulation, "weak_walls", False):
+            f_vis = scale * nitsche_viscous_force(problem, k, bead, phi)
+        else:  # strong no-slip: the boundary integral of Eq. 43 (what the regression fixture records)
+            tv = viscous_traction(vol(problem.F_cf), vol(problem.grad_w_cf), problem.scene.tau_vis, n)
+            f_vis = -integral(phi * tv[k])  # Eq. 43 F_vis with n̂ = −n
         f_pore += f_vis
     f_tr = -integral(Pn[k])
     f_react = scale * problem.reaction(k, bead)
     return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_traction=f_tr,
                 force_reaction=f_react, force_viscous=f_vis, force_skeleton_integral=f_sk_integral,
                 force_integral=f_sk_integral + f_pore)
+
+
+def nitsche_viscous_force(problem, k: int, bead: str, phi) -> float:
+    """Eq. 43's viscous part ∮ φ (σ_vis n̂)·e_k on the bead with Nitsche's no-slip, as the residual of the w
+    equation's volume terms tested with v = φ e_k on the bead's w DOFs (zero elsewhere): the variationally
+    consistent flux.  The surface flux σ_vis n − (γ τ_vis / h) w it equals in the continuum came out 11 % low
+    for a sphere's Brinkman drag at R/√k = 1, h = R/5, where this functional is within 0.05 % (the strong
+    condition's reaction 0.14 %; docs/model.md, "No-slip")."""
+    from .brinkman import brinkman_residual
+
+    coords, mesh = problem.coords, problem.mesh
+    space = problem.unknowns.space("w")
+    test = ngs.GridFunction(space)
+    direction = tuple(phi if i == k else 0.0 for i in range(mesh.dim))
+    test.Set(ngs.CF(direction), ngs.BND, definedon=mesh.Boundaries(bead))
+    # brinkman_residual is −Δt × the momentum density; Δt = −1 gives the density itself
+    density = brinkman_residual(problem.F_cf, coords.grad_scalar(problem.p_pore_cf), problem.w_cf, problem.grad_w_cf,
+                                coords.vector(test), coords.grad(test), problem.scene.tau_pe, problem.scene.tau_vis,
+                                ngs.CF(-1.0))
+    near = mesh.Boundaries(bead).Neighbours(ngs.VOL)  # the only elements where the test function is nonzero
+    return float(ngs.Integrate(coords.weighted(density), mesh, definedon=near,
+                               order=2 * problem.order_u + problem.scene.resolved_quadrature_degree))
 
 
 def apparent_modulus(displacement: np.ndarray, force: np.ndarray, loading_end: int, exclude: float = 0.1) -> float:

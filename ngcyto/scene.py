@@ -70,7 +70,15 @@ AXISYMMETRIC_QUALITY_PRESETS: dict[str, dict[str, Any]] = {
 #: Since 0.3 the defaults are the "standard" preset's; ``Scene(**LEGACY_DEFAULTS, …)`` is the old scene, which
 #: the regression fixture and the studies' default-mesh sweeps pin.
 LEGACY_DEFAULTS: dict[str, Any] = dict(formulation="reduced", layer_refinement=0.0, dt="paper",
-                                       viscoelastic_weight="paper", no_slip="strong")
+                                       viscoelastic_weight="paper", no_slip="strong", wall_layers="none")
+#: Brinkman's no-slip layer δ = sqrt(τ_vis/τ_pe) (bead diameters) below which ``wall_layers = "auto"`` grows no
+#: rows at the bead: 1e-3 a is 1 nm for a 1 µm bead, far below the network's pores (tens of nm), and the layer's
+#: E_A effect there is below the default mesh's discretization error (docs/model.md, "No-slip").
+WALL_LAYER_MIN_DELTA = 1e-3
+#: thickness ratio of successive wall-layer rows
+WALL_LAYER_GROWTH = 2.0
+#: fields that decide nothing without Brinkman flow: left out of a Darcy scene's identity
+BRINKMAN_ONLY_FIELDS = ("no_slip", "wall_layers")
 #: The paper's own discretization, as one setting (``Scene.preset("paper")``): the seven-field system of
 #: Eqs. 36a–e on P1 elements stabilized by Eq. 37 with the modulus of Eq. 38, steps of Eq. 41 and the Maxwell
 #: weight of Eq. 40.  Where the seven-field system does not apply (τ_pe = ∞, Brinkman) the reduced form is built
@@ -266,6 +274,25 @@ class Scene:
         return self.tau_vis is not None and self.has_fluid_flow
 
     @property
+    def wall_layer_thicknesses(self) -> tuple[float, ...]:
+        """The rows of quadrilaterals grown from the bead (``wall_layers``): with ``"auto"``, in a Brinkman scene
+        with Taylor–Hood whose no-slip layer δ = sqrt(τ_vis/τ_pe) lies in [WALL_LAYER_MIN_DELTA, h_bead), a
+        first row δ/3 thick, each next one 1.5× thicker, while thinner than h_bead/2 (so that the last row meets
+        the isotropic elements at an aspect ratio ≤ 2); else none.  Where δ ≥ h_bead the elements resolve the
+        layer already; below WALL_LAYER_MIN_DELTA the layer is left to Nitsche's fading condition (docs/model.md,
+        "No-slip": thinner than the network's pores, and its E_A effect below the discretization error)."""
+        if self.wall_layers == "none" or not self.has_brinkman or self.discretization != "taylor-hood":
+            return ()
+        delta = math.sqrt(self.tau_vis / self.tau_pe)
+        if not WALL_LAYER_MIN_DELTA <= delta < self.h_bead:
+            return ()
+        rows, t = [], delta / 3
+        while t < self.h_bead / 2:
+            rows.append(float(f"{t:.6g}"))
+            t *= WALL_LAYER_GROWTH
+        return tuple(rows)
+
+    @property
     def has_darcy_flow(self) -> bool:
         """True when the pore fluid moves by Darcy's law alone (finite τ_pe, no Brinkman term): the scenes
         the seven- and five-field systems are built for."""
@@ -379,6 +406,8 @@ class Scene:
         ``reporting`` ones, the physical scales): what names a sweep point and what two runs must share to be
         the same result."""
         ignored = set(field_names(execution=True)) | set(field_names(reporting=True))
+        if not self.has_brinkman:  # e.g. a Darcy sweep point is the same whatever Brinkman's walls would be
+            ignored |= set(BRINKMAN_ONLY_FIELDS)
         return {k: v for k, v in self.to_dict().items() if k not in ignored}
 
     @classmethod
@@ -481,7 +510,8 @@ def structure_key(scene: Scene) -> tuple:
     runtime = set(field_names(runtime=True))
     fixed = tuple((k, v) for k, v in scene.to_dict().items() if k not in runtime)
     extra = (("has_history", scene.has_history), ("has_fluid_flow", scene.has_fluid_flow),
-             ("has_brinkman", scene.has_brinkman), ("resolved_formulation", scene.resolved_formulation))
+             ("has_brinkman", scene.has_brinkman), ("resolved_formulation", scene.resolved_formulation),
+             ("wall_layer_thicknesses", scene.wall_layer_thicknesses))  # the mesh follows δ(τ_vis, τ_pe)
     if not scene.has_history:
         extra += (("theta_ve", scene.theta_ve),)
     return fixed + extra

@@ -272,6 +272,10 @@ class MeshSettings(Group):
         "capped at h_far; 0 = plain Netgen grading; docs/performance.md \"Mesh convergence\")", check=number(0, 10))
     symmetric: bool = param(True, "planar: mesh the half domain y ≥ 0 with a symmetry line (an axisymmetric "
                             "bead has no symmetry about z = 0: the whole meridian section is meshed)", check=boolean)
+    wall_layers: str = param(
+        "auto", "Brinkman flow: rows of quadrilaterals grown from the bead that resolve the no-slip layer δ = "
+        "sqrt(τ_vis/τ_pe) — 'auto' (where WALL_LAYER_MIN_DELTA ≤ δ < h_bead and Taylor–Hood; first row δ/3, "
+        "each next 1.5× thicker up to h_bead/2) or 'none'; docs/model.md, \"No-slip\"", check=choice("auto", "none"))
 
 
 @dataclass(frozen=True)
@@ -285,9 +289,9 @@ class Numerics(Group):
         "system, Eqs. 36a–e/37; Darcy only), 'five-field' (u, p, ΔV_f, p_pore; Taylor–Hood, Darcy only) or "
         "'auto' (five-field where it applies, reduced elsewhere)",
         check=choice(*FORMULATIONS))
-    no_slip: str = param("strong", "Brinkman flow: how w = 0 is imposed on the walls (bead, outer wall): 'strong' "
-                         "(DOFs fixed; leaves an unresolved layer as τ_vis → 0) or 'nitsche' (weakly, every term ∝ "
-                         "τ_vis, so the condition fades in the Darcy limit; docs/model.md, \"No-slip\")",
+    no_slip: str = param("nitsche", "Brinkman flow: how w = 0 is imposed on the walls (bead, outer wall): 'nitsche' "
+                         "(weakly, every term ∝ τ_vis, so the condition fades in the Darcy limit) or 'strong' (DOFs "
+                         "fixed; leaves an unresolved layer as τ_vis → 0); docs/model.md, \"No-slip\"",
                          check=choice("nitsche", "strong"))
     alpha_s: float = param(0.2, "stabilization parameter α_s of Eq. 37", check=number(0, 100))
     stabilization_modulus: str = param("filament", "modulus in Eq. 37: 'filament' (c = 1) or 'eq38' (μ_e of "

@@ -86,7 +86,8 @@ def test_point_key_is_content_addressed():
 
 
 # ---------------------------------------------------------------------------- reuse and graded steps
-@pytest.mark.parametrize("tau_vis, formulation", [(None, "reduced"), ((1e-4, 1e-6), "reduced"), (None, "auto")],
+# Brinkman: both layers δ = sqrt(τ_vis/τ_pe) below WALL_LAYER_MIN_DELTA, so both scenes have the same mesh
+@pytest.mark.parametrize("tau_vis, formulation", [(None, "reduced"), ((1e-4, 1e-7), "reduced"), (None, "auto")],
                          ids=["darcy", "brinkman", "darcy-five-field"])
 def test_reused_problem_gives_the_same_result_as_a_fresh_one(tau_vis, formulation):
     from ngcyto.experiments import BeadPull
