@@ -38,7 +38,7 @@ def _check_sizes(domain_size: float, h_bead: float, h_far: float, layer_refineme
         raise ValueError(f"domain_size={domain_size} must exceed 4 bead diameters")
 
 
-def _bead_wall_layers(wall_layers, h_far: float, project: str | None) -> list:
+def _bead_wall_layers(wall_layers, h_bead: float, h_far: float, order: int, project: str | None) -> list:
     """Netgen boundary layers on the bead: one row of quadrilaterals per entry of ``wall_layers`` (its
     thickness, from the bead outward), in the medium, so that a thin layer normal to the bead (Brinkman's
     no-slip layer, docs/model.md "No-slip") is resolved without refining along the surface."""
@@ -48,9 +48,14 @@ def _bead_wall_layers(wall_layers, h_far: float, project: str | None) -> list:
     if not all(t > 0 and math.isfinite(t) for t in layers) or sum(layers) >= h_far:
         raise ValueError(f"wall_layers={tuple(layers)!r}: need positive thicknesses summing to less than "
                          f"h_far={h_far}")
+    bulge = h_bead ** 2 / (8 * BEAD_DIAMETER / 2) if order > 1 else 0.0  # the curved bead over a chord h_bead
+    if layers[0] < 1.5 * bulge:
+        # the rows' outer edges are straight: the curved bead edge would cross a thinner first row
+        raise ValueError(f"wall_layers={tuple(layers)!r}: the first row must be at least {1.5 * bulge:.3g} thick "
+                         f"(1.5 × the curved bead's bulge h_bead²/4 over its chords, h_bead={h_bead})")
     # no new material: the rows belong to the medium's domain (a named one would add an interface boundary)
     return [BoundaryLayerParameters(boundary=BEAD, thickness=layers, new_material=None, domain=".*",
-                                    project_boundaries=project)]
+                                    project_boundaries=project, disable_curving=False)]
 
 
 def bead_domain(
@@ -122,7 +127,7 @@ def bead_domain(
                 for sx in ((1.0, -1.0) if x > 0 else (1.0,)):
                     mp.RestrictH(x=sx * x, y=y, z=0.0, h=h)
             x += 0.5 * h  # two restriction points per element keep the size between them
-    layers = _bead_wall_layers(wall_layers, h_far, SYMMETRY if symmetric else None)
+    layers = _bead_wall_layers(wall_layers, h_bead, h_far, order, SYMMETRY if symmetric else None)
     mesh = ngs.Mesh(geo.GenerateMesh(mp=mp, boundary_layers=layers) if layers else geo.GenerateMesh(mp=mp))
     if order > 1:
         mesh.Curve(order)
@@ -174,7 +179,7 @@ def axisymmetric_bead_domain(
             for sz in ((1.0, -1.0) if z > 0 else (1.0,)):
                 mp.RestrictH(x=r, y=sz * z, z=0.0, h=h)
             z += 0.5 * h
-    layers = _bead_wall_layers(wall_layers, h_far, AXIS)
+    layers = _bead_wall_layers(wall_layers, h_bead, h_far, order, AXIS)
     geo = OCCGeometry(face, dim=2)
     mesh = ngs.Mesh(geo.GenerateMesh(mp=mp, boundary_layers=layers) if layers else geo.GenerateMesh(mp=mp))
     if order > 1:

@@ -41,6 +41,27 @@ def brinkman_flux_residual(q_grad, J_old, F_theta, w_theta, dt) -> ngs.Coefficie
 NITSCHE_PENALTY = 20.0
 
 
+def wall_normal_height(mesh: ngs.Mesh, walls: str) -> ngs.GridFunction:
+    """The length h in Nitsche's penalty γ τ_vis / h: for an element with a facet F on ``walls``, its height
+    normal to F — 2|K|/|F| for a triangle, |K|/|F| for a quadrilateral (a wall-layer row: its thickness, not its
+    length along the wall, which ``specialcf.mesh_size`` would give and which left the penalty 50× too weak on
+    the thinnest rows; the penalty must dominate the inverse estimate ‖∇v·n‖²_F ≤ C/h_⊥ ‖∇v‖²_K).  Elsewhere the
+    element's own size (never evaluated: the penalty lives on the walls).  Piecewise constant (L2, order 0)."""
+    import math
+
+    height = ngs.GridFunction(ngs.L2(mesh, order=0))
+    height.Set(ngs.specialcf.mesh_size)
+    area = ngs.Integrate(ngs.CF(1.0), mesh, element_wise=True)
+    values = height.vec.FV().NumPy()
+    for facet in mesh.Boundaries(walls).Elements():
+        a, b = (mesh[v].point for v in facet.vertices)
+        length = math.dist(a, b)
+        for element in mesh[facet.edges[0]].elements:
+            factor = 2.0 if mesh[element].type == ngs.ET.TRIG else 1.0
+            values[element.nr] = factor * area[element.nr] / length
+    return height
+
+
 def nitsche_no_slip_residual(F, w, grad_w, w_test, grad_w_test, n, tau_vis, h, dt, wall_velocity=None,
                              penalty: float = NITSCHE_PENALTY) -> ngs.CoefficientFunction:
     """No-slip w = g on a wall imposed weakly (symmetric Nitsche), times −Δt like :func:`brinkman_residual`:

@@ -277,7 +277,7 @@ class Scene:
     def wall_layer_thicknesses(self) -> tuple[float, ...]:
         """The rows of quadrilaterals grown from the bead (``wall_layers``): with ``"auto"``, in a Brinkman scene
         with Taylor–Hood whose no-slip layer δ = sqrt(τ_vis/τ_pe) lies in [WALL_LAYER_MIN_DELTA, h_bead), a
-        first row δ/3 thick, each next one 1.5× thicker, while thinner than h_bead/2 (so that the last row meets
+        first row max(δ/3, h_bead²/2) thick, each next one WALL_LAYER_GROWTH× thicker, while thinner than h_bead/2 (so that the last row meets
         the isotropic elements at an aspect ratio ≤ 2); else none.  Where δ ≥ h_bead the elements resolve the
         layer already; below WALL_LAYER_MIN_DELTA the layer is left to Nitsche's fading condition (docs/model.md,
         "No-slip": thinner than the network's pores, and its E_A effect below the discretization error)."""
@@ -286,7 +286,9 @@ class Scene:
         delta = math.sqrt(self.tau_vis / self.tau_pe)
         if not WALL_LAYER_MIN_DELTA <= delta < self.h_bead:
             return ()
-        rows, t = [], delta / 3
+        # the first row at least twice the bulge h_bead²/4 of the curved bead over its chords: a thinner one has
+        # a straight outer edge that the curved bead edge crosses (inverted elements, measured at h_bead 0.2)
+        rows, t = [], max(delta / 3, self.h_bead ** 2 / 2)
         while t < self.h_bead / 2:
             rows.append(float(f"{t:.6g}"))
             t *= WALL_LAYER_GROWTH

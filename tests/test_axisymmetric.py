@@ -296,33 +296,43 @@ def test_axisymmetric_p1_needs_interior_quadrature_points():
         Scene(geometry="axisymmetric", discretization="p1-stabilized", quadrature_degree=2)
 
 
+@pytest.mark.parametrize("no_slip", ["strong", "nitsche"])
 @pytest.mark.parametrize("ratio, L, h", [(0.1, 40.0, 0.1), (1.0, 20.0, 0.1), (10.0, 20.0, 0.05), (100.0, 20.0, 0.02)])
-def test_brinkman_drag_on_a_sphere_in_a_rigid_porous_medium(ratio, L, h):
+def test_brinkman_drag_on_a_sphere_in_a_rigid_porous_medium(ratio, L, h, no_slip):
     """Brinkman (1947): a uniform stream U through a rigid porous medium past a fixed sphere of radius R drags it
     with 6πμRU(1 + R/√k + R²/(3k)); here μ = τ_vis and μ/k = τ_pe, the skeleton held (fixed_skeleton), the stream
-    and its Darcy pressure gradient ∇p = −(μ/k)U e_z imposed on a spherical container, no-slip on the sphere.
-    The drag: the reaction of the w equation on the sphere (the viscous part; the pressure enters the momentum
-    un-integrated) plus ∮ p n.  Measured: 0.61 %, 0.14 %, 0.06 %, 0.14 % for R/√k = 0.1 … 100 (the layer
-    √k = R/ratio resolved by h_bead)."""
+    and its Darcy pressure gradient ∇p = −(μ/k)U e_z imposed on a spherical container, no-slip on the sphere
+    imposed strongly or by Nitsche's terms.  The drag: the viscous part from the w equation's residual on the
+    sphere (strong: the reaction; Nitsche: :func:`ngcyto.observables.nitsche_viscous_force`, the same functional
+    of the volume terms; the pressure enters the momentum un-integrated) plus ∮ p n.  Measured: strong 0.61 %,
+    0.14 %, 0.06 %, 0.14 %, Nitsche 0.45 %, −0.02 %, −0.06 %, −0.07 % for R/√k = 0.1 … 100 (the layer √k = R/ratio
+    resolved by h_bead).  (Nitsche's surface flux σn − (γτ_vis/h) w instead was 11 % low at R/√k = 1.)"""
     from geometry import AXIS, BEAD, OUTER, axisymmetric_bead_domain
 
     from ngcyto import BoundarySpec, Prescribed, Problem
+    from ngcyto.observables import nitsche_viscous_force
 
     R, U, tau_vis = 0.5, 1.0, 1.0
     tau_pe = tau_vis / (R / ratio) ** 2
-    sc = Scene(outer_shape="sphere", tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, dt=1.0,
+    sc = Scene(outer_shape="sphere", tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, dt=1.0, no_slip=no_slip,
                time_integrator="backward-euler", domain_size=L, h_bead=h, h_far=min(2.0, L / 8), hold_time=0.0,
                geometry="axisymmetric", network_quadrature=3, output_times=())
     mesh = axisymmetric_bead_domain(L, h, min(2.0, L / 8), "sphere", order=2)
     walls = f"{BEAD}|{OUTER}|{AXIS}"
+    weak = no_slip == "nitsche"  # the sphere's w by Nitsche's terms; the container's stream stays prescribed
     bc = BoundarySpec(displacement_dirichlet=(walls, walls), fixed_skeleton=True, pressure_dirichlet=OUTER,
-                      velocity_dirichlet=(walls, f"{BEAD}|{OUTER}"),
+                      velocity_dirichlet=(f"{OUTER}|{AXIS}", OUTER) if weak else (walls, f"{BEAD}|{OUTER}"),
+                      no_slip=BEAD if weak else "",
                       prescribed=[Prescribed(1, OUTER, lambda t: U, field="w"),
                                   Prescribed(0, OUTER, lambda t: U, shape=-tau_pe * ngs.y, field="p_pore")])
     pb = Problem(sc, mesh, bc)
+    assert pb.formulation.weak_walls == weak
     pb.initialize()
     pb.advance(0.0, 1.0)
-    viscous = float(np.dot(pb.residual.reaction, pb.reactions.weights(1, BEAD, 1.0, field="w")))
+    if weak:  # the bead pull's sign: the force on the medium; the drag on the sphere is its opposite
+        viscous = -nitsche_viscous_force(pb, 1, BEAD, 1.0)
+    else:
+        viscous = float(np.dot(pb.residual.reaction, pb.reactions.weights(1, BEAD, 1.0, field="w")))
     n = ngs.specialcf.normal(2)  # on the sphere: out of the domain, into the sphere
     pressure = ngs.Integrate(pb.coords.weighted(pb.p_pore_cf * n[1]), mesh, ngs.BND,
                              definedon=mesh.Boundaries(BEAD), order=6)

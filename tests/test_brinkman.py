@@ -184,3 +184,88 @@ def test_brinkman_builds_w_and_darcy_does_not():
 def test_bad_tau_vis_rejected(bad):
     with pytest.raises(ValueError, match="tau_vis"):
         Scene(tau_vis=bad)
+
+
+# ---------------------------------------------------------------------------- wall layers (issue 22 item 2)
+@pytest.mark.parametrize("axisymmetric", [False, True], ids=["planar", "axisymmetric"])
+def test_wall_layers_grow_rows_of_quadrilaterals_from_the_bead(axisymmetric):
+    """Rows of the requested thicknesses, normal to the bead; the curved geometry is the same as without them."""
+    from geometry import BEAD, axisymmetric_bead_domain, bead_domain
+
+    rows = (0.004, 0.008, 0.016)
+
+    def build(layers):
+        if axisymmetric:
+            return axisymmetric_bead_domain(10.0, 0.1, 2.0, order=2, wall_layers=layers)
+        return bead_domain(10.0, 0.1, 2.0, order=2, wall_layers=layers)
+
+    plain, layered = build(()), build(rows)
+    kinds = {str(el.type) for el in layered.Elements(ngs.VOL)}
+    assert "ET.QUAD" in kinds and {str(el.type) for el in plain.Elements(ngs.VOL)} == {"ET.TRIG"}
+    radii = np.sort(np.unique(np.round([math.hypot(*v.point) for v in layered.vertices], 9)))
+    for edge in np.cumsum(rows):  # each row's outer edge at r = 0.5 + the cumulative thickness (the rows grow from
+        # the bead's polygon, so to a fraction of it: measured 2e-5 at 0.004, 6e-5 at 0.012)
+        assert np.min(np.abs(radii - (0.5 + edge))) < 0.01 * edge, edge
+    assert list(layered.GetMaterials()) == ["cytoplasm"]  # the rows are medium, not a new domain
+    assert set(layered.GetBoundaries()) == set(plain.GetBoundaries())  # and add no interface boundary
+    assert ngs.Integrate(1, layered) == pytest.approx(ngs.Integrate(1, plain), rel=1e-7)
+    bead_length = [ngs.Integrate(1, m, ngs.BND, definedon=m.Boundaries(BEAD)) for m in (plain, layered)]
+    assert bead_length[1] == pytest.approx(bead_length[0], rel=1e-9)
+    # no element turned inside out by the curved bead edge (the first row is thicker than its bulge)
+    det = ngs.Det(ngs.specialcf.JacobianMatrix(2))
+    rule = ngs.IntegrationRule(ngs.QUAD, 8)
+    for el in layered.Elements(ngs.VOL):
+        if str(el.type) == "ET.QUAD":
+            trafo = layered.GetTrafo(el)
+            values = [det(trafo(ip)) for ip in rule]
+            assert min(values) > 0.05 * max(values), el.nr
+
+
+@pytest.mark.parametrize("bad", [(0.01, -0.01), (math.nan,), (1.0, 1.5), (0.001, 0.01)])
+def test_bad_wall_layers_rejected(bad):
+    """Negative, NaN, too thick in all, and a first row thinner than 1.5 × the curved bead's bulge (h²/4)."""
+    from geometry import bead_domain
+
+    with pytest.raises(ValueError, match="wall_layers="):
+        bead_domain(10.0, 0.1, 2.0, order=2, wall_layers=bad)
+
+
+def test_scene_wall_layers_follow_the_no_slip_layer():
+    """'auto': rows from max(δ/3, h_bead²/2), growing 2×, below h_bead/2, only where WALL_LAYER_MIN_DELTA ≤ δ < h_bead."""
+    from ngcyto.scene import WALL_LAYER_GROWTH, WALL_LAYER_MIN_DELTA, structure_key
+
+    s = Scene(tau_pe=1.0, tau_vis=1e-4)  # δ = 0.01, h_bead 0.05
+    rows = s.wall_layer_thicknesses
+    assert rows[0] == pytest.approx(0.01 / 3, rel=1e-5)
+    assert Scene(tau_pe=1.0, tau_vis=1e-6).wall_layer_thicknesses[0] == pytest.approx(0.05 ** 2 / 2)  # δ/3 < h²/2 and rows[-1] < s.h_bead / 2 <= rows[-1] * WALL_LAYER_GROWTH
+    assert np.allclose(np.array(rows[1:]) / np.array(rows[:-1]), WALL_LAYER_GROWTH, rtol=1e-5)
+    delta_min = WALL_LAYER_MIN_DELTA
+    assert Scene(tau_pe=1.0).wall_layer_thicknesses == ()  # Darcy
+    assert Scene(tau_pe=1.0, tau_vis=0.9 * delta_min ** 2).wall_layer_thicknesses == ()  # below reach: Nitsche alone
+    assert Scene(tau_pe=1.0, tau_vis=1.1 * delta_min ** 2).wall_layer_thicknesses != ()
+    assert Scene(tau_pe=1e-2, tau_vis=1e-4, h_bead=0.05).wall_layer_thicknesses == ()  # δ = 0.1 ≥ h_bead: resolved
+    assert Scene(tau_pe=1.0, tau_vis=1e-4, wall_layers="none").wall_layer_thicknesses == ()
+    assert Scene(tau_pe=1.0, tau_vis=1e-4, discretization="p1-stabilized").wall_layer_thicknesses == ()
+    # the mesh follows δ: a Problem built for one δ is not reused for another
+    assert structure_key(s) != structure_key(s.replace(tau_vis=4e-4))
+    # a Darcy scene is the same whatever Brinkman's walls would be; a Brinkman scene is not
+    assert Scene(no_slip="strong").identity() == Scene(no_slip="nitsche", wall_layers="none").identity()
+    assert s.identity() != s.replace(no_slip="strong").identity()
+    with pytest.raises(ValueError, match="wall_layers='some'"):
+        Scene(wall_layers="some")
+
+
+def test_wall_layers_resolve_the_layer_so_strong_and_nitsche_agree():
+    """δ = 0.03 on a bead mesh of h_bead 0.1: without rows the strong condition's unresolved layer and Nitsche's
+    weak one give different E_A (and viscous forces); with the rows both resolve it and agree (measured: E_A
+    apart by 0.84 % without, 0.08 % with; the viscous forces by 36 % and 0.6 %)."""
+    base = dict(domain_size=10.0, h_bead=0.1, h_far=2.0, hold_time=0.0, dt=0.02, formulation="reduced",
+                output_times=(), tau_pe=1.0, tau_vis=1e-3)
+    runs = {(m, wl): simulate(Scene(**base, no_slip=m, wall_layers=wl), compile="fast")
+            for m in ("strong", "nitsche") for wl in ("none", "auto")}
+    gap = {wl: abs(runs["strong", wl].apparent_modulus / runs["nitsche", wl].apparent_modulus - 1) for wl in ("none", "auto")}
+    vis = {wl: abs(runs["strong", wl].series["force_viscous"][-1] / runs["nitsche", wl].series["force_viscous"][-1] - 1)
+           for wl in ("none", "auto")}
+    print("E_A strong vs nitsche", gap, "viscous force", vis)
+    assert gap["auto"] < 0.2 * gap["none"] and gap["auto"] < 2e-3, gap
+    assert vis["auto"] < 0.02 and vis["auto"] < 0.2 * vis["none"], vis

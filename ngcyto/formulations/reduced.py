@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import ngsolve as ngs
 
-from ..brinkman import brinkman_flux_residual, brinkman_residual, nitsche_no_slip_residual
+from ..brinkman import brinkman_flux_residual, brinkman_residual, nitsche_no_slip_residual, wall_normal_height
 from ..darcy import darcy_residual
 from ..materials import pore_fluid_pressure
 from .base import FormContext, Formulation, Terms, constraint_energy, skeleton_step_energy
@@ -64,8 +64,9 @@ class Reduced(Formulation):
                 n = vec(ngs.specialcf.normal(2))  # outward from the medium (into the bead on the bead)
                 g = self.bc.wall_velocity
                 terms.surface.append((nitsche_no_slip_residual(
-                    ctx.F, vec(w), grad_vec(w), vec(wt), grad_vec(wt), n, self.p_tau_vis, ngs.specialcf.mesh_size,
-                    ctx.dt, wall_velocity=None if g is None else vec(g)), self.bc.no_slip))
+                    ctx.F, vec(w), grad_vec(w), vec(wt), grad_vec(wt), n, self.p_tau_vis,
+                    wall_normal_height(w.space.mesh, self.bc.no_slip), ctx.dt,
+                    wall_velocity=None if g is None else vec(g)), self.bc.no_slip))
         else:
             grad_p_theta = ctx.theta * grad(p) + (1 - ctx.theta) * grad(old["p_pore"])
             terms.residuals.append(darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, grad(q), ctx.dt_tau))

@@ -1,0 +1,101 @@
+# %% [markdown]
+# # Brinkman's no-slip walls: the Darcy limit and the convergence of the viscous correction (issue 22)
+#
+# **Questions.** (1) As τ_vis → 0, does the Brinkman bead pull join Darcy's on the default mesh, with the
+# no-slip condition imposed strongly and by Nitsche's method?  (2) Is E_A(τ_vis) converged under h/2 — with
+# and without the wall layers that resolve δ = sqrt(τ_vis/τ_pe) at the bead?
+#
+# Scenes: the Fig. 7b bead pull (τ_ve = 200, no hold, Δt = 0.01, the reduced form for Darcy and Brinkman alike)
+# on the default mesh (h_bead 0.05, h_far 10, L = 100) and on the mesh halved (h_bead 0.025, h_far 5).
+# The Darcy limit's reference: the Darcy run on the same mesh, and (full run only) both Darcy and Nitsche's
+# τ_vis = 1e-9 under refinement of the far field at τ_pe = 1e-2, where the two differ most.
+#
+# Run: `python studies/brinkman_walls.py [--quick]`; writes `studies/out/brinkman_walls.{csv,png}`.
+# %%
+import sys
+
+import numpy as np
+
+from ngcyto import Scene, simulate
+from ngcyto.plotting import subplots  # figures without pyplot: the backend is left alone
+from _headline import output_folder, write_headline  # noqa: E402
+
+# %% tags=["parameters"]
+quick = "--quick" in sys.argv  # coarse meshes, two τ_pe (what the tests run)
+out = None  # output folder (None: studies/out)
+
+# %%
+QUICK = bool(quick)
+TAG = "quick-" if QUICK else ""
+OUT = output_folder(out)
+OUT.mkdir(parents=True, exist_ok=True)
+TAU_PES = (1e-2, 1.0) if QUICK else (1e-4, 1e-2, 1.0, 5e3)
+TAU_VIS = (1e-4,) if QUICK else (1e-6, 1e-5, 1e-4)
+MESHES = ({"h/1": dict(h_bead=0.2, h_far=2.0, domain_size=20.0), "h/2": dict(h_bead=0.1, h_far=1.0, domain_size=20.0)}
+          if QUICK else {"h/1": dict(h_bead=0.05, h_far=10.0), "h/2": dict(h_bead=0.025, h_far=5.0)})
+# (no_slip, wall_layers): the default (Nitsche with layers where δ is within reach) and both without layers
+METHODS = (("nitsche", "auto"), ("nitsche", "none"), ("strong", "none"))
+BASE = Scene(tau_ve=200.0, hold_time=0.0, dt=0.01, formulation="reduced", output_times=())
+
+
+def modulus(**fields) -> float:
+    return simulate(BASE.replace(**fields), compile="fast").apparent_modulus
+
+
+rows = []  # (part, tau_pe, tau_vis, method, mesh, E_A, E_A of Darcy on that mesh)
+darcy = {(tp, m): modulus(tau_pe=tp, **mesh) for tp in TAU_PES for m, mesh in MESHES.items()}
+
+# %% [markdown]
+# ## 1. The Darcy limit τ_vis = 1e-9 (δ ≤ 3e-4: no wall layers)
+# %%
+print("Darcy limit, tau_vis = 1e-9, on the default mesh: E_A / E_A(Darcy) - 1")
+for tp in TAU_PES:
+    for no_slip in ("strong", "nitsche"):
+        E = modulus(tau_pe=tp, tau_vis=1e-9, no_slip=no_slip, **MESHES["h/1"])
+        rows.append(("darcy-limit", tp, 1e-9, no_slip, "h/1", E, darcy[(tp, "h/1")]))
+        print(f"  tau_pe={tp:8.3g} {no_slip:8s} {100 * (E / darcy[(tp, 'h/1')] - 1):+.3f} %", flush=True)
+if not QUICK:  # the reference itself: Darcy's far field converges slowly at τ_pe = 1e-2
+    print("far-field refinement at tau_pe = 1e-2 (h_bead 0.05): Darcy and Nitsche's tau_vis = 1e-9")
+    for h_far in (10.0, 5.0, 2.5, 1.25):
+        Ed = modulus(tau_pe=1e-2, h_bead=0.05, h_far=h_far)
+        En = modulus(tau_pe=1e-2, h_bead=0.05, h_far=h_far, tau_vis=1e-9, no_slip="nitsche")
+        rows.append(("far-field", 1e-2, 1e-9, "nitsche", f"h_far={h_far:g}", En, Ed))
+        print(f"  h_far={h_far:5.2f} Darcy {Ed:.6f}  Nitsche {En:.6f}  ({100 * (En / Ed - 1):+.3f} %)", flush=True)
+
+# %% [markdown]
+# ## 2. E_A(τ_vis) under h/2, with and without wall layers
+# %%
+print("E_A(tau_vis) under h/2: change of E_A, and of the viscous correction E_A/E_A(Darcy) - 1")
+for tp in TAU_PES:
+    for tv in TAU_VIS:
+        for no_slip, layers in METHODS:
+            E = {}
+            for m, mesh in MESHES.items():
+                E[m] = modulus(tau_pe=tp, tau_vis=tv, no_slip=no_slip, wall_layers=layers, **mesh)
+                rows.append(("convergence", tp, tv, f"{no_slip}/{layers}", m, E[m], darcy[(tp, m)]))
+            corr = {m: E[m] / darcy[(tp, m)] - 1 for m in E}
+            rows_layers = len(BASE.replace(tau_pe=tp, tau_vis=tv, wall_layers=layers, **MESHES["h/1"]).wall_layer_thicknesses)
+            print(f"  tau_pe={tp:8.3g} tau_vis={tv:6.0e} {no_slip:8s} layers={layers:4s} ({rows_layers} rows) "
+                  f"E_A {E['h/1']:.6f} -> {E['h/2']:.6f} ({100 * (E['h/2'] / E['h/1'] - 1):+.3f} %), "
+                  f"correction {100 * corr['h/1']:+.3f} % -> {100 * corr['h/2']:+.3f} %", flush=True)
+
+# %%
+with open(OUT / f"{TAG}brinkman_walls.csv", "w") as fh:
+    fh.write("part,tau_pe,tau_vis,method,mesh,apparent_modulus,darcy_apparent_modulus\n")
+    for r in rows:
+        fh.write(",".join(str(x) for x in r) + "\n")
+fig, axes = subplots(1, len(TAU_PES), figsize=(3.2 * len(TAU_PES), 3.4), sharey=False)
+for ax, tp in zip(np.atleast_1d(axes), TAU_PES):
+    for (no_slip, layers), marker in zip(METHODS, "osd"):
+        for m, ls in zip(MESHES, ("-", "--")):
+            corr = [100 * (E / Ed - 1) for part, p, tv, meth, mm, E, Ed in rows
+                    if part == "convergence" and p == tp and meth == f"{no_slip}/{layers}" and mm == m]
+            ax.semilogx(TAU_VIS, corr, marker + ls, ms=4, label=f"{no_slip}, layers {layers}, {m}")
+    ax.set(xlabel="τ_vis", title=f"τ_pe = {tp:g}")
+np.atleast_1d(axes)[0].set_ylabel("E_A / E_A(Darcy) − 1  [%]")
+np.atleast_1d(axes)[-1].legend(fontsize=6)
+fig.tight_layout()
+fig.savefig(OUT / f"{TAG}brinkman_walls.png", dpi=110)
+
+# %%
+write_headline("brinkman_walls", QUICK, rows=[list(r) for r in rows])
