@@ -9,8 +9,10 @@
 # curve we report the τ_pe where E_A has fallen 5 % of its range below the incompressible plateau
 # (III→IV) and where it is 5 % of the range above the compressible plateau (IV→VI).
 #
-# Both ways of imposing Brinkman's no-slip on the walls side by side (`no_slip = "strong"` and `"nitsche"`,
-# docs/model.md "No-slip"): the strong condition leaves an unresolved layer as τ_vis → 0, Nitsche's does not.
+# Both ways of imposing Brinkman's no-slip on the walls side by side (docs/model.md "No-slip"): the strong
+# condition on the plain mesh (`no_slip = "strong"`, `wall_layers = "none"`: the former default),
+# which leaves an unresolved layer as τ_vis → 0, and the default, Nitsche's weak condition with wall layers
+# where the layer δ = sqrt(τ_vis/τ_pe) is within reach (`no_slip = "nitsche"`, `wall_layers = "auto"`).
 #
 # Run: `python studies/brinkman_fig7b.py [--quick]`; writes `studies/out/brinkman_fig7b.{png,csv}`.
 # %%
@@ -34,15 +36,16 @@ OUT = output_folder(out)
 OUT.mkdir(parents=True, exist_ok=True)
 TAU_PES = np.logspace(-4, 3, 4 if QUICK else 11)
 TAU_VIS = (1e-4,) if QUICK else (1e-6, 1e-5, 1e-4)
-METHODS = ("strong", "nitsche")  # how Brinkman's no-slip is imposed on the walls (Scene.no_slip)
+# how Brinkman's no-slip is imposed on the walls: label → (Scene.no_slip, Scene.wall_layers)
+METHODS = {"strong": ("strong", "none"), "nitsche": ("nitsche", "auto")}
 # Darcy and Brinkman on the same (reduced) form: Brinkman is built only there, and comparing it with the five-field
 # Darcy system would mix the formulations' discretization difference into the curves
 mesh = dict(h_bead=0.2, domain_size=20.0, h_far=2.0) if QUICK else {}
 BASE = Scene(tau_ve=200.0, hold_time=0.0, dt=0.01, formulation="reduced", output_times=(), **mesh)
 # %%
 curves = {}
-for key, fields in [("darcy", {})] + [(f"{m}/{tv:g}", dict(tau_vis=tv, no_slip=m)) for m in METHODS
-                                       for tv in TAU_VIS]:
+for key, fields in [("darcy", {})] + [(f"{m}/{tv:g}", dict(tau_vis=tv, no_slip=ns, wall_layers=wl))
+                                      for m, (ns, wl) in METHODS.items() for tv in TAU_VIS]:
     E = []
     for tp in TAU_PES:
         r = simulate(BASE.replace(tau_pe=float(tp), **fields), compile="fast")
@@ -72,7 +75,8 @@ for ax, method in zip(axes, METHODS):
         label = "Darcy" if key == "darcy" else f"Brinkman τ_vis = {key.split('/')[1]}"
         print(f"{method:8s} {label:24s}: III→IV at τ_pe ≈ {t34:.3g}, IV→VI at τ_pe ≈ {t46:.3g}")
         ax.semilogx(TAU_PES, curves[key], "o-", ms=3, label=label)
-    ax.set(xlabel="τ_pe", ylabel="E_A", title=f"τ_ve = 200 (Fig. 7b), no-slip {method}")
+    ax.set(xlabel="τ_pe", ylabel="E_A", title=f"τ_ve = 200 (Fig. 7b): no-slip {METHODS[method][0]}, "
+           f"wall layers {METHODS[method][1]}")
     ax.legend(fontsize=8)
 fig.tight_layout()
 fig.savefig(OUT / f"{TAG}brinkman_fig7b.png", dpi=110)

@@ -5,6 +5,8 @@
 # no-slip condition imposed strongly and by Nitsche's method?  (2) Is E_A(τ_vis) converged under h/2 — with
 # and without the wall layers that resolve δ = sqrt(τ_vis/τ_pe) at the bead?
 #
+# The viscous correction is E_A / E_A(Darcy) − 1 with Darcy run on the same mesh (the wall layers included).
+#
 # Scenes: the Fig. 7b bead pull (τ_ve = 200, no hold, Δt = 0.01, the reduced form for Darcy and Brinkman alike)
 # on the default mesh (h_bead 0.05, h_far 10, L = 100) and on the mesh halved (h_bead 0.025, h_far 5).
 # The Darcy limit's reference: the Darcy run on the same mesh, and (full run only) both Darcy and Nitsche's
@@ -17,6 +19,7 @@ import sys
 import numpy as np
 
 from ngcyto import Scene, simulate
+from ngcyto.experiments import BeadPull
 from ngcyto.plotting import subplots  # figures without pyplot: the backend is left alone
 from _headline import output_folder, write_headline  # noqa: E402
 
@@ -38,8 +41,15 @@ METHODS = (("nitsche", "auto"), ("nitsche", "none"), ("strong", "none"))
 BASE = Scene(tau_ve=200.0, hold_time=0.0, dt=0.01, formulation="reduced", output_times=())
 
 
-def modulus(**fields) -> float:
-    return simulate(BASE.replace(**fields), compile="fast").apparent_modulus
+def modulus(mesh=None, **fields) -> float:
+    return simulate(BASE.replace(**fields), compile="fast", mesh=mesh).apparent_modulus
+
+
+def darcy_on_the_mesh_of(scene: Scene) -> float:
+    """Darcy's E_A on the mesh a Brinkman scene builds (its wall layers included): the reference its viscous
+    correction is measured from, so that the rows' effect on the skeleton is not counted as viscous."""
+    return modulus(mesh=BeadPull().mesh(scene), **{k: v for k, v in scene.to_dict().items()
+                                                   if k in ("tau_pe", "h_bead", "h_far", "domain_size")})
 
 
 rows = []  # (part, tau_pe, tau_vis, method, mesh, E_A, E_A of Darcy on that mesh)
@@ -69,11 +79,13 @@ print("E_A(tau_vis) under h/2: change of E_A, and of the viscous correction E_A/
 for tp in TAU_PES:
     for tv in TAU_VIS:
         for no_slip, layers in METHODS:
-            E = {}
+            E, D = {}, {}
             for m, mesh in MESHES.items():
+                scene = BASE.replace(tau_pe=tp, tau_vis=tv, no_slip=no_slip, wall_layers=layers, **mesh)
                 E[m] = modulus(tau_pe=tp, tau_vis=tv, no_slip=no_slip, wall_layers=layers, **mesh)
-                rows.append(("convergence", tp, tv, f"{no_slip}/{layers}", m, E[m], darcy[(tp, m)]))
-            corr = {m: E[m] / darcy[(tp, m)] - 1 for m in E}
+                D[m] = darcy_on_the_mesh_of(scene) if scene.wall_layer_thicknesses else darcy[(tp, m)]
+                rows.append(("convergence", tp, tv, f"{no_slip}/{layers}", m, E[m], D[m]))
+            corr = {m: E[m] / D[m] - 1 for m in E}
             rows_layers = len(BASE.replace(tau_pe=tp, tau_vis=tv, wall_layers=layers, **MESHES["h/1"]).wall_layer_thicknesses)
             print(f"  tau_pe={tp:8.3g} tau_vis={tv:6.0e} {no_slip:8s} layers={layers:4s} ({rows_layers} rows) "
                   f"E_A {E['h/1']:.6f} -> {E['h/2']:.6f} ({100 * (E['h/2'] / E['h/1'] - 1):+.3f} %), "
@@ -84,7 +96,7 @@ with open(OUT / f"{TAG}brinkman_walls.csv", "w") as fh:
     fh.write("part,tau_pe,tau_vis,method,mesh,apparent_modulus,darcy_apparent_modulus\n")
     for r in rows:
         fh.write(",".join(str(x) for x in r) + "\n")
-fig, axes = subplots(1, len(TAU_PES), figsize=(3.2 * len(TAU_PES), 3.4), sharey=False)
+fig, axes = subplots(1, len(TAU_PES), figsize=(3.2 * len(TAU_PES), 4.0), sharey=False)
 for ax, tp in zip(np.atleast_1d(axes), TAU_PES):
     for (no_slip, layers), marker in zip(METHODS, "osd"):
         for m, ls in zip(MESHES, ("-", "--")):
@@ -93,8 +105,9 @@ for ax, tp in zip(np.atleast_1d(axes), TAU_PES):
             ax.semilogx(TAU_VIS, corr, marker + ls, ms=4, label=f"{no_slip}, layers {layers}, {m}")
     ax.set(xlabel="τ_vis", title=f"τ_pe = {tp:g}")
 np.atleast_1d(axes)[0].set_ylabel("E_A / E_A(Darcy) − 1  [%]")
-np.atleast_1d(axes)[-1].legend(fontsize=6)
-fig.tight_layout()
+handles, labels = np.atleast_1d(axes)[0].get_legend_handles_labels()
+fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7)
+fig.tight_layout(rect=(0, 0.14, 1, 1))
 fig.savefig(OUT / f"{TAG}brinkman_walls.png", dpi=110)
 
 # %%

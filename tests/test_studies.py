@@ -14,7 +14,7 @@ SCRIPTS = sorted(p.name for p in STUDIES.glob("*.py") if not p.name.startswith((
 
 
 def test_every_study_is_registered():
-    assert set(SCRIPTS) == {"axisymmetric.py", "baseline_regimes.py", "brinkman_fig7b.py", "custom_experiment.py",
+    assert set(SCRIPTS) == {"axisymmetric.py", "baseline_regimes.py", "brinkman_fig7b.py", "brinkman_walls.py", "custom_experiment.py",
                             "domain_size.py", "getting_started.py", "fit_correlated_noise.py",
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
@@ -48,6 +48,19 @@ def check_brinkman_fig7b(h):
         brinkman = h["apparent_modulus"][f"{method}/0.0001"]
         assert _increasing(darcy) and _increasing(brinkman), h  # E_A rises from the drained to the undrained limit
         assert abs(brinkman[-1] / darcy[-1] - 1) < 0.01, h  # undrained: no flow, so no viscous drag on it
+
+
+def check_brinkman_walls(h):
+    rows = h["rows"]  # [part, tau_pe, tau_vis, method, mesh, E_A, E_A of Darcy on that mesh]
+    limit = {(r[1], r[3]): r[5] / r[6] - 1 for r in rows if r[0] == "darcy-limit"}
+    for tau_pe in {k[0] for k in limit}:  # Nitsche's walls fade with τ_vis; the strong ones keep an unresolved layer
+        assert 0 < limit[tau_pe, "nitsche"] < 0.6 * limit[tau_pe, "strong"], limit
+    conv = {(r[1], r[2], r[3], r[4]): r[5] for r in rows if r[0] == "convergence"}
+    for tau_pe, tau_vis, method, mesh in conv:
+        if method == "nitsche/auto" and mesh == "h/1":  # the default moves less under h/2 than strong walls do
+            def change(m):
+                return abs(conv[tau_pe, tau_vis, m, "h/2"] / conv[tau_pe, tau_vis, m, "h/1"] - 1)
+            assert change("nitsche/auto") < 0.5 * change("strong/none"), (tau_pe, tau_vis)
 
 
 def check_custom_experiment(h):
