@@ -72,9 +72,10 @@ AXISYMMETRIC_QUALITY_PRESETS: dict[str, dict[str, Any]] = {
 LEGACY_DEFAULTS: dict[str, Any] = dict(formulation="reduced", layer_refinement=0.0, dt="paper",
                                        viscoelastic_weight="paper", no_slip="strong", wall_layers="none")
 #: Brinkman's no-slip layer δ = sqrt(τ_vis/τ_pe) (bead diameters) below which ``wall_layers = "auto"`` grows no
-#: rows at the bead: 1e-3 a is 1 nm for a 1 µm bead, far below the network's pores (tens of nm), and the layer's
-#: E_A effect there is below the default mesh's discretization error (docs/model.md, "No-slip").
-WALL_LAYER_MIN_DELTA = 1e-3
+#: rows at the bead: 1e-2 a is 10 nm for a 1 µm bead, below the network's pores (tens of nm), where a continuum
+#: layer means little; there Nitsche's fading condition alone keeps E_A(τ_vis) within 0.4 % under h/2 and the
+#: rows changed the viscous correction by ≤ 0.1 % of E_A at 1.9× the cost (docs/model.md, "No-slip").
+WALL_LAYER_MIN_DELTA = 1e-2
 #: thickness ratio of successive wall-layer rows
 WALL_LAYER_GROWTH = 2.0
 #: fields that decide nothing without Brinkman flow: left out of a Darcy scene's identity
@@ -284,7 +285,8 @@ class Scene:
         if self.wall_layers == "none" or not self.has_brinkman or self.discretization != "taylor-hood":
             return ()
         delta = math.sqrt(self.tau_vis / self.tau_pe)
-        if not WALL_LAYER_MIN_DELTA <= delta < self.h_bead:
+        # to round-off at the lower end: δ = sqrt(1e-4 / 1) must not depend on the last bit of a square root
+        if not WALL_LAYER_MIN_DELTA * (1 - 1e-9) <= delta < self.h_bead:
             return ()
         # the first row at least twice the bulge h_bead²/4 of the curved bead over its chords: a thinner one has
         # a straight outer edge that the curved bead edge crosses (inverted elements, measured at h_bead 0.2)

@@ -234,20 +234,21 @@ def test_scene_wall_layers_follow_the_no_slip_layer():
     """'auto': rows from max(δ/3, h_bead²/2), growing 2×, below h_bead/2, only where WALL_LAYER_MIN_DELTA ≤ δ < h_bead."""
     from ngcyto.scene import WALL_LAYER_GROWTH, WALL_LAYER_MIN_DELTA, structure_key
 
-    s = Scene(tau_pe=1.0, tau_vis=1e-4)  # δ = 0.01, h_bead 0.05
+    s = Scene(tau_pe=1.0, tau_vis=4e-4)  # δ = 0.02, h_bead 0.05
     rows = s.wall_layer_thicknesses
-    assert rows[0] == pytest.approx(0.01 / 3, rel=1e-5)
-    assert Scene(tau_pe=1.0, tau_vis=1e-6).wall_layer_thicknesses[0] == pytest.approx(0.05 ** 2 / 2)  # δ/3 < h²/2 and rows[-1] < s.h_bead / 2 <= rows[-1] * WALL_LAYER_GROWTH
+    assert rows[0] == pytest.approx(0.02 / 3, rel=1e-5) and rows[-1] < s.h_bead / 2 <= rows[-1] * WALL_LAYER_GROWTH
+    # δ/3 = 0.004 under h_bead²/2 = 0.005: the first row is the thicker one
+    assert Scene(tau_pe=1.0, tau_vis=0.012 ** 2, h_bead=0.1).wall_layer_thicknesses[0] == pytest.approx(0.1 ** 2 / 2)
     assert np.allclose(np.array(rows[1:]) / np.array(rows[:-1]), WALL_LAYER_GROWTH, rtol=1e-5)
     delta_min = WALL_LAYER_MIN_DELTA
     assert Scene(tau_pe=1.0).wall_layer_thicknesses == ()  # Darcy
     assert Scene(tau_pe=1.0, tau_vis=0.9 * delta_min ** 2).wall_layer_thicknesses == ()  # below reach: Nitsche alone
     assert Scene(tau_pe=1.0, tau_vis=1.1 * delta_min ** 2).wall_layer_thicknesses != ()
     assert Scene(tau_pe=1e-2, tau_vis=1e-4, h_bead=0.05).wall_layer_thicknesses == ()  # δ = 0.1 ≥ h_bead: resolved
-    assert Scene(tau_pe=1.0, tau_vis=1e-4, wall_layers="none").wall_layer_thicknesses == ()
-    assert Scene(tau_pe=1.0, tau_vis=1e-4, discretization="p1-stabilized").wall_layer_thicknesses == ()
+    assert Scene(tau_pe=1.0, tau_vis=4e-4, wall_layers="none").wall_layer_thicknesses == ()
+    assert Scene(tau_pe=1.0, tau_vis=4e-4, discretization="p1-stabilized").wall_layer_thicknesses == ()
     # the mesh follows δ: a Problem built for one δ is not reused for another
-    assert structure_key(s) != structure_key(s.replace(tau_vis=4e-4))
+    assert structure_key(s) != structure_key(s.replace(tau_vis=9e-4))
     # a Darcy scene is the same whatever Brinkman's walls would be; a Brinkman scene is not
     assert Scene(no_slip="strong").identity() == Scene(no_slip="nitsche", wall_layers="none").identity()
     assert s.identity() != s.replace(no_slip="strong").identity()
