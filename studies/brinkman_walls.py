@@ -24,7 +24,7 @@ from ngcyto.plotting import subplots  # figures without pyplot: the backend is l
 from _headline import output_folder, write_headline  # noqa: E402
 
 # %% tags=["parameters"]
-quick = "--quick" in sys.argv  # coarse meshes, two τ_pe (what the tests run)
+quick = "--quick" in sys.argv  # coarse meshes, τ_pe = 1, the default against strong walls (what the tests run)
 out = None  # output folder (None: studies/out)
 
 # %%
@@ -32,12 +32,13 @@ QUICK = bool(quick)
 TAG = "quick-" if QUICK else ""
 OUT = output_folder(out)
 OUT.mkdir(parents=True, exist_ok=True)
-TAU_PES = (1e-2, 1.0) if QUICK else (1e-4, 1e-2, 1.0, 5e3)
+TAU_PES = (1.0,) if QUICK else (1e-4, 1e-2, 1.0, 5e3)
 TAU_VIS = (1e-4,) if QUICK else (1e-6, 1e-5, 1e-4)
 MESHES = ({"h/1": dict(h_bead=0.2, h_far=2.0, domain_size=20.0), "h/2": dict(h_bead=0.1, h_far=1.0, domain_size=20.0)}
           if QUICK else {"h/1": dict(h_bead=0.05, h_far=10.0), "h/2": dict(h_bead=0.025, h_far=5.0)})
 # (no_slip, wall_layers): the default (Nitsche with layers where δ is within reach) and both without layers
-METHODS = (("nitsche", "auto"), ("nitsche", "none"), ("strong", "none"))
+METHODS = (("nitsche", "auto"), ("strong", "none")) if QUICK else (("nitsche", "auto"), ("nitsche", "none"),
+                                                                ("strong", "none"))
 BASE = Scene(tau_ve=200.0, hold_time=0.0, dt=0.01, formulation="reduced", output_times=())
 
 
