@@ -48,7 +48,8 @@ def _bead_wall_layers(wall_layers, h_bead: float, h_far: float, order: int, proj
     if not all(t > 0 and math.isfinite(t) for t in layers) or sum(layers) >= h_far:
         raise ValueError(f"wall_layers={tuple(layers)!r}: need positive thicknesses summing to less than "
                          f"h_far={h_far}")
-    bulge = h_bead ** 2 / (8 * BEAD_DIAMETER / 2) if order > 1 else 0.0  # the curved bead over a chord h_bead
+    # the sagitta h²/(8R) of the curved bead (radius R) over a chord of length h_bead
+    bulge = h_bead ** 2 / (8 * (BEAD_DIAMETER / 2)) if order > 1 else 0.0
     if layers[0] < 1.5 * bulge:
         # the rows' outer edges are straight: the curved bead edge would cross a thinner first row
         raise ValueError(f"wall_layers={tuple(layers)!r}: the first row must be at least {1.5 * bulge:.3g} thick "

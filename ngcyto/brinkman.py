@@ -17,6 +17,8 @@ the boundary term vanishing because w = 0 on walls.  The w equation is multiplie
 """
 from __future__ import annotations
 
+import math
+
 import ngsolve as ngs
 
 
@@ -46,9 +48,8 @@ def wall_normal_height(mesh: ngs.Mesh, walls: str) -> ngs.GridFunction:
     normal to F — 2|K|/|F| for a triangle, |K|/|F| for a quadrilateral (a wall-layer row: its thickness, not its
     length along the wall, which ``specialcf.mesh_size`` would give and which left the penalty 50× too weak on
     the thinnest rows; the penalty must dominate the inverse estimate ‖∇v·n‖²_F ≤ C/h_⊥ ‖∇v‖²_K).  Elsewhere the
-    element's own size (never evaluated: the penalty lives on the walls).  Piecewise constant (L2, order 0)."""
-    import math
-
+    element's own size (never evaluated: the penalty lives on the walls).  Piecewise constant (L2, order 0);
+    a 2D mesh (planar or the axisymmetric meridian section): a wall facet is one edge."""
     height = ngs.GridFunction(ngs.L2(mesh, order=0))
     height.Set(ngs.specialcf.mesh_size)
     area = ngs.Integrate(ngs.CF(1.0), mesh, element_wise=True)

@@ -275,7 +275,8 @@ class MeshSettings(Group):
     wall_layers: str = param(
         "auto", "Brinkman flow: rows of quadrilaterals grown from the bead that resolve the no-slip layer δ = "
         "sqrt(τ_vis/τ_pe) — 'auto' (where WALL_LAYER_MIN_DELTA ≤ δ < h_bead and Taylor–Hood; first row "
-        "max(δ/3, h_bead²/2), each next 2× thicker, below h_bead/2) or 'none'; docs/model.md, \"No-slip\"", check=choice("auto", "none"))
+        "max(δ/3, h_bead²/2), each next 2× thicker, below h_bead/2) or 'none'; docs/model.md, \"No-slip\"",
+        check=choice("auto", "none"))
 
 
 @dataclass(frozen=True)

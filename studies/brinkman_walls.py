@@ -87,8 +87,8 @@ for tp in TAU_PES:
                 D[m] = darcy_on_the_mesh_of(scene) if scene.wall_layer_thicknesses else darcy[(tp, m)]
                 rows.append(("convergence", tp, tv, f"{no_slip}/{layers}", m, E[m], D[m]))
             corr = {m: E[m] / D[m] - 1 for m in E}
-            rows_layers = len(BASE.replace(tau_pe=tp, tau_vis=tv, wall_layers=layers, **MESHES["h/1"]).wall_layer_thicknesses)
-            print(f"  tau_pe={tp:8.3g} tau_vis={tv:6.0e} {no_slip:8s} layers={layers:4s} ({rows_layers} rows) "
+            n_rows = len(BASE.replace(tau_pe=tp, tau_vis=tv, wall_layers=layers, **MESHES["h/1"]).wall_layer_thicknesses)
+            print(f"  tau_pe={tp:8.3g} tau_vis={tv:6.0e} {no_slip:8s} layers={layers:4s} ({n_rows} rows) "
                   f"E_A {E['h/1']:.6f} -> {E['h/2']:.6f} ({100 * (E['h/2'] / E['h/1'] - 1):+.3f} %), "
                   f"correction {100 * corr['h/1']:+.3f} % -> {100 * corr['h/2']:+.3f} %", flush=True)
 
