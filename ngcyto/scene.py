@@ -31,10 +31,10 @@ __all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "AXISYMMETRIC_
 # Mesh and time-stepping presets (error and cost measured by studies/presets.py, docs/performance.md "Quality
 # presets").  All use adaptive steps with the exact-linear Maxwell weight, which stays exact for steps far longer
 # than τ_ve (docs/model.md, note 8); the paper's weight needs Δt ≪ τ_ve.  They set ``formulation = "auto"``: the
-# five-field system wherever it applies (finite τ_pe, Darcy, Taylor–Hood, α > 1), whose E_A converges on a
-# coarser mesh than the reduced form needs.  The scenes it does not cover — impermeable (τ_pe = ∞) and Brinkman
+# five-field system wherever it applies (finite τ_pe, Darcy or Brinkman flow, Taylor–Hood, α > 1), whose E_A
+# converges on a coarser mesh than the reduced form needs.  The scenes it does not cover — impermeable (τ_pe = ∞)
 # scenes, P1 elements, α = 1, an explicit formulation = "reduced" — are real choices of users (a tissue without
-# drainage, a cytosol whose viscosity matters), so they keep their own, finer presets, REDUCED_QUALITY_PRESETS.
+# drainage, a quick P1 look), so they keep their own, finer presets, REDUCED_QUALITY_PRESETS.
 QUALITY_PRESETS: dict[str, dict[str, Any]] = {
     "draft": dict(formulation="auto", h_bead=0.1, h_far=10.0, dt="adaptive", dt_tolerance=3e-3,
                   viscoelastic_weight="exact-linear"),
@@ -164,10 +164,12 @@ class Scene:
     # ------------------------------------------------------------------ validation across groups
     def _check_across_groups(self) -> None:
         if self.formulation not in ("reduced", "auto"):
-            if not self.has_darcy_flow:
-                got = "tau_pe=inf (no pore flow)" if not self.has_fluid_flow else f"tau_vis={self.tau_vis!r} (Brinkman)"
-                raise ValueError(f"formulation={self.formulation!r}: built for Darcy flow only (finite tau_pe, "
-                                 f"tau_vis omitted), got {got}; use formulation='reduced'")
+            if not self.has_fluid_flow:
+                raise ValueError(f"formulation={self.formulation!r}: built for a flowing pore fluid (finite tau_pe), "
+                                 "got tau_pe=inf (no pore flow); use formulation='reduced'")
+            if self.formulation == "seven-field" and self.has_brinkman:
+                raise ValueError(f"formulation='seven-field': the paper's system is built for Darcy flow (tau_vis "
+                                 f"omitted), got tau_vis={self.tau_vis!r} (Brinkman); use 'five-field' or 'reduced'")
             if self.formulation == "five-field" and self.discretization != "taylor-hood":
                 # measured: with P1 and Eq. 37 on p the Terzaghi settlement error grew under refinement
                 # (0.96 % → 1.20 % from h = 0.1 to 0.05); the seven-field system is the paper's all-P1 one
@@ -257,8 +259,9 @@ class Scene:
     @property
     def resolved_formulation(self) -> str:
         """The formulation a Problem builds: ``formulation``, with ``"auto"`` resolved to ``"five-field"``
-        where it applies (finite τ_pe, Darcy flow, Taylor–Hood, a pre-stretched network α > 1) and to
-        ``"reduced"`` elsewhere."""
+        where it applies (finite τ_pe, Darcy or Brinkman flow, Taylor–Hood, a pre-stretched network α > 1) and
+        to ``"reduced"`` elsewhere.  With Brinkman flow the five-field system's E_A converges under h/2 to
+        0.35 % in nearly undrained scenes (τ_pe = 5e3), the reduced form's to 1.9 % (docs/model.md, "No-slip")."""
         if self.formulation != "auto":
             return self.formulation
         # α = 1: without pre-stretch the linearized network has no shear stiffness (1 − 1/α = 0); the
@@ -266,7 +269,7 @@ class Scene:
         # h_bead 0.025 took the residual from 1e-4 to 1e3), while the reduced form's pointwise pore shell
         # stiffens those modes; at α = 1.001 the five-field system converges
         prestretched = self.alpha > 1.0
-        return "five-field" if self.has_darcy_flow and prestretched and self.discretization == "taylor-hood" \
+        return "five-field" if self.has_fluid_flow and prestretched and self.discretization == "taylor-hood" \
             else "reduced"
 
     @property

@@ -1,7 +1,7 @@
-"""Cost of a Brinkman run against the Darcy run of the same scene (issue 4), and of the ways to impose
-Brinkman's no-slip against each other (issue 22): strong on the plain mesh (the former default),
-Nitsche's on the same mesh, and the default (Nitsche's with wall layers where δ = sqrt(τ_vis/τ_pe) is within
-reach: a different mesh).
+"""Cost of a Brinkman run against the Darcy run of the same scene (issue 4), and of the ways to build it
+against each other (issue 22): the former default (reduced form, strong no-slip, plain mesh), Nitsche's walls
+in the reduced form and in the five-field system on the same mesh, and the default (five-field, Nitsche's
+walls, wall layers where δ = sqrt(τ_vis/τ_pe) is within reach: a different mesh).
 
 Prints DOFs, Newton iterations, wall time and their ratios, for both discretizations, run side by side in one
 process.  Scene: τ_ve = 200, τ_pe = 1 (regime IV), default mesh, loading + a 0.2 hold.
@@ -14,7 +14,7 @@ from ngcyto import Scene, simulate
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--tau-vis", type=float, default=1e-6)
-parser.add_argument("--repeat", type=int, default=2, help="runs of each variant; the fastest counts")
+parser.add_argument("--repeat", type=int, default=2, help="rounds (each variant once per round); the fastest counts")
 args = parser.parse_args()
 
 
@@ -22,25 +22,33 @@ def its(r):
     return r.stats["newton_iterations"] + r.stats.get("chord_iterations", 0)
 
 
-def fastest(scene):
-    runs = [simulate(scene, compile="fast") for _ in range(args.repeat)]
-    return min(runs, key=lambda r: r.stats["wall_time"])
+def fastest_of_rounds(variants):
+    """Each variant once per round, the rounds one after another, and each variant's fastest run: the machine's
+    load drifts over minutes (shared machines), so variants run in sequence would not see the same machine."""
+    runs = {name: [] for name in variants}
+    for _ in range(args.repeat):
+        for name, scene in variants.items():
+            runs[name].append(simulate(scene, compile="fast"))
+    return {name: min(rs, key=lambda r: r.stats["wall_time"]) for name, rs in runs.items()}
 
 
 for disc in ("taylor-hood", "p1-stabilized"):
     base = Scene(tau_ve=200.0, tau_pe=1.0, hold_time=0.2, discretization=disc)
     brinkman = base.replace(tau_vis=args.tau_vis)
-    variants = {"Darcy": base, "strong, plain mesh": brinkman.replace(no_slip="strong", wall_layers="none"),
-                "Nitsche, plain mesh": brinkman.replace(no_slip="nitsche", wall_layers="none")}
-    if brinkman.wall_layer_thicknesses:  # Taylor–Hood only
-        variants["Nitsche + wall layers"] = brinkman
-    runs = {name: fastest(scene) for name, scene in variants.items()}
-    ref = runs["strong, plain mesh"]
+    former = brinkman.replace(formulation="reduced", no_slip="strong", wall_layers="none")  # before issue 22
+    variants = {"Darcy": base, "reduced, strong, plain": former,
+                "reduced, Nitsche, plain": former.replace(no_slip="nitsche")}
+    if disc == "taylor-hood":  # the five-field system needs Taylor–Hood
+        variants["five-field, Nitsche, plain"] = brinkman.replace(formulation="five-field", wall_layers="none")
+    if brinkman.wall_layer_thicknesses or disc == "taylor-hood":
+        variants["default"] = brinkman  # auto: five-field (Taylor–Hood), Nitsche, wall layers where δ is in reach
+    runs = fastest_of_rounds(variants)
+    ref = runs["reduced, strong, plain"]
     for name, r in runs.items():
         st = r.stats
-        print(f"{disc:14s} {name:22s} DOFs {st['ndof']:6d}  Newton {st['newton_iterations']:4d} "
-              f"(+ {st.get('chord_iterations', 0)} chord)  wall {st['wall_time']:6.1f} s  E_A {r.apparent_modulus:.5f}  "
-              f"wall / strong {st['wall_time'] / ref.stats['wall_time']:.2f}", flush=True)
+        print(f"{disc:14s} {name:27s} {r.scene.resolved_formulation:10s} DOFs {st['ndof']:6d}  Newton "
+              f"{st['newton_iterations']:4d} (+ {st.get('chord_iterations', 0)} chord)  wall {st['wall_time']:6.1f} s  "
+              f"E_A {r.apparent_modulus:.5f}  wall / former {st['wall_time'] / ref.stats['wall_time']:.2f}", flush=True)
     d = runs["Darcy"]
-    print(f"{disc:14s} ratio strong Brinkman/Darcy: DOFs {ref.stats['ndof'] / d.stats['ndof']:.2f}, "
+    print(f"{disc:14s} ratio former Brinkman/Darcy: DOFs {ref.stats['ndof'] / d.stats['ndof']:.2f}, "
           f"Newton + chord {its(ref) / its(d):.2f}, wall {ref.stats['wall_time'] / d.stats['wall_time']:.2f}")

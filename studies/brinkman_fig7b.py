@@ -9,8 +9,9 @@
 # curve we report the τ_pe where E_A has fallen 5 % of its range below the incompressible plateau
 # (III→IV) and where it is 5 % of the range above the compressible plateau (IV→VI).
 #
-# Both ways of imposing Brinkman's no-slip on the walls side by side (docs/model.md "No-slip"): the strong
-# condition on the plain mesh (`no_slip = "strong"`, `wall_layers = "none"`: the former default),
+# Both ways of imposing Brinkman's no-slip on the walls side by side (docs/model.md "No-slip"), in the default
+# formulation (five-field) for Darcy and Brinkman alike: the strong condition on the plain mesh
+# (`no_slip = "strong"`, `wall_layers = "none"`: the former default's walls),
 # which leaves an unresolved layer as τ_vis → 0, and the default, Nitsche's weak condition with wall layers
 # where the layer δ = sqrt(τ_vis/τ_pe) is within reach (`no_slip = "nitsche"`, `wall_layers = "auto"`).
 #
@@ -38,10 +39,10 @@ TAU_PES = np.logspace(-4, 3, 4 if QUICK else 11)
 TAU_VIS = (1e-4,) if QUICK else (1e-6, 1e-5, 1e-4)
 # how Brinkman's no-slip is imposed on the walls: label → (Scene.no_slip, Scene.wall_layers)
 METHODS = {"strong": ("strong", "none"), "nitsche": ("nitsche", "auto")}
-# Darcy and Brinkman on the same (reduced) form: Brinkman is built only there, and comparing it with the five-field
-# Darcy system would mix the formulations' discretization difference into the curves
+# Darcy and Brinkman in the same formulation (the default's, five-field), so that the curves differ by the flow
+# and the walls alone, not by the formulations' discretization difference
 mesh = dict(h_bead=0.2, domain_size=20.0, h_far=2.0) if QUICK else {}
-BASE = Scene(tau_ve=200.0, hold_time=0.0, dt=0.01, formulation="reduced", output_times=(), **mesh)
+BASE = Scene(tau_ve=200.0, hold_time=0.0, dt=0.01, output_times=(), **mesh)
 # %%
 curves = {}
 for key, fields in [("darcy", {})] + [(f"{m}/{tv:g}", dict(tau_vis=tv, no_slip=ns, wall_layers=wl))

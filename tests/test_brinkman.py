@@ -81,15 +81,17 @@ WALLS = "bottom|right|top|left"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("no_slip", ["strong", "nitsche"])
-def test_manufactured_solution_coupled_brinkman_orders(no_slip):
+@pytest.mark.parametrize("no_slip, formulation", [("strong", "reduced"), ("nitsche", "reduced"),
+                                                  ("nitsche", "five-field")])
+def test_manufactured_solution_coupled_brinkman_orders(no_slip, formulation):
     """Coupled finite-strain Brinkman system, one backward-Euler step (Δt = 1), u, p prescribed on the boundary
     and w either prescribed (strong) or imposed by Nitsche's terms with the exact wall velocity; sources from the
-    exact fields.  Taylor–Hood: w in P2."""
+    exact fields.  Taylor–Hood: w in P2.  In the five-field system p and ΔV_f are unknowns too (no boundary
+    values: the exact p is p_pore − p_fl(J), ΔV_f = J − 1, which Eqs. 36b, 36d give)."""
     from netgen.geom2d import unit_square
     A, tau_pe, tau_vis = 0.02, 1.0, 0.1
     scene = Scene(tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, dt=1.0, alpha=1.1, time_integrator="backward-euler",
-                  viscoelastic_arrangement="sls", h_bead=0.1, h_far=1.0, no_slip=no_slip)
+                  viscoelastic_arrangement="sls", h_bead=0.1, h_far=1.0, no_slip=no_slip, formulation=formulation)
     x, y = ngs.x, ngs.y
     u_ex = ngs.CF((A * ngs.sin(math.pi * x) * ngs.cos(math.pi * y), 0.5 * A * ngs.cos(math.pi * x) * ngs.sin(math.pi * y)))
     p_ex = 0.02 * ngs.sin(math.pi * x) * ngs.sin(math.pi * y) + 0.01 * x
@@ -140,7 +142,7 @@ def test_manufactured_solution_coupled_brinkman_orders(no_slip):
                      math.sqrt(ngs.Integrate((pb.p_pore_cf - p_ex) ** 2, mesh, order=8))))
     hs = [r[0] for r in rows]
     orders = [fitted_order(hs, [r[k] for r in rows]) for k in (1, 2, 3, 4)]
-    print("Brinkman MMS", no_slip, rows, "orders (u L2, w L2, w H1, p L2):", orders)
+    print("Brinkman MMS", no_slip, formulation, rows, "orders (u L2, w L2, w H1, p L2):", orders)
     # measured 3.55, 3.45, 2.70, 2.52: w (P2) reaches its L2 order 3; u and p are capped at 2 as in the
     # Darcy manufactured solution (P1 pressure in a diffusion-type equation)
     for name, obs, theory in zip(("u L2", "w L2", "w H1", "p L2"), orders, (2.0, 3.0, 2.0, 2.0)):
@@ -162,12 +164,15 @@ def test_bead_approaches_darcy_as_tau_vis_vanishes():
     assert gap_fine < 0.6 * gaps[-1] and gap_fine < 0.03, (gap_fine, gaps[-1])
 
 
-def test_nitsche_walls_approach_darcy_where_strong_ones_keep_a_layer():
+@pytest.mark.parametrize("formulation", ["reduced", "five-field"])
+def test_nitsche_walls_approach_darcy_where_strong_ones_keep_a_layer(formulation):
     """τ_vis = 1e-9 (δ = 3e-5, far below any element) on a coarse bead mesh: with w = 0 imposed strongly E_A keeps
     the gap of an unresolved layer (measured +3.87 % at h_bead 0.2); with Nitsche's terms the wall condition fades
     with τ_vis (+1.79 %: what remains is the continuous-w discretization of the Darcy flux near the bead, which
-    shrinks with h; docs/model.md "No-slip").  Same (reduced) form for both flows."""
-    common = dict(LEGACY_DEFAULTS, domain_size=10.0, h_bead=0.2, h_far=2.0, hold_time=0.0, dt=0.02)
+    shrinks with h; docs/model.md "No-slip").  The same form for both flows; the five-field system measured
+    +3.14 % and +1.51 %."""
+    common = dict(LEGACY_DEFAULTS, domain_size=10.0, h_bead=0.2, h_far=2.0, hold_time=0.0, dt=0.02,
+                  formulation=formulation)
     darcy = simulate(Scene(**common)).apparent_modulus
     gap = {m: simulate(Scene(**{**common, "tau_vis": 1e-9, "no_slip": m})).apparent_modulus / darcy - 1
            for m in ("strong", "nitsche")}

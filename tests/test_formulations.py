@@ -21,7 +21,7 @@ from test_terzaghi import TIMES, base_scene, pressure_profile
 BEAD = dict({k: v for k, v in LEGACY_DEFAULTS.items() if k != "formulation"}, domain_size=10.0, h_far=1.0, hold_time=0.0, output_times=(), dt=0.02)
 
 
-def test_scene_rejects_the_seven_field_system_without_darcy_flow():
+def test_scene_rejects_the_volume_change_systems_where_they_do_not_apply():
     with pytest.raises(ValueError, match="formulation='seven-field'.*tau_pe=inf"):
         Scene(formulation="seven-field", tau_pe=math.inf)
     with pytest.raises(ValueError, match="formulation='five-field'.*tau_pe=inf"):
@@ -30,6 +30,7 @@ def test_scene_rejects_the_seven_field_system_without_darcy_flow():
         Scene(formulation="five-field", discretization="p1-stabilized")
     with pytest.raises(ValueError, match="formulation='seven-field'.*Brinkman"):
         Scene(formulation="seven-field", tau_vis=1e-4)
+    assert Scene(formulation="five-field", tau_vis=1e-4).has_brinkman  # w is the five-field system's sixth unknown
     with pytest.raises(ValueError, match="formulation='seven'.*allowed values"):
         Scene(formulation="seven")
 

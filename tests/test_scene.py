@@ -113,7 +113,9 @@ def test_presets_pick_the_five_field_mesh_only_where_auto_resolves_to_it(quality
     s = Scene.preset(quality)
     assert s.formulation == "auto" and s.resolved_formulation == "five-field" and s.h_bead == five["h_bead"]
     # scenes the five-field system does not cover get the reduced form and its (finer) preset mesh
-    for fields_ in (dict(tau_pe=math.inf), dict(tau_vis=1e-4), dict(discretization="p1-stabilized"),
+    assert Scene.preset(quality, tau_vis=1e-4).h_bead == five["h_bead"]  # Brinkman: w is a sixth unknown
+    for fields_ in (dict(tau_pe=math.inf), dict(tau_vis=1e-4, discretization="p1-stabilized"),
+                    dict(discretization="p1-stabilized"),
                     dict(alpha=1.0), dict(formulation="reduced")):
         s = Scene.preset(quality, **fields_)
         assert s.resolved_formulation == "reduced", fields_
@@ -128,7 +130,8 @@ def test_auto_formulation_follows_the_scene():
     s = Scene(formulation="auto")
     assert s.resolved_formulation == "five-field"
     assert s.replace(tau_pe=math.inf).resolved_formulation == "reduced"  # no pore flow: nothing to project
-    assert s.replace(tau_vis=1e-5).resolved_formulation == "reduced"  # Brinkman: five-field is Darcy-only
+    assert s.replace(tau_vis=1e-5).resolved_formulation == "five-field"  # Brinkman's w is a sixth unknown
+    assert s.replace(tau_vis=1e-5, discretization="p1-stabilized").resolved_formulation == "reduced"
     assert s.replace(alpha=1.0).resolved_formulation == "reduced"  # singular at rest without pre-stretch
     assert s.replace(alpha=1.001).resolved_formulation == "five-field"
     assert Scene().resolved_formulation == "five-field"  # the default since 0.3 (the "standard" preset's)

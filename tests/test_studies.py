@@ -52,15 +52,16 @@ def check_brinkman_fig7b(h):
 
 def check_brinkman_walls(h):
     rows = h["rows"]  # [part, tau_pe, tau_vis, method, mesh, E_A, E_A of Darcy on that mesh]
-    limit = {(r[1], r[3]): r[5] / r[6] - 1 for r in rows if r[0] == "darcy-limit"}
-    for tau_pe in {k[0] for k in limit}:  # Nitsche's walls fade with τ_vis; the strong ones keep an unresolved layer
-        assert 0 < limit[tau_pe, "nitsche"] < 0.6 * limit[tau_pe, "strong"], limit
+    limit = {(r[1], r[3]): r[5] / r[6] - 1 for r in rows if r[0] == "darcy-limit"}  # method: formulation/no_slip
+    for tau_pe, method in limit:  # Nitsche's walls fade with τ_vis; the strong ones keep an unresolved layer
+        formulation = method.split("/")[0]
+        assert 0 < limit[tau_pe, f"{formulation}/nitsche"] < 0.6 * limit[tau_pe, f"{formulation}/strong"], limit
     conv = {(r[1], r[2], r[3], r[4]): r[5] for r in rows if r[0] == "convergence"}
     for tau_pe, tau_vis, method, mesh in conv:
-        if method == "nitsche/auto" and mesh == "h/1":  # the default moves less under h/2 than strong walls do
+        if method == "five-field/nitsche/auto" and mesh == "h/1":  # the default moves less under h/2 than the former
             def change(m):
                 return abs(conv[tau_pe, tau_vis, m, "h/2"] / conv[tau_pe, tau_vis, m, "h/1"] - 1)
-            assert change("nitsche/auto") < 0.5 * change("strong/none"), (tau_pe, tau_vis)
+            assert change("five-field/nitsche/auto") < 0.5 * change("reduced/strong/none"), (tau_pe, tau_vis)
 
 
 def check_custom_experiment(h):

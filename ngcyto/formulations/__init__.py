@@ -7,7 +7,7 @@ to stabilize and its state quantities, and never branches on which one it holds.
 ==============  =====================================================================================
 ``reduced``     u and p_pore (ΔV_f = J − 1, p = p_pore − p_fl and Darcy's w eliminated exactly); with
                 Brinkman flow the perfusion velocity w; impermeable: u and the pressure alone
-``five-field``  u, p, ΔV_f, p_pore: w eliminated only (Darcy, Taylor–Hood)
+``five-field``  u, p, ΔV_f, p_pore: Darcy's w eliminated (Taylor–Hood); with Brinkman flow w as well
 ``seven-field`` u, p, ΔV_f, p_pore, w: the paper's monolithic Eqs. 36a–e, 37 (Darcy)
 ==============  =====================================================================================
 

@@ -1,4 +1,5 @@
-"""The five-field system: u, p, ΔV_f, p_pore with Darcy's w eliminated exactly (Darcy flow, Taylor–Hood).
+"""The five-field system: u, p, ΔV_f, p_pore with Darcy's w eliminated exactly (Darcy flow, Taylor–Hood);
+with Brinkman flow w is a sixth unknown (:mod:`ngcyto.formulations.brinkman_flow`).
 
 Π = Ψ_skel,step − p (J − 1 − ΔV_f) − p_pore ΔV_f + Ψ_fl(ΔV_f): its δΔV_f is Eq. 36d, δp Eq. 36b, δu
 Eq. 36a; δp_pore (−ΔV_f q̃) plus the Darcy residual (whose (J_n − 1) q̃ equals ΔV_f^n q̃ by Eq. 36b of the
@@ -12,6 +13,7 @@ import ngsolve as ngs
 from ..darcy import darcy_residual
 from ..materials import pore_fluid_energy, pore_fluid_pressure
 from .base import FormContext, Formulation, Terms, constraint_energy, skeleton_step_energy
+from .brinkman_flow import BrinkmanFlow
 
 
 class VolumeChangeFormulation(Formulation):
@@ -45,6 +47,24 @@ class FiveField(VolumeChangeFormulation):
     name = "five-field"
     shifted_fields = ("p",)  # the null mode: a constant added to p_pore, and to p with it (Eq. 36d)
 
+    def __init__(self, scene, bc):
+        super().__init__(scene, bc)
+        self.brinkman = BrinkmanFlow(scene, bc) if scene.has_brinkman else None
+
+    @property
+    def weak_walls(self) -> bool:
+        """Brinkman no-slip imposed by Nitsche's method on the spec's walls (scene ``no_slip = "nitsche"``)."""
+        return self.brinkman is not None and self.brinkman.weak_walls
+
+    def add_unknowns(self, unknowns, order_u, taylor_hood):
+        super().add_unknowns(unknowns, order_u, taylor_hood)
+        if self.brinkman is not None:
+            self.brinkman.add_unknowns(unknowns, taylor_hood)
+
+    def set_step(self, dt):
+        if self.brinkman is not None:
+            self.brinkman.set_step(self.scene)
+
     def terms(self, ctx: FormContext) -> Terms:
         s, trial, old = ctx.scene, ctx.trial, ctx.old
         p_pore, dvf = trial["p_pore"], trial["dvf"]
@@ -53,7 +73,11 @@ class FiveField(VolumeChangeFormulation):
         q = ctx.test["p_pore"]
         # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it); a third energy so the
         # costly ones see few proxy components (Terms)
-        return Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
-                     constraint_energy(ctx.F, trial["p"]),
-                     energies=[(trial["p"] - p_pore) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)],
-                     residuals=[darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, grad(q), ctx.dt_tau)])
+        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
+                      constraint_energy(ctx.F, trial["p"]),
+                      energies=[(trial["p"] - p_pore) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)])
+        if self.brinkman is not None:  # the same mass balance with the Brinkman flux, and w's momentum equation
+            self.brinkman.residuals(ctx, terms)
+        else:
+            terms.residuals.append(darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, grad(q), ctx.dt_tau))
+        return terms
