@@ -14,8 +14,9 @@
 # The scene and surrogate are the coarse ones of `fit_synthetic.py --quick` (a 5 × 5 surrogate on an h_bead
 # 0.25 mesh), so the study measures the statistics of the intervals, not the mesh.
 #
-# Run: `python studies/fit_correlated_noise.py [--quick] [--draws N] [--no-iid]`; writes
-# `studies/out/fit_correlated_noise.csv`.
+# Run: `python studies/fit_correlated_noise.py [--quick] [--draws N] [--no-iid] [--resume]`; writes
+# `studies/out/fit_correlated_noise.csv` (`--resume` keeps that file's fits and adds the missing draws: the noise of
+# draw k is seeded by k, so `--draws 40 --resume` after a 20-draw run fits draws 20–39 only).
 # %%
 import csv
 import math
@@ -38,6 +39,7 @@ quick = "--quick" in sys.argv  # coarse meshes and short runs (what the tests ru
 out = None  # output folder (None: studies/out)
 draws = None  # draws per noise model (default 2 quick, 20 full; script: --draws N)
 compare_iid = True  # also fit the AR(1) draws with independent-noise intervals (script: --no-iid skips them)
+resume = False  # keep the fits of an earlier run's CSV (same noise, seed, intervals) and fit only the missing draws
 
 # %%
 QUICK = bool(quick)
@@ -46,6 +48,7 @@ DRAWS = int(draws) if draws is not None else int(sys.argv[sys.argv.index("--draw
 OUT = output_folder(out)
 TAG = "quick-" if QUICK else ""
 COMPARE_IID = bool(compare_iid) and "--no-iid" not in sys.argv
+RESUME = bool(resume) or "--resume" in sys.argv
 D, V, C, NOISE = 1e-6, 1e-6, 100.0, 0.02
 TINY = dict(LEGACY_DEFAULTS, domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
             viscoelastic_weight="exact-linear", output_times=())
@@ -71,9 +74,30 @@ def noise(kind, seed):
 # ## Fits over noise draws
 
 # %%
+CSV_PATH = OUT / f"{TAG}fit_correlated_noise.csv"
+INT_FIELDS, FLOAT_FIELDS = {"seed", "tau_ve_covered", "tau_pe_covered", "c_covered"}, {"rho", "wall_s", "tau_ve_width",
+                                                                                      "tau_pe_width", "c_width"}
+earlier = {}  # (noise, seed, intervals) → row of an earlier run (--resume): the draws are seeded, so a row is reusable
+if RESUME and CSV_PATH.exists():
+    with open(CSV_PATH, newline="") as fh:
+        for r in csv.DictReader(fh):
+            r = {k: int(v) if k in INT_FIELDS else float(v) if k in FLOAT_FIELDS else v for k, v in r.items()}
+            earlier[r["noise"], r["seed"], r["model"]] = r
+
+
+def write_rows(rows):
+    with open(CSV_PATH, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
 rows = []
 for kind in ("white", "ar1"):
     for seed in range(DRAWS):
+        if all((kind, seed, m) in earlier for m in (("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",))):
+            rows += [earlier[kind, seed, m] for m in (("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",))]
+            continue
         rec = Recording(time=t, force=F + noise(kind, 100 + seed), diameter=D, speed=V, distance=0.1 * D,
                         force_unit="pN", source=f"{kind} seed {seed}")
         for model in ("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",):  # white: auto is iid
@@ -90,10 +114,9 @@ for kind in ("white", "ar1"):
             rows.append(row)
             print(f"{kind:5s} seed {seed} {model:4s}: {row['method']} rho {row['rho']:.2f} covered "
                   f"{row['tau_ve_covered']}{row['tau_pe_covered']}{row['c_covered']} ({row['wall_s']:.0f} s)", flush=True)
-with open(OUT / f"{TAG}fit_correlated_noise.csv", "w", newline="") as fh:
-    w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-    w.writeheader()
-    w.writerows(rows)
+            if RESUME:  # every fit on disk at once: a stopped run resumes where it stopped
+                write_rows(rows + [r for k, r in earlier.items() if k[:2] not in {(x["noise"], x["seed"]) for x in rows}])
+write_rows(rows)
 
 # %% [markdown]
 # ## Coverage
