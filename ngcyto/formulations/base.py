@@ -9,6 +9,7 @@ from ..kinematics import jacobian, right_cauchy_green
 from ..materials import pore_fluid_energy, scene_network_energy
 from ..scene import Scene
 from ..viscoelastic import step_energy
+from .brinkman_flow import BrinkmanFlow
 
 
 def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell: bool = True) -> ngs.CoefficientFunction:
@@ -108,13 +109,16 @@ class Terms:
 class Formulation:
     """One way of carrying the model's unknowns.
 
-    Class attributes: ``name`` (``Scene.formulation``); ``volume_change_unknown`` (ΔV_f and p are unknowns);
+    Class attributes: ``name`` (``Scene.formulation``); ``carries_brinkman`` (Brinkman flow is built: then
+    ``self.brinkman`` is a :class:`~ngcyto.formulations.brinkman_flow.BrinkmanFlow` in a Brinkman scene, else
+    ``None``); ``volume_change_unknown`` (ΔV_f and p are unknowns);
     ``multiplier_rows`` (where a pressure-level multiplier goes: ``None`` = the energy, else a field's rows);
     ``shifted_fields`` (fields that move with p_pore under a level shift); ``allows_shift`` and
     ``shift_refusal`` (why not).
     """
 
     name = ""
+    carries_brinkman = False  # builds Brinkman's w and its terms (BrinkmanFlow) in a Brinkman scene
     volume_change_unknown = False
     multiplier_rows: str | None = None
     shifted_fields: tuple[str, ...] = ()
@@ -123,6 +127,12 @@ class Formulation:
 
     def __init__(self, scene: Scene, bc):
         self.scene, self.bc = scene, bc
+        self.brinkman = BrinkmanFlow(scene, bc) if self.carries_brinkman and scene.has_brinkman else None
+
+    @property
+    def weak_walls(self) -> bool:
+        """Brinkman no-slip imposed by Nitsche's method on the spec's walls (scene ``no_slip = "nitsche"``)."""
+        return self.brinkman is not None and self.brinkman.weak_walls
 
     @property
     def failure_hint(self) -> str | None:
@@ -144,7 +154,10 @@ class Formulation:
         raise NotImplementedError
 
     def set_step(self, dt: float) -> None:
-        """Set the formulation's own Parameters for a step (Δt and the scene's τ's are known then)."""
+        """Set the formulation's own Parameters for a step (Δt and the scene's τ's are known then); a subclass
+        that has its own calls this too."""
+        if self.brinkman is not None:
+            self.brinkman.set_step(self.scene)
 
     def retarget(self, scene: Scene) -> None:
         self.scene = scene

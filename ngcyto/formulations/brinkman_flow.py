@@ -10,7 +10,6 @@ from __future__ import annotations
 import ngsolve as ngs
 
 from ..brinkman import brinkman_flux_residual, brinkman_residual, nitsche_no_slip_residual, wall_normal_height
-from .base import FormContext
 
 
 class BrinkmanFlow:
@@ -40,9 +39,10 @@ class BrinkmanFlow:
         # τ_pe and τ_vis as Parameters: one Brinkman Problem (and its compiled code) serves a sweep
         self.p_tau_pe, self.p_tau_vis = ngs.Parameter(self.scene.tau_pe), ngs.Parameter(self.scene.tau_vis)
 
-    def residuals(self, ctx: FormContext, terms) -> None:
-        """Append to ``terms`` the mass balance's (J_n − 1) q and Brinkman flux, the momentum equation, and
-        Nitsche's wall terms.  The formulation supplies −(J − 1) q or −ΔV_f q itself (its energy's δp_pore)."""
+    def residuals(self, ctx, terms) -> None:
+        """Append to ``terms`` (:class:`~ngcyto.formulations.base.Terms`, built in the
+        :class:`~ngcyto.formulations.base.FormContext` ``ctx``; this module is imported by that one) the mass
+        balance's (J_n − 1) q and Brinkman flux, the momentum equation, and Nitsche's wall terms.  The formulation supplies −(J − 1) q or −ΔV_f q itself (its energy's δp_pore)."""
         trial, test, old = ctx.trial, ctx.test, ctx.old
         grad, vec, grad_vec = ctx.coords.grad_scalar, ctx.coords.vector, ctx.coords.grad
         p, q = trial["p_pore"], test["p_pore"]

@@ -13,7 +13,6 @@ import ngsolve as ngs
 from ..darcy import darcy_residual
 from ..materials import pore_fluid_energy, pore_fluid_pressure
 from .base import FormContext, Formulation, Terms, constraint_energy, skeleton_step_energy
-from .brinkman_flow import BrinkmanFlow
 
 
 class VolumeChangeFormulation(Formulation):
@@ -46,24 +45,12 @@ class VolumeChangeFormulation(Formulation):
 class FiveField(VolumeChangeFormulation):
     name = "five-field"
     shifted_fields = ("p",)  # the null mode: a constant added to p_pore, and to p with it (Eq. 36d)
-
-    def __init__(self, scene, bc):
-        super().__init__(scene, bc)
-        self.brinkman = BrinkmanFlow(scene, bc) if scene.has_brinkman else None
-
-    @property
-    def weak_walls(self) -> bool:
-        """Brinkman no-slip imposed by Nitsche's method on the spec's walls (scene ``no_slip = "nitsche"``)."""
-        return self.brinkman is not None and self.brinkman.weak_walls
+    carries_brinkman = True
 
     def add_unknowns(self, unknowns, order_u, taylor_hood):
         super().add_unknowns(unknowns, order_u, taylor_hood)
         if self.brinkman is not None:
             self.brinkman.add_unknowns(unknowns, taylor_hood)
-
-    def set_step(self, dt):
-        if self.brinkman is not None:
-            self.brinkman.set_step(self.scene)
 
     def terms(self, ctx: FormContext) -> Terms:
         s, trial, old = ctx.scene, ctx.trial, ctx.old

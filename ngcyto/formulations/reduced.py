@@ -13,20 +13,11 @@ import ngsolve as ngs
 from ..darcy import darcy_residual
 from ..materials import pore_fluid_pressure
 from .base import FormContext, Formulation, Terms, constraint_energy, skeleton_step_energy
-from .brinkman_flow import BrinkmanFlow
 
 
 class Reduced(Formulation):
     name = "reduced"
-
-    def __init__(self, scene, bc):
-        super().__init__(scene, bc)
-        self.brinkman = BrinkmanFlow(scene, bc) if scene.has_brinkman else None
-
-    @property
-    def weak_walls(self) -> bool:
-        """Brinkman no-slip imposed by Nitsche's method on the spec's walls (scene ``no_slip = "nitsche"``)."""
-        return self.brinkman is not None and self.brinkman.weak_walls
+    carries_brinkman = True
 
     def add_unknowns(self, unknowns, order_u, taylor_hood):
         unknowns.add("p_pore", ngs.H1(unknowns.mesh, order=1, dirichlet=self.bc.pressure_dirichlet))
@@ -64,6 +55,3 @@ class Reduced(Formulation):
         p_fl = pore_fluid_pressure(J, self.scene.h_over_r)
         return dict(volume_change_cf=J - 1, p_fl_cf=p_fl, p_cf=current["p_pore"] - p_fl)  # Eqs. 26, 28
 
-    def set_step(self, dt):
-        if self.brinkman is not None:
-            self.brinkman.set_step(self.scene)

@@ -53,4 +53,5 @@ class SevenField(VolumeChangeFormulation):
         return grad(ctx.trial["p"]), grad(ctx.test["p"])
 
     def set_step(self, dt):
+        super().set_step(dt)
         self.p_inv_tau_pe.Set(1 / self.scene.tau_pe)
