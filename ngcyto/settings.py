@@ -287,8 +287,8 @@ class Numerics(Group):
                                 check=choice("taylor-hood", "p1-stabilized"))
     formulation: str = param(
         "auto", "'reduced' (u and p_pore, the other fields eliminated exactly), 'seven-field' (the paper's "
-        "system, Eqs. 36a–e/37; Darcy only), 'five-field' (u, p, ΔV_f, p_pore, and w with Brinkman flow; Taylor–Hood) or "
-        "'auto' (five-field where it applies, reduced elsewhere)",
+        "system, Eqs. 36a–e/37; Darcy only), 'five-field' (u, p, ΔV_f, p_pore, and w with Brinkman flow; "
+        "Taylor–Hood) or 'auto' (five-field where it applies, reduced elsewhere)",
         check=choice(*FORMULATIONS))
     no_slip: str = param("nitsche", "Brinkman flow: how w = 0 is imposed on the walls (bead, outer wall): 'nitsche' "
                          "(weakly, every term ∝ τ_vis, so the condition fades in the Darcy limit) or 'strong' (DOFs "

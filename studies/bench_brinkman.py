@@ -41,8 +41,7 @@ for disc in ("taylor-hood", "p1-stabilized"):
     if disc == "taylor-hood":  # the five-field system needs Taylor–Hood
         variants["five-field, strong, plain"] = former.replace(formulation="five-field")
         variants["five-field, Nitsche, plain"] = brinkman.replace(formulation="five-field", wall_layers="none")
-    if brinkman.wall_layer_thicknesses or disc == "taylor-hood":
-        variants["default"] = brinkman  # auto: five-field (Taylor–Hood), Nitsche, wall layers where δ is in reach
+        variants["default"] = brinkman  # auto: five-field, Nitsche, wall layers where δ is in reach
     runs = fastest_of_rounds(variants)
     ref = runs["reduced, strong, plain"]
     for name, r in runs.items():

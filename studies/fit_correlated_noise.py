@@ -78,7 +78,8 @@ def noise(kind, seed):
 CSV_PATH = OUT / f"{TAG}fit_correlated_noise.csv"
 INT_FIELDS, FLOAT_FIELDS = {"seed", "tau_ve_covered", "tau_pe_covered", "c_covered"}, {"rho", "wall_s", "tau_ve_width",
                                                                                       "tau_pe_width", "c_width"}
-earlier = {}  # (noise, seed, intervals) → row of an earlier run (--resume): the draws are seeded, so a row is reusable
+# (noise, seed, intervals) → row of an earlier run (--resume): the draws are seeded, so a row is reusable
+earlier = {}
 if RESUME and CSV_PATH.exists():
     with open(CSV_PATH, newline="") as fh:
         for r in csv.DictReader(fh):
@@ -95,13 +96,14 @@ def write_rows(rows):
 
 rows = []
 for kind in ("white", "ar1"):
+    models = ("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",)  # white: auto is iid
     for seed in range(DRAWS):
-        if all((kind, seed, m) in earlier for m in (("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",))):
-            rows += [earlier[kind, seed, m] for m in (("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",))]
+        if all((kind, seed, m) in earlier for m in models):
+            rows += [earlier[kind, seed, m] for m in models]
             continue
         rec = Recording(time=t, force=F + noise(kind, 100 + seed), diameter=D, speed=V, distance=0.1 * D,
                         force_unit="pN", source=f"{kind} seed {seed}")
-        for model in ("auto", "iid") if kind == "ar1" and COMPARE_IID else ("auto",):  # white: auto is iid
+        for model in models:
             t0 = time.perf_counter()
             res = fit(rec, surrogate=SURROGATE, noise=model, free=("tau_ve", "tau_pe", "scale"), lumped=False,
                       workers=2, compare_geometries=False)  # the other geometry's estimates: not about intervals
@@ -115,8 +117,9 @@ for kind in ("white", "ar1"):
             rows.append(row)
             print(f"{kind:5s} seed {seed} {model:4s}: {row['method']} rho {row['rho']:.2f} covered "
                   f"{row['tau_ve_covered']}{row['tau_pe_covered']}{row['c_covered']} ({row['wall_s']:.0f} s)", flush=True)
-            if RESUME:  # every fit on disk at once: a stopped run resumes where it stopped
-                write_rows(rows + [r for k, r in earlier.items() if k[:2] not in {(x["noise"], x["seed"]) for x in rows}])
+            if RESUME:  # every fit on disk at once (with the earlier fits not yet reached): a stopped run resumes
+                done = {(x["noise"], x["seed"]) for x in rows}
+                write_rows(rows + [r for k, r in earlier.items() if k[:2] not in done])
 write_rows(rows)
 
 # %% [markdown]

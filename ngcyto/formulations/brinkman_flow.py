@@ -42,7 +42,8 @@ class BrinkmanFlow:
     def residuals(self, ctx, terms) -> None:
         """Append to ``terms`` (:class:`~ngcyto.formulations.base.Terms`, built in the
         :class:`~ngcyto.formulations.base.FormContext` ``ctx``; this module is imported by that one) the mass
-        balance's (J_n − 1) q and Brinkman flux, the momentum equation, and Nitsche's wall terms.  The formulation supplies −(J − 1) q or −ΔV_f q itself (its energy's δp_pore)."""
+        balance's (J_n − 1) q and Brinkman flux, the momentum equation, and Nitsche's wall terms.  The
+        formulation supplies −(J − 1) q or −ΔV_f q itself (its energy's δp_pore)."""
         trial, test, old = ctx.trial, ctx.test, ctx.old
         grad, vec, grad_vec = ctx.coords.grad_scalar, ctx.coords.vector, ctx.coords.grad
         p, q = trial["p_pore"], test["p_pore"]

@@ -55,9 +55,6 @@ class FiveField(VolumeChangeFormulation):
     def terms(self, ctx: FormContext) -> Terms:
         s, trial, old = ctx.scene, ctx.trial, ctx.old
         p_pore, dvf = trial["p_pore"], trial["dvf"]
-        grad = ctx.coords.grad_scalar
-        grad_p_theta = ctx.theta * grad(p_pore) + (1 - ctx.theta) * grad(old["p_pore"])
-        q = ctx.test["p_pore"]
         # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it); a third energy so the
         # costly ones see few proxy components (Terms)
         terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
@@ -66,5 +63,7 @@ class FiveField(VolumeChangeFormulation):
         if self.brinkman is not None:  # the same mass balance with the Brinkman flux, and w's momentum equation
             self.brinkman.residuals(ctx, terms)
         else:
+            grad, q = ctx.coords.grad_scalar, ctx.test["p_pore"]
+            grad_p_theta = ctx.theta * grad(p_pore) + (1 - ctx.theta) * grad(old["p_pore"])
             terms.residuals.append(darcy_residual(q, ctx.J_old, ctx.F_theta, grad_p_theta, grad(q), ctx.dt_tau))
         return terms
