@@ -88,6 +88,8 @@ if RESUME and CSV_PATH.exists():
 
 
 def write_rows(rows):
+    if not rows:  # --draws 0: nothing to write, and an earlier run's file is kept
+        return
     with open(CSV_PATH, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()

@@ -597,6 +597,44 @@ def test_interval_ends_are_checked_by_direct_simulation(tiny_surrogate, monkeypa
     assert abs(d_checked - q) < 0.15 * q < abs(d_unchecked - q), (d_checked, d_unchecked)
 
 
+def test_intervals_widen_to_what_direct_simulations_prove():
+    """Every simulated curve is a witness: a timescale whose curve fits within q σ² of the estimate's RSS moves its
+    interval's end out to it, one that fits worse does not, an unbounded end stays unbounded, and the scale's end
+    moves to the largest scale that any witness fits within the level — checked against a brute-force scan of
+    the scale (the offset projected at each) on a fine grid."""
+    from ngcyto.fitting.intervals import widen_by_witnesses
+    from ngcyto.fitting.objective import Objective
+
+    t = np.linspace(0.0, 1.0, 120)
+    rng = np.random.default_rng(3)
+    shape = 1 - np.exp(-t / 0.2)
+    rec = Recording(time=t, force=1e-12 * (shape + 0.01 * rng.normal(size=t.size)), diameter=D, speed=V,
+                    distance=0.1 * D)
+    names = ["tau_ve", "tau_pe"]
+    obj = Objective(rec, Scene(**TINY), names, None, None, {"tau_ve": (1e-2, 1e2), "tau_pe": (1e-2, 1e2)}, "fast")
+    x_hat = np.log10([0.3, 3.0])
+    witnesses = {(math.log10(0.3), math.log10(3.0)): shape,  # the estimate
+                 (math.log10(0.2), math.log10(3.0)): 1 - np.exp(-t / 0.202),  # fits within the level
+                 (math.log10(0.1), math.log10(2.5)): 1 - np.exp(-t / 0.4)}  # fits far worse
+    obj._cache = {k: (m, 0.1) for k, m in witnesses.items()}
+    S, _, rss = obj.project(np.array(list(witnesses.values())))
+    rss_hat, q = float(rss[0]), 3.84
+    sigma2 = {k: rss_hat / (t.size - 4) for k in ("tau_ve", "tau_pe", "scale")}
+    assert rss[1] < rss_hat + q * sigma2["tau_ve"] < rss[2], "the witnesses do not straddle the level"
+    y_unit = obj.y_unit
+    intervals = {"tau_ve": dict(low=0.25, high=0.35), "tau_pe": dict(low=2.0, high=None),
+                 "scale": dict(low=0.999 * S[0] * y_unit, high=1.001 * S[0] * y_unit)}
+    widen_by_witnesses(obj, names, [0, 1], intervals, rss_hat, sigma2, q)
+    assert intervals["tau_ve"]["low"] == pytest.approx(0.2) and intervals["tau_ve"]["high"] == 0.35
+    assert intervals["tau_ve"]["widened"]["low"]["witnesses"] == 2
+    assert intervals["tau_pe"] == dict(low=2.0, high=None)  # 2.5 fits worse; None stays unbounded
+    scan = np.linspace(0.9, 1.1, 200001) * S[0]
+    best = max(float(scan[obj.project(np.repeat(m[None, :], scan.size, 0), scan)[2] <= rss_hat + q * sigma2["scale"]]
+                     .max(initial=-np.inf)) for m in witnesses.values())
+    assert intervals["scale"]["high"] == pytest.approx(best * y_unit, rel=2e-6)
+    assert intervals["scale"]["high"] > 1.001 * S[0] * y_unit and "high" in intervals["scale"]["widened"]
+
+
 def test_ar1_correlation_product_is_the_dense_one():
     from ngcyto.fitting.guardrails import _ar1_correlation_times
 

@@ -128,7 +128,8 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
     {side: {"delta_surrogate" (at the first end), "delta_direct" (at the last simulated end), "moved" (fit
     coordinates, decades), "rounds"}}.  Returns the best (x, direct RSS) met — a lower RSS than ``rss_hat``
     means the local stage stopped early — or (None, rss_hat); a round that would exceed ``max_simulations`` is
-    not run."""
+    not run.  Last, every interval is widened to the values its direct simulations prove inside it
+    (:func:`widen_by_witnesses`)."""
     from scipy.optimize import brentq
 
     sign = float(np.sign(S_hat)) or 1.0
@@ -218,7 +219,53 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
             iv.setdefault("checked", {})[side] = dict(delta_surrogate=float(e["delta_surrogate"]),
                                                       delta_direct=float(e["delta_direct"]),
                                                       moved=float(e["v"] - e["v0"]), rounds=e["rounds"])
+    widen_by_witnesses(obj, names, sur_idx, intervals, rss_hat, sigma2, q)
     return best
+
+
+def widen_by_witnesses(obj, names, sur_idx, intervals, rss_hat, sigma2, q) -> None:
+    """Widen each profile interval to every value that a direct simulation of the fit proves to lie inside it.
+
+    Every direct curve m_j the fit has simulated (at x_j: the local stage's points and slopes, the end checks)
+    is a witness.  For a timescale: its direct profile at x_j's value is at most the RSS of m_j with the scale
+    and offset projected, so x_j's value lies in the confidence set {Δ ≤ q} if that RSS is within q σ² of
+    ``rss_hat``.  For the scale: the RSS of m_j is quadratic in the scale S, RSS_j + a_j (S − S_j)², so every S
+    with RSS_j + a_j (S − S_j)² ≤ RSŜ + q σ² lies in the scale's confidence set.  The interval becomes the hull
+    of itself and its witnesses.  Like the end checks, this can only widen an interval, and only with a proof;
+    it costs no simulation.  It matters along a likelihood valley, where the profile on the anchored surrogate
+    misses a direct optimum that the fit has already simulated: the scale's profile re-optimizes every
+    timescale on the surrogate, and on one white-noise draw (docs/performance.md, "Interval coverage under
+    correlated noise") its interval ended at c = 99.6 Pa while a simulated point of the valley proves c up to
+    102.0 Pa (the truth: 100 Pa).  Each widened interval records ``widened``: {side: {"witnesses" (simulations
+    inside the level), "moved" (fit coordinates, decades)}}."""
+    if not obj._cache:
+        return
+    X = np.array([k for k in obj._cache], float)
+    M = np.array([v[0] for v in obj._cache.values()])
+    S, _, rss = obj.project(M)
+    for k in [names[i] for i in sur_idx] + (["scale"] if "scale" in intervals and obj.fixed_scale is None else []):
+        iv, limit = intervals[k], rss_hat + q * sigma2[k]
+        inside = rss <= limit
+        if not inside.any():
+            continue
+        if k == "scale":
+            curvature = obj.project(M[inside], S[inside] + 1.0)[2] - rss[inside]
+            half = np.sqrt(np.maximum(limit - rss[inside], 0.0) / np.maximum(curvature, 1e-300))
+            values = {"low": float(np.min(S[inside] - half)) * obj.y_unit,
+                      "high": float(np.max(S[inside] + half)) * obj.y_unit}
+            coordinate = (lambda v: math.log10(abs(v / obj.y_unit)))
+        else:
+            i = names.index(k)
+            vals = from_coordinate(k, X[inside, i])
+            values = {"low": float(np.min(vals)), "high": float(np.max(vals))}
+            coordinate = (lambda v, k=k: float(to_coordinate(k, v)))
+        for side, further in (("low", min), ("high", max)):
+            end = iv.get(side)
+            if end is None or further(end, values[side]) == end or (k == "scale" and values[side] <= 0):
+                continue
+            iv.setdefault("widened", {})[side] = dict(witnesses=int(inside.sum()),
+                                                      moved=coordinate(values[side]) - coordinate(end))
+            iv[side] = values[side]
 
 
 def _profile_point(obj, idx: list[int], fixed: dict[int, float], x_hat: np.ndarray, scale=None):

@@ -167,6 +167,9 @@ class FitResult:
             lines += [f"interval ends: checked by direct simulation of the profile's end points "
                       f"({sum(c['rounds'] for c in checked)} simulations); at the last ones simulated ΔRSS/σ² = "
                       f"{min(d):.2f}–{max(d):.2f} (the interval's level: {chi2.ppf(self.confidence, 1):.2f})"]
+        widened = [f"{k} {side}" for k, iv in self.intervals.items() for side in (iv.get("widened") or {})]
+        if widened:
+            lines += [f"interval ends widened to values that simulated curves fit within the level: {', '.join(widened)}"]
         if self.path_comparison:
             pc = self.path_comparison
             lines += ["", f"bead path: the measured one (a trace of {len(self.scene.trace)} samples); the ideal ramp at "
