@@ -10,7 +10,8 @@
 # "Interval coverage under correlated noise"): with the 0.2 intervals AR(1) coverage 40 % → 75–85 % and white
 # 65–85 %; with the surrogate anchored in value and slope and the interval ends checked by simulation (0.3)
 # white 90 % (τ_ve), 90 % (τ_pe), 85 % (c), AR(1) 85 %, 90 %, 85 % — the misses are likelihood valleys (docs);
-# over 40 draws white 92.5 %, 90 %, 80 % and AR(1) 90 %, 90 %, 90 %.
+# over 40 draws white 92.5 %, 90 %, 80 % and AR(1) 90 %, 90 %, 90 %; with the intervals widened to what the fit's
+# simulations prove (0.3, `intervals.widen_by_witnesses`) white 92.5 %, 92.5 %, 92.5 % and AR(1) 95 %, 92.5 %, 95 %.
 #
 # The scene and surrogate are the coarse ones of `fit_synthetic.py --quick` (a 5 × 5 surrogate on an h_bead
 # 0.25 mesh), so the study measures the statistics of the intervals, not the mesh.
