@@ -757,7 +757,10 @@ def test_design_widths_scale_with_the_noise_and_the_samples_and_bad_input_is_nam
     ratio = np.nanmedian(dense.width["tau_ve"] / design(noise=0.02, sample_rate=200.0, **kw).width["tau_ve"])
     assert 0.45 < ratio < 0.55, ratio
     correlated = design(noise=0.02, noise_correlation=0.9, **kw)
-    assert np.allclose(correlated.width["c"], np.sqrt(1.9 / 0.1) * base.width["c"], rtol=1e-10)
+    for k in ("tau_ve", "tau_pe", "c"):  # wider, by the sandwich of each point's curve, not one common factor
+        finite = np.isfinite(base.width[k]) & np.isfinite(correlated.width[k])
+        factor = correlated.width[k][finite] / base.width[k][finite]
+        assert (factor > 1.5).all() and factor.max() - factor.min() > 0.05, (k, factor.min(), factor.max())
     for bad, match in ((dict(noise=1.5), "noise=1.5: allowed"), (dict(noise_correlation=1.0), "noise_correlation"),
                        (dict(points=2), "points=2"), (dict(speed="1 um"), "speed")):
         with pytest.raises(ValueError, match=match):
@@ -765,6 +768,29 @@ def test_design_widths_scale_with_the_noise_and_the_samples_and_bad_input_is_nam
     written = base.save(tmp_path / "d")
     assert json.loads(written["design.json"].read_text())["protocol"]["samples"] == base.protocol["samples"]
     assert written["design.png"].stat().st_size > 10_000
+
+
+def test_linearized_sd_is_the_spread_of_least_squares_under_ar1_noise():
+    """The design's standard deviations against Monte Carlo: 4000 least-squares fits of a relaxation, a ramp and an
+    offset to AR(1) noise (ρ = 0, 0.9) — the sandwich matches the spread of the coefficients within 6 % (the Monte
+    Carlo error of a standard deviation over 4000 draws is ~1.1 %), where the bare factor sqrt((1 + ρ)/(1 − ρ)) is
+    off by more than 6 % for at least one column."""
+    from ngcyto.fitting.design import linearized_sd
+
+    n = 200
+    t = np.linspace(0, 1, n)
+    J = np.column_stack([np.exp(-t / 0.3), np.minimum(t / 0.1, 1), np.ones(n)])
+    rng = np.random.default_rng(11)
+    for rho in (0.0, 0.9):
+        e = rng.normal(size=(4000, n))
+        for i in range(1, n):
+            e[:, i] = rho * e[:, i - 1] + math.sqrt(1 - rho ** 2) * e[:, i]
+        beta = np.linalg.lstsq(J, 0.5 * e.T, rcond=None)[0]
+        spread, predicted = beta.std(axis=1), linearized_sd(J, 0.5, rho)
+        assert np.allclose(predicted, spread, rtol=0.06), (rho, predicted, spread)
+        if rho:
+            bare = linearized_sd(J, 0.5) * math.sqrt((1 + rho) / (1 - rho))
+            assert np.max(np.abs(bare / spread - 1)) > 0.06, (bare, spread)
 
 
 def test_design_predicts_the_interval_a_fit_then_gives(tiny_surrogate):

@@ -13,7 +13,7 @@ covers it, else built on first use, :func:`ngcyto.surrogate.surrogate_for`) supp
 Interval widths scale with σ/√n (n samples); the profile-likelihood intervals of an actual fit are close to these
 where the curve is close to linear in θ over the interval, and wider where a parameter sits on a plateau of
 the regime diagram (then the linearized width is large too, and it says "not identifiable" in any case).
-Correlated noise widens real intervals by the AR(1) factor sqrt((1 + ρ)/(1 − ρ)) (``noise_correlation``).
+Correlated noise (``noise_correlation``, AR(1)) widens each width by the linearized fit's sandwich variance.
 """
 from __future__ import annotations
 
@@ -104,6 +104,21 @@ class Design:
         return fig
 
 
+def linearized_sd(J: np.ndarray, sigma: float, rho: float = 0.0) -> np.ndarray:
+    """Standard deviations of the least-squares coefficients of the columns J (n × q) under stationary AR(1) noise
+    of standard deviation ``sigma`` and coefficient ``rho``: the sandwich σ² (JᵀJ)⁻¹ JᵀRJ (JᵀJ)⁻¹ with
+    R_ij = ρ^|i−j| (White 1980; σ² (JᵀJ)⁻¹ for ρ = 0).  A column the others explain (a singular JᵀJ) gives
+    infinite deviations."""
+    from .guardrails import _ar1_correlation_times
+
+    try:
+        inv = np.linalg.inv(J.T @ J)
+    except np.linalg.LinAlgError:
+        return np.full(J.shape[1], math.inf)
+    middle = J.T @ _ar1_correlation_times(J, rho) if rho else J.T @ J
+    return sigma * np.sqrt(np.clip(np.diag(inv @ middle @ inv), 0, None))
+
+
 def design(*, diameter=None, radius=None, speed, distance, hold, sample_rate=200.0, noise: float = 0.02,
            noise_correlation: float = 0.0, geometry: str = "axisymmetric", surrogate: Surrogate | None = None,
            points: int = 31, progress: bool = False) -> Design:
@@ -113,8 +128,9 @@ def design(*, diameter=None, radius=None, speed, distance, hold, sample_rate=200
         ``"100 nm"``, ``"2 s"``, or SI numbers).
     sample_rate : samples per second over the ramp and the hold (``"200 Hz"`` or a number).
     noise : the force noise's standard deviation as a fraction of the peak force (0 < noise < 1).
-    noise_correlation : the lag-1 autocorrelation ρ of the noise (0 ≤ ρ < 1): the widths grow by
-        sqrt((1 + ρ)/(1 − ρ)), the AR(1) effective-sample-size factor the fit uses.
+    noise_correlation : the lag-1 autocorrelation ρ of the noise (0 ≤ ρ < 1), as AR(1) noise: each width is
+        the linearized fit's under that noise (the sandwich variance of :func:`linearized_sd`, as the fit's
+        correlated-noise intervals use), not a common factor.
     geometry : the model, as in :func:`ngcyto.fit`; surrogate : one to use instead of the geometry's.
     points : grid points per timescale axis (within the surrogate's range).
     """
@@ -168,7 +184,6 @@ def design(*, diameter=None, radius=None, speed, distance, hold, sample_rate=200
     F0 = curves(CV, CP)
     dFv = (curves(CV + _STEP, CP) - curves(CV - _STEP, CP)) / (2 * _STEP)
     dFp = (curves(CV, CP + _STEP) - curves(CV, CP - _STEP)) / (2 * _STEP)
-    inflation = math.sqrt((1 + noise_correlation) / (1 - noise_correlation))
     width = {k: np.empty(CV.size) for k in ("tau_ve", "tau_pe", "c")}
     for m in range(CV.size):
         peak = float(np.max(np.abs(F0[m])))
@@ -178,19 +193,15 @@ def design(*, diameter=None, radius=None, speed, distance, hold, sample_rate=200
             continue
         # S = 1 (the widths do not depend on the scale); columns: log10 τ_ve, log10 τ_pe, ln S, offset
         J = np.column_stack([dFv[m], dFp[m], F0[m], np.ones(n)])
-        sigma = noise * peak
-        try:
-            cov = sigma ** 2 * np.linalg.inv(J.T @ J)
-            sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-        except np.linalg.LinAlgError:
-            sd = np.full(4, math.inf)
+        sd = linearized_sd(J, noise * peak, noise_correlation)
         for k, s in zip(("tau_ve", "tau_pe", "c"), sd[:3]):
-            width[k][m] = 2 * 1.96 * inflation * s
+            width[k][m] = 2 * 1.96 * s
     shape = (points, points)
     notes = [f"linearized intervals from the {surrogate.source or 'given'} surrogate; a real fit's profile "
              "intervals are close where the curve is near-linear in the parameters, wider on the diagram's plateaus"]
     if noise_correlation:
-        notes.append(f"widths × {inflation:.3g} for correlated noise (lag-1 autocorrelation {noise_correlation:g})")
+        notes.append(f"widths for AR(1) noise of lag-1 autocorrelation {noise_correlation:g} (the sandwich variance "
+                     "the fit's correlated-noise intervals use)")
     return Design(tau_ve=from_coordinate("tau_ve", gv), tau_pe=from_coordinate("tau_pe", gp),
                   width={k: w.reshape(shape) for k, w in width.items()},
                   protocol=dict(diameter_m=a, speed_m_per_s=v, distance_m=d, hold_s=h, sample_rate_hz=rate,

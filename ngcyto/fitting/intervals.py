@@ -319,9 +319,13 @@ def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[st
     0.01 in the fit coordinates, with direct simulations); ``sigma2`` is one σ² or a map parameter → σ²."""
     from scipy.stats import norm
 
-    pts = fd_points(obj, x_hat)
-    J = np.column_stack([S_hat * (c - m_hat) / (p[i] - x_hat[i])
-                         for i, (c, p) in enumerate(zip(obj.direct_curves(pts), pts))]) if pts else np.empty((obj.t.size, 0))
+    if obj.jacobian is not None and obj._jacobian_at is not None and np.array_equal(obj._jacobian_at, x_hat):
+        J = S_hat * obj.jacobian.T  # the anchor's forward differences at x̂ (Objective.anchor)
+    else:
+        pts = fd_points(obj, x_hat)
+        J = np.column_stack([S_hat * (c - m_hat) / (p[i] - x_hat[i])
+                             for i, (c, p) in enumerate(zip(obj.direct_curves(pts), pts))]) if pts \
+            else np.empty((obj.t.size, 0))
     cols = [J]
     full_names = list(names)
     if obj.fixed_scale is None:

@@ -114,20 +114,17 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
     MTT 52, 337, 2004; Broyden, Math. Comp. 19, 577, 1965).  Every free parameter must be a surrogate axis; the
     first-order correction reaches one node spacing, which bounds a step."""
 
-    def simulate(points):
-        return obj.direct_curves_within(points, max_simulations)
-
     def direct_rss(m):
         r = obj.residual(m)
         return float(r @ r)
 
     def differences(x, m):
         pts = fd_points(obj, x)
-        return np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(simulate(pts), pts))])
+        return np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(obj.direct_curves_within(pts, max_simulations), pts))])
 
     x = np.clip(np.asarray(x0, float), obj.lo, obj.hi)
     try:
-        m = simulate([x] + fd_points(obj, x))[0]
+        m = obj.direct_curves_within([x] + fd_points(obj, x), max_simulations)[0]
         rss_x, J, exact = direct_rss(m), differences(x, m), True
         shrink, reach = 1.0, 2.0
         for _ in range(ANCHORED_ITERATIONS):
@@ -141,7 +138,7 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
                 J, exact, shrink = differences(x, m), True, 1.0  # confirm with forward differences at x
                 continue
             cands = [np.clip(x + f * step, obj.lo, obj.hi) for f in (1.0, reach)]
-            curves = simulate(cands)
+            curves = obj.direct_curves_within(cands, max_simulations)
             for c, mc in zip(cands, curves):  # Broyden: J ← J + (Δm − J s) sᵀ / sᵀs for each simulated step
                 d = c - x
                 if d @ d > 0:
