@@ -6,7 +6,7 @@ walls, wall layers where δ = sqrt(τ_vis/τ_pe) is within reach: a different me
 Prints DOFs, Newton iterations, wall time and their ratios, for both discretizations, run side by side in one
 process.  Scene: τ_ve = 200, τ_pe = 1 (regime IV), default mesh, loading + a 0.2 hold.
 
-    python studies/bench_brinkman.py [--tau-vis 1e-6] [--repeat 2]
+    python studies/bench_brinkman.py [--tau-vis 1e-6] [--repeat 2] [--discretization taylor-hood]
 """
 import argparse
 
@@ -15,6 +15,8 @@ from ngcyto import Scene, simulate
 parser = argparse.ArgumentParser()
 parser.add_argument("--tau-vis", type=float, default=1e-6)
 parser.add_argument("--repeat", type=int, default=2, help="rounds (each variant once per round); the fastest counts")
+parser.add_argument("--discretization", choices=("taylor-hood", "p1-stabilized", "both"), default="both",
+                    help="which discretization's variants to run (default both)")
 args = parser.parse_args()
 
 
@@ -32,7 +34,7 @@ def fastest_of_rounds(variants):
     return {name: min(rs, key=lambda r: r.stats["wall_time"]) for name, rs in runs.items()}
 
 
-for disc in ("taylor-hood", "p1-stabilized"):
+for disc in ("taylor-hood", "p1-stabilized") if args.discretization == "both" else (args.discretization,):
     base = Scene(tau_ve=200.0, tau_pe=1.0, hold_time=0.2, discretization=disc)
     brinkman = base.replace(tau_vis=args.tau_vis)
     former = brinkman.replace(formulation="reduced", no_slip="strong", wall_layers="none")  # before issue 22

@@ -329,7 +329,7 @@ class _Estimate:
     S_hat: float
     b_hat: float
     rss_hat: float
-    sigma2: float
+    sigma2: float  # σ² = RSS/(n − p), widened by the noise model's largest factor (the regime probability's)
     p: int
     intervals: dict
     profiles: dict
