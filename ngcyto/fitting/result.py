@@ -169,7 +169,8 @@ class FitResult:
                       f"{min(d):.2f}–{max(d):.2f} (the interval's level: {chi2.ppf(self.confidence, 1):.2f})"]
         widened = [f"{k} {side}" for k, iv in self.intervals.items() for side in (iv.get("widened") or {})]
         if widened:
-            lines += [f"interval ends widened to values that simulated curves fit within the level: {', '.join(widened)}"]
+            lines += ["interval ends widened to values that simulated curves fit within the level: "
+                      + ", ".join(widened)]
         if self.path_comparison:
             pc = self.path_comparison
             lines += ["", f"bead path: the measured one (a trace of {len(self.scene.trace)} samples); the ideal ramp at "

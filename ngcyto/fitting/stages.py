@@ -120,7 +120,8 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
 
     def differences(x, m):
         pts = fd_points(obj, x)
-        return np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(obj.direct_curves_within(pts, max_simulations), pts))])
+        curves = obj.direct_curves_within(pts, max_simulations)
+        return np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(curves, pts))])
 
     x = np.clip(np.asarray(x0, float), obj.lo, obj.hi)
     try:
