@@ -283,8 +283,9 @@ class Scene:
         with Taylor–Hood whose no-slip layer δ = sqrt(τ_vis/τ_pe) lies in [WALL_LAYER_MIN_DELTA, h_bead), a
         first row max(δ/3, h_bead²/2) thick, each next one WALL_LAYER_GROWTH× thicker, while thinner than
         h_bead/2 (so that the last row meets the isotropic elements at an aspect ratio ≤ 2); else none.  Where
-        δ ≥ h_bead the elements resolve the layer already; below WALL_LAYER_MIN_DELTA the layer is left to Nitsche's fading condition (docs/model.md,
-        "No-slip": thinner than the network's pores, and its E_A effect below the discretization error)."""
+        δ ≥ h_bead the elements resolve the layer already; below WALL_LAYER_MIN_DELTA the layer is left to
+        Nitsche's fading condition (docs/model.md, "No-slip": thinner than the network's pores, and its E_A effect
+        below the discretization error)."""
         if self.wall_layers == "none" or not self.has_brinkman or self.discretization != "taylor-hood":
             return ()
         delta = math.sqrt(self.tau_vis / self.tau_pe)

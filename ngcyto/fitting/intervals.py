@@ -142,7 +142,7 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
         return _profile_point(obj, [j for j in sur_idx if j != i], {i: v}, x_hat)
 
     ends = {}
-    for k in [names[i] for i in sur_idx] + (["scale"] if "scale" in intervals and obj.fixed_scale is None else []):
+    for k in _profiled(obj, names, sur_idx, intervals):
         for side in ("low", "high"):
             end = intervals[k].get(side)
             if end is None or (k == "scale" and end * sign <= 0):
@@ -223,6 +223,11 @@ def check_ends(obj, names, sur_idx, x_hat, S_hat, rss_hat, sigma2, q, intervals,
     return best
 
 
+def _profiled(obj, names, sur_idx, intervals) -> list[str]:
+    """The parameters with profile intervals: the surrogate-axis timescales, and the scale when it is free."""
+    return [names[i] for i in sur_idx] + (["scale"] if "scale" in intervals and obj.fixed_scale is None else [])
+
+
 def widen_by_witnesses(obj, names, sur_idx, intervals, rss_hat, sigma2, q) -> None:
     """Widen each profile interval to every value that a direct simulation of the fit proves to lie inside it.
 
@@ -238,12 +243,11 @@ def widen_by_witnesses(obj, names, sur_idx, intervals, rss_hat, sigma2, q) -> No
     correlated noise") its interval ended at c = 99.6 Pa while a simulated point of the valley proves c up to
     102.0 Pa (the truth: 100 Pa).  Each widened interval records ``widened``: {side: {"witnesses" (simulations
     inside the level), "moved" (fit coordinates, decades)}}."""
-    if not obj._cache:
+    X, M = obj.simulated()
+    if not len(X):
         return
-    X = np.array([k for k in obj._cache], float)
-    M = np.array([v[0] for v in obj._cache.values()])
     S, _, rss = obj.project(M)
-    for k in [names[i] for i in sur_idx] + (["scale"] if "scale" in intervals and obj.fixed_scale is None else []):
+    for k in _profiled(obj, names, sur_idx, intervals):
         iv, limit = intervals[k], rss_hat + q * sigma2[k]
         inside = rss <= limit
         if not inside.any():
@@ -319,8 +323,9 @@ def wald(obj, x_hat, m_hat, S_hat, names, wanted, sigma2, confidence) -> dict[st
     0.01 in the fit coordinates, with direct simulations); ``sigma2`` is one σ² or a map parameter → σ²."""
     from scipy.stats import norm
 
-    if obj.jacobian is not None and obj._jacobian_at is not None and np.array_equal(obj._jacobian_at, x_hat):
-        J = S_hat * obj.jacobian.T  # the anchor's forward differences at x̂ (Objective.anchor)
+    anchored = obj.anchored_jacobian(x_hat)
+    if anchored is not None:
+        J = S_hat * anchored.T  # the anchor's forward differences at x̂ (simulated already)
     else:
         pts = fd_points(obj, x_hat)
         J = np.column_stack([S_hat * (c - m_hat) / (p[i] - x_hat[i])

@@ -181,6 +181,18 @@ class Objective:
             raise BudgetExhausted
         return self.direct_curves(X)
 
+    def simulated(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every point simulated so far (rows of fit coordinates, as cached) and its curve at the data times."""
+        X = np.array(list(self._cache), float).reshape(len(self._cache), len(self.names))
+        return X, np.array([v[0] for v in self._cache.values()]).reshape(len(self._cache), self.t.size)
+
+    def anchored_jacobian(self, x: np.ndarray) -> np.ndarray | None:
+        """The direct forward-difference slopes of :meth:`anchor` (one row per fit coordinate) if it was anchored
+        at ``x`` with them, else None (not anchored there, or with a secant estimate)."""
+        if self.jacobian is not None and self._jacobian_at is not None and np.array_equal(self._jacobian_at, x):
+            return self.jacobian
+        return None
+
     @staticmethod
     def key(x) -> tuple:
         return tuple(np.round(np.asarray(x, float), 10))
@@ -244,12 +256,11 @@ class Objective:
         slopes of :meth:`anchor` if it was anchored at ``x``, else the surrogate's), the scale's (m) if it is free,
         the offset's and the drift's."""
         x = np.asarray(x, float)
-        if self.jacobian is not None and self._jacobian_at is not None and np.array_equal(self._jacobian_at, x):
-            J = self.jacobian
-        elif self.surrogate is not None and len(x):
+        J = self.anchored_jacobian(x)
+        if J is None and self.surrogate is not None and len(x):
             pts = fd_points(self, x)
             J = np.array([(c - m) / (p[i] - x[i]) for i, (c, p) in enumerate(zip(self.surrogate_curves(np.array(pts)), pts))])
-        else:
+        elif J is None:
             J = np.empty((0,) + self.t.shape)
         cols = [S * J.T] + ([m[:, None]] if self.fixed_scale is None else []) + [np.ones((self.t.size, 1))]
         if self.drift:
