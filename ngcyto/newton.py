@@ -17,6 +17,8 @@ from typing import Callable
 import numpy as np
 import ngsolve as ngs
 
+from .solvers import factorize
+
 # a chord step (reused Jacobian) is kept only if it divides the residual norm by at least this: a full
 # Newton iteration costs about 8 chord steps here (a linearization ≈ a factorization; studies/bench_newton.py),
 # and Newton's quadratic convergence gains more than one digit per iteration near the solution
@@ -147,7 +149,7 @@ class Jacobian:
         if self._inv_mat is mat:
             self._inv.Update()
         else:
-            self._inv = mat.Inverse(self.freedofs, inverse=self.linear_solver)
+            self._inv = factorize(mat, self.freedofs, self.linear_solver)
             self._inv_mat = mat
         self.valid = True
         return self._inv

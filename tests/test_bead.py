@@ -180,9 +180,10 @@ def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch, line
     """The Jacobian is refactored with ``Update()`` (symbolic analysis kept) while its pattern is the
     same; the run must equal one that builds a new factorization every Newton iteration."""
     from ngcyto.newton import Jacobian
+    from ngcyto.solvers import factorize
 
     def fresh_factor(self):
-        self._inv, self.valid = self.a.mat.Inverse(self.freedofs, inverse=self.linear_solver), True
+        self._inv, self.valid = factorize(self.a.mat, self.freedofs, self.linear_solver), True
         return self._inv
 
     scene = Scene(**COARSE)
@@ -191,6 +192,33 @@ def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch, line
     fresh = simulate(scene, linear_solver=linear_solver)
     assert reused.stats["newton_iterations"] == fresh.stats["newton_iterations"]
     np.testing.assert_allclose(reused.force, fresh.force, rtol=1e-9, atol=1e-14)
+
+
+@pytest.mark.skipif(not _pardiso_installed(), reason="MKL not installed (pip install mkl)")
+def test_pardiso_runs_without_the_refinement_steps_and_gives_the_same_run(monkeypatch):
+    """PARDISO factorizes with :data:`ngcyto.solvers.PARDISO_FLAGS` (no iterative refinement where no pivot was
+    perturbed: MKL's own default), and the run equals one with NGSolve's 16 refinement steps to Newton's tolerance."""
+    from ngcyto import solvers
+    from ngcyto.newton import Jacobian
+
+    seen = []
+    factor = Jacobian.factor
+
+    def spy(self):
+        inv = factor(self)
+        seen.append(int(inv._params[7]))  # MKL PARDISO's iparm[7]: the most refinement steps a solve may take
+        return inv
+
+    monkeypatch.setattr(Jacobian, "factor", spy)
+    scene = Scene(**COARSE, tau_pe=1.0, linear_solver="pardiso")
+    ours = simulate(scene)
+    assert seen and set(seen) == {0}
+    monkeypatch.setattr(solvers, "PARDISO_FLAGS", {"refinement": 16})
+    seen.clear()
+    refined = simulate(scene)
+    assert set(seen) == {16}
+    assert ours.stats["newton_iterations"] == refined.stats["newton_iterations"]
+    np.testing.assert_allclose(ours.force, refined.force, rtol=1e-8, atol=1e-13)
 
 
 def test_auto_picks_pardiso_exactly_when_mkl_is_installed():
