@@ -636,11 +636,11 @@ def test_intervals_widen_to_what_direct_simulations_prove():
 
 
 def test_ar1_correlation_product_is_the_dense_one():
-    from ngcyto.fitting.guardrails import _ar1_correlation_times
+    from ngcyto.fitting.guardrails import ar1_correlation_times
 
     X = np.random.default_rng(0).normal(size=(50, 3))
     R = 0.7 ** np.abs(np.subtract.outer(np.arange(50), np.arange(50)))
-    assert np.allclose(_ar1_correlation_times(X, 0.7), R @ X, atol=1e-12)
+    assert np.allclose(ar1_correlation_times(X, 0.7), R @ X, atol=1e-12)
 
 
 @pytest.mark.parametrize("rho", [0.0, 0.5, 0.9])

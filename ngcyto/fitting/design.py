@@ -109,13 +109,13 @@ def linearized_sd(J: np.ndarray, sigma: float, rho: float = 0.0) -> np.ndarray:
     of standard deviation ``sigma`` and coefficient ``rho``: the sandwich σ² (JᵀJ)⁻¹ JᵀRJ (JᵀJ)⁻¹ with
     R_ij = ρ^|i−j| (White 1980; σ² (JᵀJ)⁻¹ for ρ = 0).  A column the others explain (a singular JᵀJ) gives
     infinite deviations."""
-    from .guardrails import _ar1_correlation_times
+    from .guardrails import ar1_correlation_times
 
     try:
         inv = np.linalg.inv(J.T @ J)
     except np.linalg.LinAlgError:
         return np.full(J.shape[1], math.inf)
-    middle = J.T @ _ar1_correlation_times(J, rho) if rho else J.T @ J
+    middle = J.T @ ar1_correlation_times(J, rho) if rho else J.T @ J
     return sigma * np.sqrt(np.clip(np.diag(inv @ middle @ inv), 0, None))
 
 

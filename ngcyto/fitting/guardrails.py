@@ -126,7 +126,7 @@ def correlated_noise(residuals: np.ndarray, model: str = "auto", design: np.ndar
     rho_noise = _ar1_coefficient_of_residuals(rho, Q)
     if rho_noise == 0.0:
         return iid
-    B = _ar1_correlation_times(Q, rho_noise)  # R Q
+    B = ar1_correlation_times(Q, rho_noise)  # R Q
     G = Q.T @ B  # Qᵀ R Q
     q = Q.shape[1]
     level = float(r @ r) / (n - float(np.trace(G)))  # E[rᵀr] = σ_e² tr(P R P) = σ_e² (n − tr G)
@@ -143,7 +143,7 @@ def correlated_noise(residuals: np.ndarray, model: str = "auto", design: np.ndar
                 inflations=inflations)
 
 
-def _ar1_correlation_times(X: np.ndarray, rho: float) -> np.ndarray:
+def ar1_correlation_times(X: np.ndarray, rho: float) -> np.ndarray:
     """R X for the AR(1) correlation matrix R_ij = ρ^|i−j| (a forward and a backward recursion, O(n) a column)."""
     from scipy.signal import lfilter
 
@@ -156,7 +156,7 @@ def _expected_residual_lag1(rho: float, Q: np.ndarray) -> float:
     """E[Σ r_i r_(i+1)] / E[Σ r_i²] of the residuals r = P e of AR(1) noise e (coefficient ρ, unit variance) after
     the projection P = I − Q Qᵀ of a least-squares fit onto the orthonormal columns Q."""
     n = Q.shape[0]
-    B = _ar1_correlation_times(Q, rho)
+    B = ar1_correlation_times(Q, rho)
     G = Q.T @ B
     # tr(L P R P) with L the lag (sub-diagonal) and P R P = R − Q Bᵀ − B Qᵀ + Q G Qᵀ
     num = (n - 1) * rho - float(np.sum(Q[1:] * B[:-1])) - float(np.sum(B[1:] * Q[:-1])) \
