@@ -15,7 +15,7 @@ SCRIPTS = sorted(p.name for p in STUDIES.glob("*.py") if not p.name.startswith((
 
 def test_every_study_is_registered():
     assert set(SCRIPTS) == {"axisymmetric.py", "baseline_regimes.py", "brinkman_fig7b.py", "brinkman_walls.py", "custom_experiment.py",
-                            "domain_size.py", "getting_started.py", "fit_correlated_noise.py",
+                            "domain_size.py", "getting_started.py", "fit_correlated_noise.py", "fit_si_recovery.py",
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
                             "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py"}
@@ -90,6 +90,14 @@ def check_fit_correlated_noise(h):
     # the AR(1) correction widens the intervals and covers at least as often as the independent-noise ones
     assert c["ar1/auto"]["tau_ve_width_decades"] > 1.5 * c["ar1/iid"]["tau_ve_width_decades"], c
     assert all(c["ar1/auto"][k] >= c["ar1/iid"][k] for k in ("tau_ve", "tau_pe", "c")), c
+
+
+def check_fit_si_recovery(h):
+    # with the diameter as the unit every SI value comes back (the tolerances of tests/test_fit.py's SI test);
+    # with the radius as the unit t_ve (a pure time) still does, while c and k·c are far off
+    d, r = h["diameter"], h["radius_as_unit"]
+    assert abs(d["t_ve"] - 1) < 0.1 and abs(d["k"] - 1) < 0.15 and abs(d["c"] - 1) < 0.05, h
+    assert abs(r["t_ve"] - 1) < 0.1 and r["c"] > 1.5 and r["kc"] < 0.5, h
 
 
 def check_getting_started(h):
