@@ -3,8 +3,8 @@ with ngcyto's chord steps, tangent predictor, counters and named errors.
 
 * :class:`Residual` evaluates r(x) of a form at its GridFunction with the Dirichlet rows masked, after an
   optional hook (the pressure-level shift), and keeps the unmasked copy (reactions are read from it).
-* :class:`Jacobian` linearizes and factorizes, and remembers whether its factorization still belongs to
-  the current step (a chord step reuses it).
+* :class:`Jacobian` linearizes and factorizes (:func:`factorize`: PARDISO with :data:`PARDISO_FLAGS`), and
+  remembers whether its factorization still belongs to the current step (a chord step reuses it).
 * :func:`newton` iterates; :func:`tangent_predictor` starts a step from the linearized response.
 """
 from __future__ import annotations
@@ -16,8 +16,6 @@ from typing import Callable
 
 import numpy as np
 import ngsolve as ngs
-
-from .solvers import factorize
 
 # a chord step (reused Jacobian) is kept only if it divides the residual norm by at least this: a full
 # Newton iteration costs about 8 chord steps here (a linearization ≈ a factorization; studies/bench_newton.py),
@@ -98,6 +96,25 @@ class NewtonControls:
     atol: float
     max_iterations: int
     reuse_jacobian: bool = True
+
+
+#: NGSolve's PARDISO interface sets MKL's iparm[7] (iterative refinement steps) to 16; MKL's own default, 0, refines
+#: (two steps) only where the factorization perturbed a pivot.  The Newton matrices here have no perturbed pivot
+#: (iparm[13] = 0), yet every solve ran 2–5 refinement steps that moved the relative residual from 1e-13 to 3e-14:
+#: a solve cost 4–7× the triangular solves it needs (the five-field Brinkman system: 15 against 2.1 ms; docs/
+#: performance.md "Cost of a Newton iteration").  Newton's tolerance is 1e-9 at the tightest, so the refinement buys
+#: nothing; the flags go in through NGSolve's ``inverse_flags`` (MKL PARDISO iparm reference:
+#: https://www.intel.com/content/www/us/en/docs/onemkl/developer-reference-c/2025-1/pardiso-iparm-parameter.html)
+PARDISO_FLAGS = {"refinement": 0}
+
+
+def factorize(mat, freedofs, linear_solver: str):
+    """``mat.Inverse(freedofs, inverse=linear_solver)``, with :data:`PARDISO_FLAGS` for PARDISO."""
+    if linear_solver == "pardiso":
+        from pyngcore import Flags  # NGSolve's flags type (netgen's core module)
+
+        mat.inverse_flags = Flags(PARDISO_FLAGS)
+    return mat.Inverse(freedofs, inverse=linear_solver)
 
 
 class Residual:

@@ -1,4 +1,4 @@
-"""Direct solvers for the Newton systems: which one ``linear_solver="auto"`` picks, and how it factorizes."""
+"""Direct solvers for the Newton systems: which one ``linear_solver="auto"`` picks."""
 from __future__ import annotations
 
 import os
@@ -39,21 +39,3 @@ def resolve_linear_solver(name: str) -> str:
 
 _AUTO_SOLVER: str | None = None
 
-
-#: NGSolve's PARDISO interface sets MKL's iparm[7] (iterative refinement steps) to 16; MKL's own default, 0, refines
-#: (two steps) only where the factorization perturbed a pivot.  The Newton matrices here have no perturbed pivot
-#: (iparm[13] = 0), yet every solve ran 2–5 refinement steps that moved the relative residual from 1e-13 to 3e-14:
-#: a solve cost 4–7× the triangular solves it needs (the five-field Brinkman system: 15 against 2.1 ms; docs/
-#: performance.md "Cost of a Newton iteration").  Newton's tolerance is 1e-9 at the tightest, so the refinement buys
-#: nothing; the flags go in through NGSolve's ``inverse_flags`` (MKL PARDISO iparm reference:
-#: https://www.intel.com/content/www/us/en/docs/onemkl/developer-reference-c/2025-1/pardiso-iparm-parameter.html)
-PARDISO_FLAGS = {"refinement": 0}
-
-
-def factorize(mat, freedofs, linear_solver: str):
-    """``mat.Inverse(freedofs, inverse=linear_solver)``, with :data:`PARDISO_FLAGS` for PARDISO."""
-    if linear_solver == "pardiso":
-        from pyngcore import Flags  # NGSolve's flags type (netgen's core module)
-
-        mat.inverse_flags = Flags(PARDISO_FLAGS)
-    return mat.Inverse(freedofs, inverse=linear_solver)

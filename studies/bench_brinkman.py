@@ -6,14 +6,14 @@ walls, wall layers where δ = sqrt(τ_vis/τ_pe) is within reach: a different me
 Prints DOFs, Newton iterations, wall time and their ratios, for both discretizations, run side by side in one
 process.  Scene: τ_ve = 200, τ_pe = 1 (regime IV), default mesh, loading + a 0.2 hold.  "former, as filed" is the
 former default with PARDISO's iterative refinement as NGSolve sets it (16 steps), as the run was when issue 22 was
-filed; every other variant runs with :data:`ngcyto.solvers.PARDISO_FLAGS`.
+filed; every other variant runs with :data:`ngcyto.newton.PARDISO_FLAGS`.
 
     python studies/bench_brinkman.py [--tau-vis 1e-6] [--repeat 2] [--discretization taylor-hood]
 """
 import argparse
 
 from ngcyto import Scene, simulate
-from ngcyto import solvers
+from ngcyto import newton
 
 AS_FILED = {"refinement": 16}  # NGSolve's own iparm[7] (ngsolve/solvers/mkl_pardiso.py), before PARDISO_FLAGS
 
@@ -33,14 +33,14 @@ def fastest_of_rounds(variants):
     """Each variant once per round, the rounds one after another, and each variant's fastest run: the machine's
     load drifts over minutes (shared machines), so variants run in sequence would not see the same machine."""
     runs = {name: [] for name in variants}
-    ours = dict(solvers.PARDISO_FLAGS)
+    ours = dict(newton.PARDISO_FLAGS)
     for _ in range(args.repeat):
         for name, scene in variants.items():
-            solvers.PARDISO_FLAGS = AS_FILED if name.endswith("as filed") else ours
+            newton.PARDISO_FLAGS = AS_FILED if name.endswith("as filed") else ours
             try:
                 runs[name].append(simulate(scene, compile="fast"))
             finally:
-                solvers.PARDISO_FLAGS = ours
+                newton.PARDISO_FLAGS = ours
     return {name: min(rs, key=lambda r: r.stats["wall_time"]) for name, rs in runs.items()}
 
 

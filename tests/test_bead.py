@@ -179,8 +179,7 @@ SOLVERS = ["umfpack", pytest.param("pardiso", marks=pytest.mark.skipif(not _pard
 def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch, linear_solver):
     """The Jacobian is refactored with ``Update()`` (symbolic analysis kept) while its pattern is the
     same; the run must equal one that builds a new factorization every Newton iteration."""
-    from ngcyto.newton import Jacobian
-    from ngcyto.solvers import factorize
+    from ngcyto.newton import Jacobian, factorize
 
     def fresh_factor(self):
         self._inv, self.valid = factorize(self.a.mat, self.freedofs, self.linear_solver), True
@@ -196,9 +195,9 @@ def test_refactorization_in_place_equals_a_fresh_factorization(monkeypatch, line
 
 @pytest.mark.skipif(not _pardiso_installed(), reason="MKL not installed (pip install mkl)")
 def test_pardiso_runs_without_the_refinement_steps_and_gives_the_same_run(monkeypatch):
-    """PARDISO factorizes with :data:`ngcyto.solvers.PARDISO_FLAGS` (no iterative refinement where no pivot was
+    """PARDISO factorizes with :data:`ngcyto.newton.PARDISO_FLAGS` (no iterative refinement where no pivot was
     perturbed: MKL's own default), and the run equals one with NGSolve's 16 refinement steps to Newton's tolerance."""
-    from ngcyto import solvers
+    from ngcyto import newton
     from ngcyto.newton import Jacobian
 
     seen = []
@@ -213,7 +212,7 @@ def test_pardiso_runs_without_the_refinement_steps_and_gives_the_same_run(monkey
     scene = Scene(**COARSE, tau_pe=1.0, linear_solver="pardiso")
     ours = simulate(scene)
     assert seen and set(seen) == {0}
-    monkeypatch.setattr(solvers, "PARDISO_FLAGS", {"refinement": 16})
+    monkeypatch.setattr(newton, "PARDISO_FLAGS", {"refinement": 16})
     seen.clear()
     refined = simulate(scene)
     assert set(seen) == {16}
