@@ -38,4 +38,3 @@ def resolve_linear_solver(name: str) -> str:
 
 
 _AUTO_SOLVER: str | None = None
-

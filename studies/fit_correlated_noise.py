@@ -31,8 +31,7 @@ from scipy.interpolate import PchipInterpolator
 from ngcyto import Scene, simulate
 from ngcyto.fitting import fit
 from ngcyto.recording import Recording, force_scale
-from ngcyto.scene import LEGACY_DEFAULTS
-from _coarse import small_surrogate
+from _coarse import COARSE_FIT_SCENE, small_surrogate
 from _headline import output_folder, write_headline
 
 # %% tags=["parameters"]
@@ -52,13 +51,11 @@ TAG = "quick-" if QUICK else ""
 COMPARE_IID = bool(compare_iid) and "--no-iid" not in sys.argv
 RESUME = bool(resume) or "--resume" in sys.argv
 D, V, C, NOISE = 1e-6, 1e-6, 100.0, 0.02
-TINY = dict(LEGACY_DEFAULTS, domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
-            viscoelastic_weight="exact-linear", output_times=())
-SURROGATE = small_surrogate(Scene(**TINY), OUT, "correlated-noise-surrogate")
+SURROGATE = small_surrogate(Scene(**COARSE_FIT_SCENE), OUT, "correlated-noise-surrogate")
 TRUTH = dict(tau_ve=0.3, tau_pe=3.0)
 # the truth on the fit's own mesh and steps: the study measures the noise statistics of the intervals, so the
 # model must be able to reproduce the curve exactly (a discretization difference would bias every draw alike)
-r = simulate(Scene(**TINY).replace(**TRUTH))
+r = simulate(Scene(**COARSE_FIT_SCENE).replace(**TRUTH))
 t = np.linspace(-0.05, 1.1, 240)  # a/V = 1 s: t* = t
 F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(D, C)
 

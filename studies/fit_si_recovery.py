@@ -28,12 +28,10 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from _coarse import COARSE_FIT_SCENE, small_surrogate
 from _headline import output_folder, write_headline
 from ngcyto import Scene, fit, simulate
 from ngcyto.recording import nondimensional_parameters, write_recording
-from ngcyto.scene import LEGACY_DEFAULTS
-from ngcyto.surrogate import Surrogate
-from ngcyto.sweeps import Axis, Sweep, sweep
 
 # %% tags=["parameters"]
 # parameters (papermill: -p quick True -p out DIR); as a script: --quick
@@ -46,24 +44,12 @@ TAG = "quick-" if QUICK else ""  # quick runs never overwrite the full results
 OUT = output_folder(out)
 A, V, TRAVEL, T_VE, C = 1e-6, 0.5e-6, 1e-7, 0.6, 100.0
 K = V * A / (C * 3.0)
-# the coarse scene of the fit tests (tests/test_fit.py TINY): ~0.5 s a simulation, a hold of ten ramp durations
-TINY = dict(LEGACY_DEFAULTS, domain_size=20.0, h_bead=0.25, h_far=5.0, hold_time=1.0, dt=0.02, hold_dt_growth=1.3,
-            viscoelastic_weight="exact-linear", output_times=())
-
-
-def tiny_surrogate_of(base: Scene, root: Path) -> Surrogate:
-    """A 5 × 5 surrogate over τ_ve, τ_pe ∈ [1e-2, 1e2] of ``base`` (as the fit tests build theirs)."""
-    definition = Sweep(base=base, axes=(Axis.parse("tau_ve", {"log": [1e-2, 1e2], "n": 5}),
-                                        Axis.parse("tau_pe", {"log": [1e-2, 1e2], "n": 5})), compile="fast")
-    sweep(definition, root / "store", workers=2, progress=False)
-    Surrogate.from_sweep(root / "store").save(root / "tiny.nc")
-    return Surrogate.load(root / "tiny.nc")
 
 
 # %%
 def main() -> list[dict]:
     groups = nondimensional_parameters(diameter=A, speed=V, stiffness=C, t_ve=T_VE, k=K)
-    base = Scene(**TINY)
+    base = Scene(**COARSE_FIT_SCENE)
     truth = simulate(base.replace(**groups))
     t_star = np.linspace(-0.05, base.displacement + base.hold_time, 200)
     F_star = np.where(t_star > 0, PchipInterpolator(truth.time, truth.force)(np.clip(t_star, 0, truth.time[-1])), 0.0)
@@ -73,8 +59,8 @@ def main() -> list[dict]:
         tmp = Path(tmp)
         recording = write_recording(tmp / "si.csv", t_star * A / V, F * 1e12, "pN")
         unit_is_radius = base.replace(displacement=TRAVEL / (A / 2), hold_time=base.hold_time * 2)
-        surrogates = {"diameter": tiny_surrogate_of(base, tmp / "d"),
-                      "radius": tiny_surrogate_of(unit_is_radius, tmp / "r")}
+        surrogates = {"diameter": small_surrogate(base, tmp, "diameter-unit"),
+                      "radius": small_surrogate(unit_is_radius, tmp, "radius-unit")}
         runs = {
             "diameter as the unit (diameter = 1 um given)": dict(diameter="1 um", surrogate=surrogates["diameter"]),
             "diameter as the unit (radius = 0.5 um given)": dict(radius="0.5 um", surrogate=surrogates["diameter"]),
