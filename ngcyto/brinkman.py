@@ -22,14 +22,17 @@ import math
 import ngsolve as ngs
 
 
-def brinkman_residual(F, p_grad, w, grad_w, w_test, grad_w_test, tau_pe: float, tau_vis: float,
+def brinkman_residual(F, p_grad, w, grad_w, w_test, grad_w_test, tau_pe: float, tau_vis: float | None,
                       dt: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
-    """Residual density of the pulled-back Brinkman equation (times −Δt, see module docstring)."""
+    """Residual density of the pulled-back Brinkman equation (times −Δt, see module docstring).
+
+    ``tau_vis=None`` leaves out the viscous term: Darcy's law τ_pe J w·w̃ + J (F^{-T}∇p)·w̃ = 0 tested in w's
+    space, the Darcy limit of this discretization (scene ``darcy_flux = "mixed"``; docs/model.md, "Darcy flux")."""
     J = ngs.Det(F)
     Finv = ngs.Inv(F)
-    Cinv = Finv * Finv.trans
-    momentum = (tau_pe * J * ngs.InnerProduct(w, w_test) + J * ngs.InnerProduct(Finv.trans * p_grad, w_test)
-                + tau_vis * J * ngs.InnerProduct(grad_w * Cinv, grad_w_test))
+    momentum = tau_pe * J * ngs.InnerProduct(w, w_test) + J * ngs.InnerProduct(Finv.trans * p_grad, w_test)
+    if tau_vis is not None:
+        momentum = momentum + tau_vis * J * ngs.InnerProduct(grad_w * (Finv * Finv.trans), grad_w_test)
     return -dt * momentum
 
 

@@ -153,7 +153,7 @@ class Problem:
             setattr(self, name, cf)
         self.phi_cf = porosity(J, self.scene.phi0)
         self.S_hyp_cf = second_piola_kirchhoff(self.psi_hyp, self.C_cf)
-        if self.brinkman:
+        if self.scene.has_flux_unknown:  # Brinkman's w, or Darcy's with darcy_flux = "mixed"
             self.w_cf, self.grad_w_cf = self.coords.vector(cur["w"]), self.coords.grad(cur["w"])
         if self.has_history:
             self.history.S_hyp_flat = _compiled(self.S_hyp_cf.Reshape((self.d * self.d,)), self.scene.compile)

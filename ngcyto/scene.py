@@ -80,6 +80,8 @@ WALL_LAYER_MIN_DELTA = 1e-2
 WALL_LAYER_GROWTH = 2.0
 #: fields that decide nothing without Brinkman flow: left out of a Darcy scene's identity
 BRINKMAN_ONLY_FIELDS = ("no_slip", "wall_layers")
+#: fields that decide nothing without Darcy flow (a Brinkman scene, τ_pe = ∞): left out of such a scene's identity
+DARCY_ONLY_FIELDS = ("darcy_flux",)
 #: The paper's own discretization, as one setting (``Scene.preset("paper")``): the seven-field system of
 #: Eqs. 36a–e on P1 elements stabilized by Eq. 37 with the modulus of Eq. 38, steps of Eq. 41 and the Maxwell
 #: weight of Eq. 40.  Where the seven-field system does not apply (τ_pe = ∞, Brinkman) the reduced form is built
@@ -167,6 +169,10 @@ class Scene:
             if not self.has_fluid_flow:
                 raise ValueError(f"formulation={self.formulation!r}: built for a flowing pore fluid (finite tau_pe), "
                                  "got tau_pe=inf (no pore flow); use formulation='reduced'")
+            if self.formulation == "seven-field" and self.darcy_flux != "primal" and self.has_darcy_flow:
+                raise ValueError(f"darcy_flux={self.darcy_flux!r}: the seven-field system has its own mixed Darcy flux "
+                                 "(w in continuous P1, the paper's Eq. 36e); darcy_flux applies to 'reduced' and "
+                                 "'five-field' (or 'auto')")
             if self.formulation == "seven-field" and self.has_brinkman:
                 raise ValueError(f"formulation='seven-field': the paper's system is built for Darcy flow (tau_vis "
                                  f"omitted), got tau_vis={self.tau_vis!r} (Brinkman); use 'five-field' or 'reduced'")
@@ -261,7 +267,7 @@ class Scene:
         """The formulation a Problem builds: ``formulation``, with ``"auto"`` resolved to ``"five-field"``
         where it applies (finite τ_pe, Darcy or Brinkman flow, Taylor–Hood, a pre-stretched network α > 1) and
         to ``"reduced"`` elsewhere.  With Brinkman flow the five-field system's E_A converges under h/2 to
-        0.35 % in nearly undrained scenes (τ_pe = 5e3), the reduced form's to 1.9 % (docs/model.md, "No-slip")."""
+        0.21 % in nearly undrained scenes (τ_pe = 5e3), the reduced form's to 1.9 % (docs/model.md, "No-slip")."""
         if self.formulation != "auto":
             return self.formulation
         # α = 1: without pre-stretch the linearized network has no shear stiffness (1 − 1/α = 0); the
@@ -276,6 +282,12 @@ class Scene:
     def has_brinkman(self) -> bool:
         """True when the perfusion velocity w is an unknown (Brinkman flow with a finite τ_pe)."""
         return self.tau_vis is not None and self.has_fluid_flow
+
+    @property
+    def has_flux_unknown(self) -> bool:
+        """True when the perfusion velocity w is an unknown of the reduced or five-field system: Brinkman flow,
+        or Darcy flow with ``darcy_flux = "mixed"`` (Brinkman's discretization without its viscous term)."""
+        return self.has_brinkman or (self.has_darcy_flow and self.darcy_flux == "mixed")
 
     @property
     def wall_layer_thicknesses(self) -> tuple[float, ...]:
@@ -416,6 +428,8 @@ class Scene:
         ignored = set(field_names(execution=True)) | set(field_names(reporting=True))
         if not self.has_brinkman:  # e.g. a Darcy sweep point is the same whatever Brinkman's walls would be
             ignored |= set(BRINKMAN_ONLY_FIELDS)
+        if not self.has_darcy_flow:  # a Brinkman point is the same whatever Darcy's flux would be
+            ignored |= set(DARCY_ONLY_FIELDS)
         return {k: v for k, v in self.to_dict().items() if k not in ignored}
 
     @classmethod
@@ -518,7 +532,8 @@ def structure_key(scene: Scene) -> tuple:
     runtime = set(field_names(runtime=True))
     fixed = tuple((k, v) for k, v in scene.to_dict().items() if k not in runtime)
     extra = (("has_history", scene.has_history), ("has_fluid_flow", scene.has_fluid_flow),
-             ("has_brinkman", scene.has_brinkman), ("resolved_formulation", scene.resolved_formulation),
+             ("has_brinkman", scene.has_brinkman), ("has_flux_unknown", scene.has_flux_unknown),
+             ("resolved_formulation", scene.resolved_formulation),
              ("wall_layer_thicknesses", scene.wall_layer_thicknesses))  # the mesh follows δ(τ_vis, τ_pe)
     if not scene.has_history:
         extra += (("theta_ve", scene.theta_ve),)

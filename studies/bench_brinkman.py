@@ -1,7 +1,9 @@
 """Cost of a Brinkman run against the Darcy run of the same scene (issue 4), and of the ways to build it
 against each other (issue 22): the former default (reduced form, strong no-slip, plain mesh), Nitsche's walls
 in the reduced form and in the five-field system on the same mesh, and the default (five-field, Nitsche's
-walls, wall layers where δ = sqrt(τ_vis/τ_pe) is within reach: a different mesh).
+walls, wall layers where δ = sqrt(τ_vis/τ_pe) is within reach: a different mesh); and the Darcy run with its
+flux as an unknown in Brinkman's space (``darcy_flux = "mixed"``: the Brinkman discretization's Darcy limit)
+against the primal Darcy run.
 
 Prints DOFs, Newton iterations, wall time and their ratios, for both discretizations, run side by side in one
 process.  Scene: τ_ve = 200, τ_pe = 1 (regime IV), default mesh, loading + a 0.2 hold.  "former, as filed" is the
@@ -48,8 +50,8 @@ for disc in ("taylor-hood", "p1-stabilized") if args.discretization == "both" el
     base = Scene(tau_ve=200.0, tau_pe=1.0, hold_time=0.2, discretization=disc)
     brinkman = base.replace(tau_vis=args.tau_vis)
     former = brinkman.replace(formulation="reduced", no_slip="strong", wall_layers="none")  # before issue 22
-    variants = {"Darcy": base, "former, as filed": former, "reduced, strong, plain": former,
-                "reduced, Nitsche, plain": former.replace(no_slip="nitsche")}
+    variants = {"Darcy": base, "Darcy, mixed flux": base.replace(darcy_flux="mixed"), "former, as filed": former,
+                "reduced, strong, plain": former, "reduced, Nitsche, plain": former.replace(no_slip="nitsche")}
     if disc == "taylor-hood":  # the five-field system needs Taylor–Hood
         variants["five-field, strong, plain"] = former.replace(formulation="five-field")
         variants["five-field, Nitsche, plain"] = brinkman.replace(formulation="five-field", wall_layers="none")
@@ -65,3 +67,7 @@ for disc in ("taylor-hood", "p1-stabilized") if args.discretization == "both" el
     d = runs["Darcy"]
     print(f"{disc:14s} ratio former Brinkman/Darcy: DOFs {ref.stats['ndof'] / d.stats['ndof']:.2f}, "
           f"Newton + chord {its(ref) / its(d):.2f}, wall {ref.stats['wall_time'] / d.stats['wall_time']:.2f}")
+    m = runs["Darcy, mixed flux"]
+    print(f"{disc:14s} ratio mixed/primal Darcy: DOFs {m.stats['ndof'] / d.stats['ndof']:.2f}, "
+          f"Newton + chord {its(m) / its(d):.2f}, wall {m.stats['wall_time'] / d.stats['wall_time']:.2f}, "
+          f"E_A {100 * (m.apparent_modulus / d.apparent_modulus - 1):+.3f} %")

@@ -24,10 +24,10 @@ def channel_mesh(h, order):
     return mesh
 
 
-def channel(tau_vis, disc="taylor-hood", h=0.05, tau_pe=1.0, no_slip="strong"):
+def channel(tau_vis, disc="taylor-hood", h=0.05, tau_pe=1.0, no_slip="strong", **fields):
     """Rigid skeleton (u = 0 everywhere), p_pore = G (2 − x) imposed at inlet/outlet, no-slip walls."""
     scene = Scene(tau_ve=math.inf, tau_pe=tau_pe, tau_vis=tau_vis, discretization=disc, dt=1.0,
-                  time_integrator="backward-euler", h_bead=0.1, h_far=1.0, no_slip=no_slip)
+                  time_integrator="backward-euler", h_bead=0.1, h_far=1.0, no_slip=no_slip, **fields)
     mesh = channel_mesh(h, 2 if disc == "taylor-hood" else 1)
     every = "wall|inlet|outlet"
     bc = BoundarySpec(displacement_dirichlet=(every, every), pressure_dirichlet="inlet|outlet",
@@ -62,6 +62,38 @@ def test_channel_darcy_limit_is_plug_flow():
     ys = np.linspace(-0.3, 0.3, 7)
     wx = np.array([pb.w_cf[0](mesh(1.0, y)) for y in ys])
     assert np.abs(wx - G).max() < 1e-3 * G  # w = −(1/τ_pe) ∇p away from the walls
+
+
+@pytest.mark.parametrize("disc", ["taylor-hood", "p1-stabilized"])
+def test_channel_mixed_darcy_flux_is_plug_flow_to_the_walls(disc):
+    """Darcy flow with w as an unknown (darcy_flux = "mixed"): Brinkman's space without the viscous term, so no
+    wall condition is left but no-penetration (weak, through the mass balance).  The plug flow w = G/τ_pe and the
+    linear pressure lie in the spaces, so they are reproduced to round-off up to the walls — where a no-slip
+    condition left in place would pin w to 0.  P1 without Eq. 37's term (α_s = 0): it is not consistent for a
+    linear pressure (measured with α_s = 0.2: p_pore off by 1.3e-5 G, w by 1.2e-4 G)."""
+    pb, mesh = channel(None, disc, h=0.1, tau_pe=2.0, darcy_flux="mixed", alpha_s=0.0)
+    assert pb.scene.has_flux_unknown and not pb.scene.has_brinkman
+    ys = np.linspace(-0.5, 0.5, 11)
+    wx = np.array([pb.w_cf[0](mesh(1.0, y)) for y in ys])
+    wy = np.array([pb.w_cf[1](mesh(1.0, y)) for y in ys])
+    assert np.abs(wx - G / 2.0).max() < 1e-9 * G and np.abs(wy).max() < 1e-9 * G, (wx, wy)
+
+
+def test_darcy_flux_is_a_darcy_scene_field():
+    from ngcyto.scene import structure_key
+
+    mixed = Scene(darcy_flux="mixed")
+    assert mixed.has_flux_unknown and not mixed.has_brinkman and not Scene().has_flux_unknown
+    # it decides a Darcy scene's numbers and unknowns; a Brinkman or impermeable scene ignores it
+    assert mixed.identity() != Scene().identity() and structure_key(mixed) != structure_key(Scene())
+    assert Scene(tau_vis=1e-4, darcy_flux="mixed").identity() == Scene(tau_vis=1e-4).identity()
+    assert Scene(tau_pe=math.inf, darcy_flux="mixed").identity() == Scene(tau_pe=math.inf).identity()
+    assert not Scene(tau_pe=math.inf, darcy_flux="mixed").has_flux_unknown
+    # the seven-field system has its own mixed flux (the paper's continuous-P1 w)
+    with pytest.raises(ValueError, match="darcy_flux='mixed'.*seven-field"):
+        Scene(formulation="seven-field", darcy_flux="mixed")
+    with pytest.raises(ValueError, match="darcy_flux='dual'.*allowed values"):
+        Scene(darcy_flux="dual")
 
 
 @pytest.mark.parametrize("no_slip", ["strong", "nitsche"])
@@ -170,7 +202,9 @@ def test_nitsche_walls_approach_darcy_where_strong_ones_keep_a_layer(formulation
     the gap of an unresolved layer (measured +3.87 % at h_bead 0.2); with Nitsche's terms the wall condition fades
     with τ_vis (+1.79 %: what remains is the continuous-w discretization of the Darcy flux near the bead, which
     shrinks with h; docs/model.md "No-slip").  The same form for both flows; the five-field system measured
-    +3.14 % and +1.51 %."""
+    +3.14 % and +1.51 %.  Against the mixed Darcy run (darcy_flux = "mixed", Brinkman's space at τ_vis = 0:
+    the discretization Nitsche's method tends to) the gap closes to round-off (measured 4e-7), the strong one
+    does not (+2.0 %, +1.6 %; docs/model.md "Darcy flux")."""
     common = dict(LEGACY_DEFAULTS, domain_size=10.0, h_bead=0.2, h_far=2.0, hold_time=0.0, dt=0.02,
                   formulation=formulation)
     darcy = simulate(Scene(**common)).apparent_modulus
@@ -178,6 +212,10 @@ def test_nitsche_walls_approach_darcy_where_strong_ones_keep_a_layer(formulation
            for m in ("strong", "nitsche")}
     print("E_A gap to Darcy at tau_vis 1e-9", gap)
     assert gap["strong"] > 0.025 and 0 < gap["nitsche"] < 0.5 * gap["strong"], gap
+    mixed = simulate(Scene(**common, darcy_flux="mixed")).apparent_modulus
+    gap_mixed = {m: (1 + gap[m]) * darcy / mixed - 1 for m in gap}
+    print("E_A gap to the mixed Darcy run at tau_vis 1e-9", gap_mixed)
+    assert abs(gap_mixed["nitsche"]) < 1e-4 and gap_mixed["strong"] > 0.01, gap_mixed
 
 
 def test_brinkman_builds_w_and_darcy_does_not():

@@ -56,6 +56,12 @@ def check_brinkman_walls(h):
     for tau_pe, method in limit:  # Nitsche's walls fade with τ_vis; the strong ones keep an unresolved layer
         formulation = method.split("/")[0]
         assert 0 < limit[tau_pe, f"{formulation}/nitsche"] < 0.6 * limit[tau_pe, f"{formulation}/strong"], limit
+    # against the mixed Darcy run (Brinkman's space at τ_vis = 0) Nitsche's τ_vis = 1e-9 is Darcy to the target's
+    # 0.3 %; the strong walls' layer is not
+    mixed = {(r[1], r[3]): r[5] / r[6] - 1 for r in rows if r[0] == "darcy-limit-mixed"}
+    for tau_pe, method in mixed:
+        if method.endswith("/nitsche"):
+            assert abs(mixed[tau_pe, method]) < 3e-3 < mixed[tau_pe, method.replace("nitsche", "strong")], mixed
     conv = {(r[1], r[2], r[3], r[4]): r[5] for r in rows if r[0] == "convergence"}
     for tau_pe, tau_vis, method, mesh in conv:
         if method == "five-field/nitsche/auto" and mesh == "h/1":  # the default moves less under h/2 than the former

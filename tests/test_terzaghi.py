@@ -2,7 +2,8 @@
 
 Step load q0 = 1e-4 (strains ~2e-4) on a drained top, τ_ve = ∞, τ_pe = M so that c_v = 1.
 Backward Euler: the step load is a discontinuous initial condition, on which the implicit
-midpoint rule rings.
+midpoint rule rings.  Both Darcy fluxes: the primal one (the default) and the mixed one (w an unknown in
+Brinkman's space, ``darcy_flux = "mixed"``; no wall condition but no-penetration, imposed weakly).
 """
 import math
 
@@ -42,9 +43,10 @@ def pressure_profile(scene, h, dt):
     return r, samples
 
 
-@pytest.fixture(scope="module")
-def runs():
-    return [(h, dt, *pressure_profile(base_scene(h, dt), h, dt)) for h, dt in ((0.1, 0.01), (0.05, 0.0025))]
+@pytest.fixture(scope="module", params=["primal", "mixed"])
+def runs(request):
+    return [(h, dt, *pressure_profile(base_scene(h, dt, darcy_flux=request.param), h, dt))
+            for h, dt in ((0.1, 0.01), (0.05, 0.0025))]
 
 
 def test_constrained_modulus_matches_energy_second_derivative():

@@ -109,8 +109,9 @@ class Terms:
 class Formulation:
     """One way of carrying the model's unknowns.
 
-    Class attributes: ``name`` (``Scene.formulation``); ``carries_brinkman`` (Brinkman flow is built: then
-    ``self.brinkman`` is a :class:`~ngcyto.formulations.brinkman_flow.BrinkmanFlow` in a Brinkman scene, else
+    Class attributes: ``name`` (``Scene.formulation``); ``carries_brinkman`` (the perfusion velocity w can be
+    an unknown: then ``self.brinkman`` is a :class:`~ngcyto.formulations.brinkman_flow.BrinkmanFlow` in a
+    Brinkman scene and in a Darcy scene with ``darcy_flux = "mixed"`` — ``Scene.has_flux_unknown`` — else
     ``None``); ``volume_change_unknown`` (ΔV_f and p are unknowns);
     ``multiplier_rows`` (where a pressure-level multiplier goes: ``None`` = the energy, else a field's rows);
     ``shifted_fields`` (fields that move with p_pore under a level shift); ``allows_shift`` and
@@ -118,7 +119,7 @@ class Formulation:
     """
 
     name = ""
-    carries_brinkman = False  # builds Brinkman's w and its terms (BrinkmanFlow) in a Brinkman scene
+    carries_brinkman = False  # builds w and its terms (BrinkmanFlow) where Scene.has_flux_unknown
     volume_change_unknown = False
     multiplier_rows: str | None = None
     shifted_fields: tuple[str, ...] = ()
@@ -127,7 +128,7 @@ class Formulation:
 
     def __init__(self, scene: Scene, bc):
         self.scene, self.bc = scene, bc
-        self.brinkman = BrinkmanFlow(scene, bc) if self.carries_brinkman and scene.has_brinkman else None
+        self.brinkman = BrinkmanFlow(scene, bc) if self.carries_brinkman and scene.has_flux_unknown else None
 
     @property
     def weak_walls(self) -> bool:

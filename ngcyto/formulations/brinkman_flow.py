@@ -4,6 +4,10 @@ Shared by the formulations that carry Brinkman flow (``reduced`` and ``five-fiel
 the mass balance's multiplier, so the flow enters in the same way — the mass balance's flux form with the
 Brinkman flux and the pulled-back Brinkman momentum equation (:mod:`ngcyto.brinkman`), and Nitsche's no-slip on
 the walls (scene ``no_slip = "nitsche"``; docs/model.md, "No-slip").
+
+A Darcy scene with ``darcy_flux = "mixed"`` builds the same w without its viscous term: the Brinkman
+discretization at τ_vis = 0, where no wall condition is left but no-penetration, which the flux form of the mass
+balance imposes weakly (docs/model.md, "Darcy flux").
 """
 from __future__ import annotations
 
@@ -17,17 +21,20 @@ class BrinkmanFlow:
 
     def __init__(self, scene, bc):
         self.scene, self.bc = scene, bc
+        #: Darcy's law with w as an unknown (scene ``darcy_flux = "mixed"``): no viscous term, no wall condition
+        self.darcy_limit = not scene.has_brinkman
 
     @property
     def weak_walls(self) -> bool:
         """Brinkman no-slip imposed by Nitsche's method on the spec's walls (scene ``no_slip = "nitsche"``)."""
-        return self.scene.no_slip == "nitsche" and bool(self.bc.no_slip)
+        return not self.darcy_limit and self.scene.no_slip == "nitsche" and bool(self.bc.no_slip)
 
     def add_unknowns(self, unknowns, taylor_hood: bool) -> None:
         # Taylor–Hood: P2 w / P1 p (Stokes-stable); P1-stabilized: MINI (P1 + cubic bubble)
         bc, mesh = self.bc, unknowns.mesh
         wdir = bc.velocity_dirichlet or bc.displacement_dirichlet
-        if self.weak_walls:  # the walls get Nitsche terms instead (residuals()); symmetry lines stay strong
+        # the walls get Nitsche terms instead (residuals()), or none in the Darcy limit; symmetry lines stay strong
+        if self.weak_walls or self.darcy_limit:
             walls = set(bc.no_slip.split("|"))
             wdir = tuple("|".join(r for r in comp.split("|") if r and r not in walls) for comp in wdir)
         W = ngs.VectorH1(mesh, order=2 if taylor_hood else 1,
@@ -37,7 +44,8 @@ class BrinkmanFlow:
             W.Update()
         unknowns.add("w", W)
         # τ_pe and τ_vis as Parameters: one Brinkman Problem (and its compiled code) serves a sweep
-        self.p_tau_pe, self.p_tau_vis = ngs.Parameter(self.scene.tau_pe), ngs.Parameter(self.scene.tau_vis)
+        self.p_tau_pe = ngs.Parameter(self.scene.tau_pe)
+        self.p_tau_vis = None if self.darcy_limit else ngs.Parameter(self.scene.tau_vis)
 
     def residuals(self, ctx, terms) -> None:
         """Append to ``terms`` (:class:`~ngcyto.formulations.base.Terms`, built in the
@@ -64,4 +72,5 @@ class BrinkmanFlow:
     def set_step(self, scene) -> None:
         """Set τ_pe and τ_vis of ``scene`` (the formulation's, after a retarget)."""
         self.p_tau_pe.Set(scene.tau_pe)
-        self.p_tau_vis.Set(scene.tau_vis)
+        if self.p_tau_vis is not None:
+            self.p_tau_vis.Set(scene.tau_vis)
