@@ -299,7 +299,7 @@ class Numerics(Group):
         "pressure's elementwise gradient; the cheapest) or 'mixed' (w an unknown in Brinkman's space — P2 with "
         "Taylor–Hood, MINI with P1 — the L2 projection of that flux, i.e. the Brinkman discretization's Darcy "
         "limit τ_vis → 0, with no-penetration only; more accurate where the pressure reaches the coarse far "
-        "field, about 1.45× the cost; 'reduced' and 'five-field'); docs/model.md, \"Darcy flux\"",
+        "field, about 1.4–1.7× the cost; 'reduced' and 'five-field'); docs/model.md, \"Darcy flux\"",
         check=choice("primal", "mixed"))
     alpha_s: float = param(0.2, "stabilization parameter α_s of Eq. 37", check=number(0, 100))
     stabilization_modulus: str = param("filament", "modulus in Eq. 37: 'filament' (c = 1) or 'eq38' (μ_e of "
