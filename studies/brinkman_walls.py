@@ -141,18 +141,17 @@ if "convergence" in PARTS:
         for tv in TAU_VIS:
             for method in METHODS:
                 f, no_slip, layers = method
-                E, D = {}, {}
+                E, D, n_rows = {}, {}, {}
                 for m, mesh in MESHES.items():
                     fields = dict(formulation=f, tau_pe=tp, tau_vis=tv, no_slip=no_slip, wall_layers=layers, **mesh)
                     scene = BASE.replace(**scene_fields(fields))
                     E[m] = modulus(**fields)
                     D[m] = (darcy_on_the_mesh_of(scene, mesh["grading"]) if scene.wall_layer_thicknesses
                             else darcy(f, tp, m))
+                    n_rows[m] = len(scene.wall_layer_thicknesses)
                     rows.append(("convergence", tp, tv, label(method), m, E[m], D[m]))
                 corr = {m: E[m] / D[m] - 1 for m in E}
-                n_rows = len(BASE.replace(tau_pe=tp, tau_vis=tv, wall_layers=layers,
-                                          **scene_fields(MESHES["h/1"])).wall_layer_thicknesses)
-                print(f"  tau_pe={tp:8.3g} tau_vis={tv:6.0e} {label(method):26s} ({n_rows} rows) "
+                print(f"  tau_pe={tp:8.3g} tau_vis={tv:6.0e} {label(method):26s} ({n_rows['h/1']} rows) "
                       f"E_A {E['h/1']:.6f} -> {E['h/2']:.6f} ({100 * (E['h/2'] / E['h/1'] - 1):+.3f} %), "
                       f"correction {100 * corr['h/1']:+.3f} % -> {100 * corr['h/2']:+.3f} %", flush=True)
 
