@@ -10,7 +10,7 @@ content-addressed store, so a sweep that is killed resumes where it stopped::
     DIR/log.jsonl              one line per point computed (key, pid, wall time)
     DIR/sweep.nc               the xarray Dataset (one dimension per axis)
 
-``key`` is a hash of the scene and the ngcyto version: a point is computed once per scene, whatever
+``key`` is a hash of the scene, the ngcyto version and the model-behaviour version: a point is computed once per scene, whatever
 sweep asks for it.  A point is first written to ``DIR/tmp/`` and then renamed into ``points/``
 (atomic on POSIX), so ``points/`` never holds half a result.
 
@@ -206,10 +206,13 @@ class Sweep:
 # ---------------------------------------------------------------------------- store
 def point_key(scene: Scene) -> str:
     """Content address of a point: SHA-256 of the fields that decide its numbers (:meth:`Scene.identity`: not
-    the solver's execution settings) and the ngcyto version."""
-    from .version import __version__
+    the solver's execution settings), the ngcyto version and the model-behaviour version
+    (:data:`ngcyto.version.MODEL_VERSION`, bumped with every change of a number: a point computed before it is
+    computed again)."""
+    from .version import MODEL_VERSION, __version__
 
-    payload = json.dumps({"scene": scene.identity(), "ngcyto": __version__}, sort_keys=True, default=list)
+    payload = json.dumps({"scene": scene.identity(), "ngcyto": __version__, "model": MODEL_VERSION}, sort_keys=True,
+                         default=list)
     return hashlib.sha256(payload.encode()).hexdigest()[:20]
 
 

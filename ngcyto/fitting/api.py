@@ -1,6 +1,7 @@
 """The fit itself: checks the request, picks the surrogate, runs the stages and assembles the result."""
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
@@ -17,7 +18,8 @@ from ..scene import Scene
 from ..settings import GEOMETRIES
 from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, same_model, surrogate_for,
                          to_coordinate)
-from .guardrails import NOISE_MODELS, correlated_noise, correlation_warnings, oriented, ramp_start_warnings
+from .guardrails import (NOISE_MODELS, correlated_noise, correlation_warnings, detect_ramp, oriented,
+                         protocol_mismatch)
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError, Objective
 from .result import FitResult
@@ -41,6 +43,10 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         ``diameter`` and ``radius``; the model's unit of length is the diameter — ``speed``,
         ``distance``, ``ramp_start`` and the ``*_unit`` arguments are passed to
         :func:`~ngcyto.recording.read_recording`).
+    ramp_start : when the ramp starts (a quantity, or a number in the file's time unit), or ``"auto"``: the onset
+        the force shows (:func:`~ngcyto.fitting.guardrails.detect_ramp`; reported).  Before any simulation the
+        recording is checked against the ramp it implies (start, duration against the force's onset, peak and
+        relaxation); a mismatch stops the fit with the detected values and the option that fixes it.
     free : parameters to fit, among ``tau_ve, tau_pe, tau_vis, alpha, scale`` (``scale`` = the force
         scale, i.e. the stiffness c); the others are fixed at ``fixed`` / ``base``.
     fixed : scene fields to fix (nondimensional, e.g. ``{"alpha": 1.05, "theta_ve": 0.5}``).
@@ -83,6 +89,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         (:func:`ngcyto.instruments.read_bluelake`); the bead diameter is read from the file unless given.
     """
     clock = _Clock(progress)
+    auto_start = isinstance(ramp_start, str) and ramp_start.strip().lower() == "auto"
+    if auto_start:
+        ramp_start = 0.0  # read as if at 0, then moved to the detected onset (guardrails.detect_ramp)
     if isinstance(data, Recording):
         rec = data
     elif is_instrument_file(data):
@@ -99,8 +108,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     if isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
         surrogate = Surrogate.load(surrogate)  # once: it implies the geometry and feeds the global stage
     geometry = _resolve_geometry(geometry, base, surrogate, geometry_factor)
-    rec, checks = oriented(rec)  # guardrails: the sign convention, the ramp start (fitting.guardrails)
-    checks += ramp_start_warnings(rec)
+    rec, checks = _checked_protocol(rec, auto_start)  # the sign, the ramp start and duration, before any simulation
     free, fixed, fixed_scale, area = _check_request(rec, free, fixed, stiffness, confidence, geometry_factor,
                                                     max_simulations)
     warnings: list[str] = list(checks)
@@ -168,6 +176,28 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     if compare_geometries:
         result.geometry_comparison = _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, drift)
     return result
+
+
+def _checked_protocol(rec: Recording, auto_start: bool = False) -> tuple[Recording, list[str]]:
+    """The recording oriented (the force positive during the pull) and checked against the ramp its arguments imply
+    (issue 39 items 1–2: seconds, before any surrogate or simulation).  A mismatch is a :class:`FitError` naming the
+    detected values and the option that fixes it; with ``auto_start`` the ramp starts at the detected onset and the
+    report says so."""
+    det = detect_ramp(rec.time, rec.force)
+    rec, notes = oriented(rec, det)
+    if auto_start and rec.displacement is None:
+        if det.onset is None:
+            raise FitError("ramp_start='auto': the force does not rise above its noise, so there is no onset to detect; "
+                           "give the ramp start (--ramp-start)")
+        try:
+            rec = dataclasses.replace(rec, ramp_start=det.onset)
+        except ValueError as exc:
+            raise FitError(f"ramp_start='auto' (detected t = {det.onset:.4g} s): {exc}") from None
+        notes.append(f"the ramp start was detected from the force: t = {det.onset:.4g} s (ramp_start='auto')")
+    problem = protocol_mismatch(rec, det)
+    if problem:
+        raise FitError(f"the recording does not match the protocol given: {problem}. Detected: {det.describe()}")
+    return rec, notes
 
 
 def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, drift=False) -> dict[str, Any]:

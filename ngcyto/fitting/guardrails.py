@@ -4,6 +4,7 @@ report prints; nothing is silently changed."""
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -13,49 +14,121 @@ from ..recording import Recording
 RESIDUAL_CORRELATION_WARNING = 0.5
 
 
-def _baseline(rec: Recording) -> tuple[float, float]:
-    """Median and robust spread (1.4826 × MAD) of the force before the ramp, or of the first 5 % if there is
-    no sample before it."""
-    before = rec.force[rec.time < rec.ramp_start]
-    if before.size < 5:
-        before = rec.force[: max(5, rec.force.size // 20)]
-    med = float(np.median(before))
-    return med, 1.4826 * float(np.median(np.abs(before - med)))
+#: the detected ramp start may differ from the given one by this fraction of the ramp's duration (plus three
+#: sample spacings) before the protocol is called a mismatch
+RAMP_TOLERANCE = 0.2
+#: a rise of the force smaller than this many noise spreads is no evidence of its sign
+SIGN_EVIDENCE = 6.0
 
 
-def oriented(rec: Recording) -> tuple[Recording, list[str]]:
-    """The recording with the force positive while the bead pulls: a curve that is negative over the loading and
-    the hold (the instrument's sign convention: force on the trap rather than on the bead) is flipped, and the
-    report says so."""
-    base, _ = _baseline(rec)
-    after = rec.force[rec.time >= rec.ramp_start] - base
-    if after.size and float(np.mean(after)) < 0:
+@dataclass(frozen=True)
+class RampDetection:
+    """What the force curve itself says about the protocol (:func:`detect_ramp`), in the recording's times (s) and
+    forces (N).
+
+    onset : when the force starts to rise (the early rise, 10–30 % of the peak, extrapolated back to the starting
+        level); None when the force does not rise above the noise.
+    peak_time : when the (smoothed) force is furthest from its starting level.
+    relaxed_time : the last time the smoothed force is within 5 % of its peak (after it, the force has relaxed by more
+        than 5 %); None when it never relaxes that far within the recording.
+    rise : the peak's distance from the starting level, signed (N).
+    noise : the sample-to-sample noise spread (1.4826 MAD of the first differences / √2; N).
+    baseline : the median of the samples before the onset, None when there are fewer than five (a recording that
+        starts with the ramp has no baseline, and none is taken from the ramp).
+    sign : +1 or −1 when the rise exceeds :data:`SIGN_EVIDENCE` noise spreads, else 0 (no evidence).
+    """
+
+    onset: float | None
+    peak_time: float
+    relaxed_time: float | None
+    rise: float
+    noise: float
+    baseline: float | None
+    baseline_samples: int
+    sign: int
+    sample_spacing: float
+
+    def describe(self) -> str:
+        on = "not seen" if self.onset is None else f"t = {self.onset:.4g} s"
+        rel = "never within the recording" if self.relaxed_time is None else f"after t = {self.relaxed_time:.4g} s"
+        base = "none (the recording starts with the ramp)" if self.baseline is None else \
+            f"{self.baseline_samples} samples before the rise"
+        return (f"force rises from {on}, peaks at t = {self.peak_time:.4g} s, relaxes below 95 % of its peak {rel}; "
+                f"baseline: {base}")
+
+
+def detect_ramp(time: np.ndarray, force: np.ndarray) -> RampDetection:
+    """The ramp as the force shows it: onset, peak, relaxation, sign and baseline (:class:`RampDetection`).
+
+    The force is smoothed by a running median over 1 % of the samples (none below 100 samples), so that one noisy
+    sample moves nothing; the starting level is the median of the first 1 % (at least 3 samples): on a recording
+    that starts with the ramp that is the ramp's first few samples, close to zero, not a baseline."""
+    from scipy.ndimage import median_filter
+
+    t, f = np.asarray(time, float), np.asarray(force, float)
+    n = f.size
+    d = np.diff(f)
+    noise = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / np.sqrt(2.0)
+    width = max(1, n // 100) | 1
+    smooth = median_filter(f, size=width, mode="nearest") if width > 1 else f
+    level = float(np.median(f[:max(3, n // 100)]))
+    i_peak = int(np.argmax(np.abs(smooth - level)))
+    rise = float(smooth[i_peak] - level)
+    sign = int(np.sign(rise)) if abs(rise) > SIGN_EVIDENCE * noise else 0
+    spacing = float(np.median(np.diff(t)))
+    if sign == 0:
+        return RampDetection(None, float(t[i_peak]), None, rise, noise, None, 0, 0, spacing)
+    up = sign * (smooth - level) / abs(rise)  # 0 at the starting level, 1 at the peak
+    i10 = int(np.argmax(up >= 0.1))
+    i30 = int(np.argmax(up >= 0.3))
+    t10, t30 = float(t[i10]), float(t[i30])
+    onset = max(float(t[0]), t10 - 0.5 * (t30 - t10)) if i30 > i10 else max(float(t[0]), t10 - spacing)
+    before = f[t < onset - 2 * spacing]
+    baseline = float(np.median(before)) if before.size >= 5 else None
+    after_peak = np.flatnonzero(up[i_peak:] >= 0.95)
+    i_rel = i_peak + int(after_peak[-1])
+    relaxed = None if i_rel >= n - 1 else float(t[i_rel])
+    return RampDetection(onset, float(t[i_peak]), relaxed, rise, noise, baseline, int(before.size), sign, spacing)
+
+
+def oriented(rec: Recording, detection: RampDetection | None = None) -> tuple[Recording, list[str]]:
+    """The recording with the force positive while the bead pulls.  The sign is flipped only on evidence — the force
+    moves away from its starting level by more than :data:`SIGN_EVIDENCE` noise spreads, and downwards (the
+    instrument's sign convention: the force on the trap rather than on the bead) — and the report always says so."""
+    det = detection or detect_ramp(rec.time, rec.force)
+    if det.sign < 0:
         return (dataclasses.replace(rec, force=-rec.force),
-                ["the force is negative during the pull (a sign convention of the instrument: the force on the "
-                 "trap, not on the bead): the curve was fitted with its sign flipped"])
+                [f"the force falls during the pull (by {abs(det.rise):.3g} N, {abs(det.rise) / max(det.noise, 1e-300):.0f} "
+                 "noise spreads: a sign convention of the instrument, the force on the trap, not on the bead): the curve "
+                 "was fitted with its sign flipped"])
     return rec, []
 
 
-def ramp_start_warnings(rec: Recording) -> list[str]:
-    """Compare the given ramp start with the onset seen in the force: the first time the force leaves the
-    pre-ramp baseline by 6 spreads and stays out for 3 samples (the spread from the samples before the start as
-    given, or from the first 5 %).  A disagreement larger than a fifth of the ramp's duration is reported."""
-    if rec.displacement is not None:
-        return []  # the ramp was measured from the displacement record
-    base, spread = _baseline(rec)
-    peak = float(np.max(np.abs(rec.force - base)))
-    level = max(6 * spread, 0.02 * peak)
-    out = np.abs(rec.force - base) > level
-    run = np.convolve(out.astype(int), np.ones(3, int), mode="valid") == 3
-    if not run.any():
-        return []
-    onset = float(rec.time[int(np.argmax(run))])
-    # the force lags the start by less than one sample spacing when it rises at once (a stiff response)
-    tolerance = 0.2 * rec.loading_duration + 2 * float(np.median(np.diff(rec.time)))
-    if abs(onset - rec.ramp_start) > tolerance:
-        return [f"the force starts to rise at t = {onset:.4g} s, but the ramp is taken to start at "
-                f"t = {rec.ramp_start:.4g} s: check --ramp-start (or give a displacement column)"]
-    return []
+def protocol_mismatch(rec: Recording, det: RampDetection) -> str | None:
+    """Why the recording's curve contradicts the ramp its arguments imply, or None.
+
+    The ramp start (unless a displacement record measured it) must lie within :data:`RAMP_TOLERANCE` of the ramp's
+    duration D/V (plus three sample spacings) of the force's onset; the force must not peak after the ramp ends, and
+    must not have relaxed below 95 % of its peak before the ramp ends (the ramp lasts longer than the force rises)."""
+    if det.sign == 0:
+        return None  # no rise to compare with: the fit reports a flat curve on its own terms
+    duration = rec.loading_duration
+    tol = RAMP_TOLERANCE * duration + 3 * det.sample_spacing
+    t0, t1 = rec.ramp_start, rec.ramp_start + duration
+    given = f"ramp_start {t0:.4g} s, distance/speed {duration:.4g} s, so the ramp ends at t = {t1:.4g} s"
+    if rec.displacement is None and det.onset is not None and abs(det.onset - t0) > tol:
+        return (f"the force starts to rise at t = {det.onset:.4g} s, but the ramp is taken to start at t = {t0:.4g} s "
+                f"({given}): pass --ramp-start {det.onset:.4g}s (ramp_start='{det.onset:.4g} s'), or --ramp-start auto "
+                "to use the detected start")
+    onset = det.onset if det.onset is not None else t0
+    if det.peak_time > t1 + tol:
+        return (f"the force keeps rising until t = {det.peak_time:.4g} s, after the ramp ends ({given}): the force "
+                f"says the ramp lasts about {det.peak_time - onset:.3g} s; check --speed and --distance (units?)")
+    if det.relaxed_time is not None and det.relaxed_time < t1 - tol:
+        return (f"the force has relaxed below 95 % of its peak by t = {det.relaxed_time:.4g} s, before the ramp ends "
+                f"({given}): the force says the ramp lasts at most about {det.relaxed_time - onset:.3g} s; check "
+                "--speed and --distance (units?)")
+    return None
 
 
 def lag1_autocorrelation(residuals: np.ndarray) -> float:
