@@ -56,14 +56,17 @@ def plot_fit(fit, path: str | Path | None = None):
     t = rec.time
     ax.plot(t, rec.force * f, ".", color="0.55", ms=3, label="data")
     ax.plot(t, fit.model_force * f, "k-", lw=2, label=f"poroviscoelastic ({fit.regime})")
-    for lf, style in zip(fit.lumped, ("b--", "g-.", "m:")):
-        ax.plot(t, lf.prediction * f, style, lw=1.2, label=f"{lf.model} (ΔAIC {lf.aic - fit.information_criteria['aic']:+.0f})")
+    rows = fit.model_comparison()[1:]  # the report's likelihood; ΔAIC relative to the poroviscoelastic fit
+    for lf, row, style in zip(fit.lumped, rows, ("b--", "g-.", "m:")):
+        ax.plot(t, lf.prediction * f, style, lw=1.2, label=f"{lf.model} (ΔAIC {row['delta_aic']:+.0f} vs poroviscoelastic)")
     for x in (rec.ramp_start, rec.ramp_start + rec.loading_duration):
         ax.axvline(x, color="0.8", lw=0.8)
     ax.set_ylabel(f"force ({rec.force_unit})")
     ax.legend(fontsize=8)
-    ax.set_title("fit (model: axisymmetric 3D sphere; c in Pa)" if fit.geometry == "axisymmetric" else
-                 "fit (model: 2D; stiffness up to the 2D-to-3D factor)", fontsize=9)
+    ax.set_title(("fit (model: axisymmetric 3D sphere; c in Pa)" if fit.geometry == "axisymmetric" else
+                  "fit (model: 2D; stiffness up to the 2D-to-3D factor)")
+                 + ("" if fit.model_adequate else " — the model does not describe the data"), fontsize=9,
+                 color="k" if fit.model_adequate else "tab:red")
     axr.plot(t, (rec.force - fit.model_force) * f, "k.", ms=2)
     axr.axhline(0, color="0.6", lw=0.8)
     axr.set_xlabel("time (s)")
@@ -79,6 +82,7 @@ def plot_fit(fit, path: str | Path | None = None):
         TV, TP = np.meshgrid(mp["tau_ve"], mp["tau_pe"], indexing="ij")
         cs = axd.contourf(TV, TP, np.log10(np.maximum(E, 1e-6)), levels=20, cmap="viridis")
         fig.colorbar(cs, ax=axd, label="log10 E_A* (surrogate)")
+    joint = False
     if g and len(g.get("names", [])) == 2:
         from scipy.stats import chi2
 
@@ -87,6 +91,8 @@ def plot_fit(fit, path: str | Path | None = None):
         if g["names"][0] != "tau_ve":
             X, Y, D = Y.T, X.T, D.T
         axd.contour(X, Y, D, levels=[chi2.ppf(fit.confidence, 2)], colors="tab:red", linewidths=1.5)
+        # the title names the red contour only where one is drawn (some grid point inside the level)
+        joint = bool(np.any(D <= chi2.ppf(fit.confidence, 2)))
     for k in ("ve_low", "ve_high"):
         if np.isfinite(b.get(k, np.nan)):
             axd.axvline(b[k], color="w" if g.get("map") else "k", ls="--", lw=1)
@@ -113,8 +119,11 @@ def plot_fit(fit, path: str | Path | None = None):
     axd.set_xlabel("τ_ve")
     axd.set_ylabel("τ_pe")
     p = fit.regime_probability.get(fit.regime)
-    axd.set_title(f"regime {fit.regime} (p = {p:.0%}); red contour: {fit.confidence:.0%} joint region" if p is not None
-                  else f"regime {fit.regime} (no intervals computed)", fontsize=9)
+    contour = f"; red contour: {fit.confidence:.0%} joint region" if joint else ""
+    axd.set_title(f"regime {fit.regime} (p = {p:.0%}){contour}" if p is not None
+                  else f"regime {fit.regime} (probability not assessed: "
+                       f"{'the model does not describe the data' if not fit.model_adequate else 'no intervals'})",
+                  fontsize=9)
     axd.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     if path is not None:

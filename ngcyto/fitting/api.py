@@ -18,8 +18,8 @@ from ..scene import Scene
 from ..settings import GEOMETRIES
 from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, same_model, surrogate_for,
                          to_coordinate)
-from .guardrails import (NOISE_MODELS, correlated_noise, correlation_warnings, detect_ramp, oriented,
-                         protocol_mismatch)
+from .guardrails import (NOISE_MODELS, adequacy, correlated_noise, correlation_warnings, detect_ramp, oriented,
+                         plausibility_warnings, protocol_mismatch)
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError, Objective
 from .result import FitResult
@@ -171,11 +171,33 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
             result.warnings.extend(correlation_warnings(result.noise_model["rho"], rec.time.size))
         if fit_base.loading == "trace":
             result.path_comparison = _ideal_path_comparison(obj, est, result.scene)
+        _judge(result)
     finally:
         obj.close()
     if compare_geometries:
         result.geometry_comparison = _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, drift)
     return result
+
+
+def _judge(result: FitResult) -> None:
+    """Model adequacy and plausibility (issue 39 items 3–4), into ``result``: a misfit is an answer, so it is reported
+    first (``model_adequate``, the reasons at the head of ``warnings``) and the regime probability, which assumes the
+    model, is not assessed; implausible magnitudes add a warning naming the likely unit mistake."""
+    rec = result.recording
+    f = result._force_unit_factor()
+    nm = result.noise_model
+    rho = float(nm.get("rho_noise", 0.0)) if nm.get("method") == "ar1" else 0.0
+    y = rec.force * f
+    alternatives = {lf.model: (y - np.asarray(lf.prediction) * f, lf.k) for lf in result.lumped}
+    verdict = adequacy(y - np.asarray(result.model_force) * f, rho, result.n_parameters, alternatives)
+    result.model_adequate, result.adequacy = bool(verdict["adequate"]), verdict
+    if not verdict["adequate"]:
+        result.warnings[:0] = verdict["reasons"]
+        if result.regime_probability:
+            result.regime_probability = {}
+            result.warnings.append("the regime probability is not assessed: it assumes the model describes the data")
+    result.warnings.extend(plausibility_warnings(result.dimensional["c"], result.dimensional["E_A"],
+                                                 float(np.max(np.abs(rec.force))), rec.force_unit))
 
 
 def _checked_protocol(rec: Recording, auto_start: bool = False) -> tuple[Recording, list[str]]:

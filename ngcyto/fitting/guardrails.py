@@ -71,20 +71,26 @@ def detect_ramp(time: np.ndarray, force: np.ndarray) -> RampDetection:
     noise = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / np.sqrt(2.0)
     width = max(1, n // 100) | 1
     smooth = median_filter(f, size=width, mode="nearest") if width > 1 else f
-    level = float(np.median(f[:max(3, n // 100)]))
-    i_peak = int(np.argmax(np.abs(smooth - level)))
-    rise = float(smooth[i_peak] - level)
-    sign = int(np.sign(rise)) if abs(rise) > SIGN_EVIDENCE * noise else 0
     spacing = float(np.median(np.diff(t)))
-    if sign == 0:
-        return RampDetection(None, float(t[i_peak]), None, rise, noise, None, 0, 0, spacing)
-    up = sign * (smooth - level) / abs(rise)  # 0 at the starting level, 1 at the peak
-    i10 = int(np.argmax(up >= 0.1))
-    i30 = int(np.argmax(up >= 0.3))
-    t10, t30 = float(t[i10]), float(t[i30])
-    onset = max(float(t[0]), t10 - 0.5 * (t30 - t10)) if i30 > i10 else max(float(t[0]), t10 - spacing)
-    before = f[t < onset - 2 * spacing]
-    baseline = float(np.median(before)) if before.size >= 5 else None
+    level = float(np.median(f[:3]))  # the first samples: a baseline's, or the ramp's first, close to its start
+    for _ in range(2):  # again from the baseline's median once the onset says which samples precede it
+        i_peak = int(np.argmax(np.abs(smooth - level)))
+        rise = float(smooth[i_peak] - level)
+        sign = int(np.sign(rise)) if abs(rise) > SIGN_EVIDENCE * noise else 0
+        if sign == 0:
+            return RampDetection(None, float(t[i_peak]), None, rise, noise, None, 0, 0, spacing)
+        up = sign * (smooth - level) / abs(rise)  # 0 at the starting level, 1 at the peak
+        i10 = int(np.argmax(up >= 0.1))
+        i30 = int(np.argmax(up >= 0.3))
+        t10, t30 = float(t[i10]), float(t[i30])
+        # the line through the 10 % and 30 % crossings, back to the starting level
+        onset = max(float(t[0]), t10 - 0.5 * (t30 - t10)) if i30 > i10 else max(float(t[0]), t10 - spacing)
+        # baseline samples end well before the onset (a margin of a twentieth of the rise time and two samples)
+        before = f[t < onset - max(2 * spacing, 0.05 * (float(t[i_peak]) - onset))]
+        baseline = float(np.median(before)) if before.size >= 5 else None
+        if baseline is None:
+            break
+        level = baseline
     after_peak = np.flatnonzero(up[i_peak:] >= 0.95)
     i_rel = i_peak + int(after_peak[-1])
     relaxed = None if i_rel >= n - 1 else float(t[i_rel])
@@ -116,18 +122,21 @@ def protocol_mismatch(rec: Recording, det: RampDetection) -> str | None:
     tol = RAMP_TOLERANCE * duration + 3 * det.sample_spacing
     t0, t1 = rec.ramp_start, rec.ramp_start + duration
     given = f"ramp_start {t0:.4g} s, distance/speed {duration:.4g} s, so the ramp ends at t = {t1:.4g} s"
+    onset = det.onset if det.onset is not None else t0
+    # the duration first (a wrong speed or distance also moves where the given ramp ends): the ramp ends no earlier
+    # than the force's peak and no later than its relaxation below 95 % of the peak
+    if det.peak_time - onset > duration + tol:
+        return (f"the force keeps rising for {det.peak_time - onset:.3g} s (from t = {onset:.4g} s to its peak at "
+                f"t = {det.peak_time:.4g} s), longer than the ramp given ({given}): check --speed and --distance "
+                "(their units?)")
+    if det.relaxed_time is not None and det.relaxed_time - onset < duration - tol:
+        return (f"the force has relaxed below 95 % of its peak {det.relaxed_time - onset:.3g} s after it starts to rise "
+                f"(at t = {det.relaxed_time:.4g} s), before the ramp given ends ({given}): the ramp lasts at most "
+                f"about {det.relaxed_time - onset:.3g} s; check --speed and --distance (their units?)")
     if rec.displacement is None and det.onset is not None and abs(det.onset - t0) > tol:
         return (f"the force starts to rise at t = {det.onset:.4g} s, but the ramp is taken to start at t = {t0:.4g} s "
                 f"({given}): pass --ramp-start {det.onset:.4g}s (ramp_start='{det.onset:.4g} s'), or --ramp-start auto "
                 "to use the detected start")
-    onset = det.onset if det.onset is not None else t0
-    if det.peak_time > t1 + tol:
-        return (f"the force keeps rising until t = {det.peak_time:.4g} s, after the ramp ends ({given}): the force "
-                f"says the ramp lasts about {det.peak_time - onset:.3g} s; check --speed and --distance (units?)")
-    if det.relaxed_time is not None and det.relaxed_time < t1 - tol:
-        return (f"the force has relaxed below 95 % of its peak by t = {det.relaxed_time:.4g} s, before the ramp ends "
-                f"({given}): the force says the ramp lasts at most about {det.relaxed_time - onset:.3g} s; check "
-                "--speed and --distance (units?)")
     return None
 
 
@@ -249,3 +258,101 @@ def _ar1_coefficient_of_residuals(rho_residuals: float, Q: np.ndarray, ceiling: 
     if f(ceiling) <= 0:
         return ceiling
     return float(brentq(f, 0.0, ceiling, xtol=1e-6))
+
+
+# ---------------------------------------------------------------------------- model adequacy (issue 39 item 3)
+#: lags of the Ljung–Box test of the whitened residuals (fewer for short recordings: a tenth of the samples)
+LJUNG_BOX_LAGS = 20
+#: the residuals are "structured beyond the noise model" when the Ljung–Box p-value is below this
+ADEQUACY_P_VALUE = 1e-3
+#: a compared model better by more than this ΔAIC (Burnham & Anderson's "essentially no support" for the worse one)
+ADEQUACY_DELTA_AIC = 10.0
+
+
+def whitened(residuals: np.ndarray, rho: float) -> np.ndarray:
+    """The residuals of AR(1) noise with coefficient ρ made independent (Prais–Winsten: e_0 = √(1−ρ²) r_0,
+    e_i = r_i − ρ r_(i−1)); ρ = 0 returns them unchanged."""
+    r = np.asarray(residuals, float)
+    if rho == 0.0:
+        return r
+    return np.concatenate([[np.sqrt(1 - rho ** 2) * r[0]], r[1:] - rho * r[:-1]])
+
+
+def information_criteria(residuals: np.ndarray, k: int, rho: float = 0.0) -> dict[str, float]:
+    """AIC and BIC of a least-squares fit from its residuals, under the fit's noise model: Gaussian, independent
+    (ρ = 0) or AR(1) with the coefficient ρ the intervals use, the variance at its maximum-likelihood value.
+    −2 ln L = n ln(2π σ̂²) + n − ln(1 − ρ²) with σ̂² = |e|²/n of the whitened residuals e; AIC = −2 ln L + 2(k + 1),
+    BIC = −2 ln L + (k + 1) ln n (k fitted parameters and σ; ρ is shared by every model compared, so it is not
+    counted).  The residuals are in the recording's force unit, so AIC values are comparable between models of one
+    recording, in the report, the figure and fit.json alike."""
+    e = whitened(residuals, rho)
+    n = e.size
+    minus2ll = n * np.log(2 * np.pi * max(float(e @ e) / n, 1e-300)) + n - np.log(1 - rho ** 2)
+    return dict(aic=float(minus2ll + 2 * (k + 1)), bic=float(minus2ll + (k + 1) * np.log(n)), loglik=float(-minus2ll / 2))
+
+
+def ljung_box(residuals: np.ndarray, lags: int | None = None) -> tuple[float, int]:
+    """(p-value, lags) of the Ljung–Box portmanteau test that the residuals are independent:
+    Q = n(n+2) Σ_(k≤h) ρ̂_k² / (n − k) against χ²(h) (Ljung & Box 1978, Biometrika 65, 297)."""
+    from scipy.stats import chi2
+
+    r = np.asarray(residuals, float) - float(np.mean(residuals))
+    n = r.size
+    h = int(lags or min(LJUNG_BOX_LAGS, max(1, n // 10)))
+    denom = float(r @ r)
+    if denom <= 0 or n < 10:
+        return 1.0, h
+    acf = np.array([float(r[k:] @ r[:-k]) / denom for k in range(1, h + 1)])
+    q = n * (n + 2) * float(np.sum(acf ** 2 / (n - np.arange(1, h + 1))))
+    return float(chi2.sf(q, h)), h
+
+
+def adequacy(residuals: np.ndarray, rho: float, k: int, alternatives: dict[str, tuple[np.ndarray, int]]) -> dict:
+    """Whether the fitted model describes the recording: ``{"adequate", "reasons", "ljung_box_p", "lags",
+    "best_alternative", "delta_aic"}``.
+
+    Not adequate when (a) the residuals, whitened by the noise model (AR(1) with ``rho``, or independent), fail the
+    Ljung–Box test at :data:`ADEQUACY_P_VALUE` — structure the noise model cannot explain (a misfit absorbed into a
+    large AR(1) coefficient leaves the whitened residuals smooth, or anti-correlated at lag 1, and fails too) — or
+    (b) a compared model (``alternatives``: name → (residuals, k)) is better by ΔAIC > :data:`ADEQUACY_DELTA_AIC`
+    under the same likelihood (:func:`information_criteria`)."""
+    p, h = ljung_box(whitened(residuals, rho))
+    own = information_criteria(residuals, k, rho)["aic"]
+    reasons = []
+    if p < ADEQUACY_P_VALUE:
+        reasons.append(f"the fitted model does not describe the data: its residuals are structured beyond the noise "
+                       f"model ({'AR(1), coefficient ' + format(rho, '.2f') if rho else 'independent noise'}; Ljung–Box "
+                       f"p = {p:.1e} over {h} lags of the whitened residuals)")
+    best, delta = None, 0.0
+    for name, (res, k_alt) in alternatives.items():
+        d = information_criteria(res, k_alt, rho)["aic"] - own
+        if d < delta:
+            best, delta = name, d
+    if best is not None and delta < -ADEQUACY_DELTA_AIC:
+        reasons.append(f"the fitted model does not describe the data as well as the {best} model (ΔAIC {delta:.0f} "
+                       f"against it, same likelihood): its parameters are those of the wrong model")
+    return dict(adequate=not reasons, reasons=reasons, ljung_box_p=p, lags=h, best_alternative=best,
+                delta_aic=delta)
+
+
+#: magnitudes outside these are far from what cells show (Pa for c and E_A; N for the peak force)
+PLAUSIBLE_MODULUS = (1e-3, 1e6)
+PLAUSIBLE_FORCE = 1e-15
+
+
+def plausibility_warnings(c: float, E_A: float, peak_force: float, force_unit: str) -> list[str]:
+    """Warnings for fitted or implied magnitudes far outside what cells show, naming the likely unit mistake."""
+    out = []
+    lo, hi = PLAUSIBLE_MODULUS
+    for name, v in (("c", c), ("E_A", E_A)):
+        if v < lo:
+            out.append(f"implausible magnitude: {name} = {v:.3g} Pa is below {lo:g} Pa (cells: 10-10^4 Pa); is the "
+                       f"force column in N labelled {force_unit}, or the bead size or travel too large (units?)")
+        elif v > hi:
+            out.append(f"implausible magnitude: {name} = {v:.3g} Pa is above {hi:g} Pa (cells: 10-10^4 Pa); is the "
+                       f"force column in {force_unit} but labelled a larger unit, or the bead size or travel too small "
+                       "(units?)")
+    if abs(peak_force) < PLAUSIBLE_FORCE:
+        out.append(f"implausible magnitude: the peak force is {abs(peak_force):.3g} N, below {PLAUSIBLE_FORCE:g} N "
+                   f"(optical tweezers measure 0.1-100 pN); is the force column in N labelled {force_unit}?")
+    return out

@@ -54,6 +54,11 @@ class FitResult:
     #: the other geometry's surrogate-only estimates for the same recording (``fit(compare_geometries=True)``)
     geometry_comparison: dict[str, Any] = field(default_factory=dict)
     noise_model: dict[str, Any] = field(default_factory=dict)
+    #: False when the fitted model does not describe the recording (residuals structured beyond the noise model, or a
+    #: compared model better by ΔAIC > 10: :func:`ngcyto.fitting.guardrails.adequacy`); the reason is in ``warnings``
+    model_adequate: bool = True
+    #: the adequacy test's numbers (Ljung–Box p-value and lags, the best compared model and its ΔAIC)
+    adequacy: dict[str, Any] = field(default_factory=dict)
 
     @property
     def geometry(self) -> str:
@@ -77,15 +82,41 @@ class FitResult:
 
     @property
     def information_criteria(self) -> dict[str, float]:
-        from ..lumped import information_criteria
+        """AIC and BIC of the poroviscoelastic fit (the first row of :meth:`model_comparison`)."""
+        row = self.model_comparison()[0]
+        return dict(aic=row["aic"], bic=row["bic"])
 
-        return information_criteria(self.rss, self.recording.time.size, self.n_parameters)
+    def _force_unit_factor(self) -> float:
+        return float(units().Quantity(1.0, "N").to(self.recording.force_unit).magnitude)
+
+    def model_comparison(self) -> list[dict[str, Any]]:
+        """The poroviscoelastic fit and each lumped model on one likelihood (:func:`~ngcyto.fitting.guardrails.
+        information_criteria`: residuals in the recording's force unit, the noise model of the intervals — AR(1)
+        with its coefficient, or independent): rows ``{"model", "k", "rss" (force unit²), "aic", "bic",
+        "delta_aic"}``, ΔAIC relative to the poroviscoelastic fit (negative: the other model is better)."""
+        from .guardrails import information_criteria
+
+        f = self._force_unit_factor()
+        rho = float(self.noise_model.get("rho_noise", 0.0)) if self.noise_model.get("method") == "ar1" else 0.0
+        y = self.recording.force * f
+        rows = [("poroviscoelastic", self.n_parameters, y - np.asarray(self.model_force) * f)]
+        rows += [(lf.model, lf.k, y - np.asarray(lf.prediction) * f) for lf in self.lumped]
+        out = []
+        for name, k, res in rows:
+            ic = information_criteria(res, k, rho)
+            out.append(dict(model=name, k=int(k), rss=float(res @ res), aic=ic["aic"], bic=ic["bic"]))
+        for row in out:
+            row["delta_aic"] = row["aic"] - out[0]["aic"]
+        return out
 
     # ------------------------------------------------------------------ report
     def table(self) -> str:
         ureg = units()
         fu = self.recording.force_unit
-        lines = [f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
+        adequacy = ("model adequacy: the fitted model describes the recording within its noise model"
+                    if self.model_adequate else
+                    "MODEL INADEQUATE: " + "; ".join(self.adequacy.get("reasons", [])) or "see the warnings")
+        lines = [adequacy, f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
                  f"model: {self.model_description} poroviscoelastic bead pull, free {', '.join(self.free)}; "
                  f"{self.simulations} direct simulations; RSS-based noise σ = "
                  f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}",
@@ -138,17 +169,17 @@ class FitResult:
                          f"{ureg.Quantity(dims['D_p'], 'm**2/s').to('um**2/s'):~.3gP}{shown}")
         probs = ", ".join(f"{k} {v:.0%}" for k, v in sorted(self.regime_probability.items(), key=lambda kv: -kv[1])
                           if v >= 0.005)
+        not_assessed = "the model does not describe the data" if not self.model_adequate else "intervals=False"
         lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; {probs})"
-                  if self.regime_probability else f"regime: {self.regime}  (probability not assessed: intervals=False)"]
-        ic = self.information_criteria
-        lines += ["", f"{'model':<22}{'k':>3}{'RSS/n':>12}{'AIC':>11}{'ΔAIC':>8}{'BIC':>11}"]
-        entries = [("poroviscoelastic", self.n_parameters, self.rss, ic["aic"], ic["bic"])]
-        entries += [(f.model, f.k, f.rss, f.aic, f.bic) for f in self.lumped]
-        best = min(e[3] for e in entries)
-        f2 = ureg.Quantity(1.0, "N").to(fu).magnitude ** 2
-        for name, k, rss, aic, bic in entries:
-            lines.append(f"{name:<22}{k:>3}{rss * f2 / self.recording.time.size:>12.3g}{aic:>11.1f}"
-                         f"{aic - best:>8.1f}{bic:>11.1f}")
+                  if self.regime_probability else f"regime: {self.regime}  (probability not assessed: {not_assessed})"]
+        rho = self.noise_model.get("rho_noise", 0.0) if self.noise_model.get("method") == "ar1" else 0.0
+        lines += ["", f"model comparison (residuals in {fu}; likelihood of "
+                      + (f"AR(1) noise, coefficient {rho:.2f}" if rho else "independent Gaussian noise")
+                      + "; ΔAIC relative to the poroviscoelastic fit, negative = better than it):",
+                  f"{'model':<22}{'k':>3}{'RSS/n [' + fu + '²]':>14}{'AIC':>11}{'ΔAIC':>8}{'BIC':>11}"]
+        for row in self.model_comparison():
+            lines.append(f"{row['model']:<22}{row['k']:>3}{row['rss'] / self.recording.time.size:>14.3g}"
+                         f"{row['aic']:>11.1f}{row['delta_aic']:>8.1f}{row['bic']:>11.1f}")
         lines += ["", f"note: {self.geometry_note}"]
         nm = self.noise_model
         if nm:
@@ -194,7 +225,10 @@ class FitResult:
                     intervals=self.intervals, dimensional=self.dimensional, regime=self.regime,
                     regime_probability=self.regime_probability, boundaries=self.boundaries,
                     rss=self.rss, noise=self.noise, n=int(self.recording.time.size), k=self.n_parameters,
-                    information_criteria=self.information_criteria, lumped=[f.to_dict() for f in self.lumped],
+                    information_criteria=self.information_criteria, model_comparison=self.model_comparison(),
+                    lumped=[dict(f.to_dict(), **{k: row[k] for k in ("aic", "bic", "delta_aic")})
+                            for f, row in zip(self.lumped, self.model_comparison()[1:])],
+                    model_adequate=self.model_adequate, adequacy=self.adequacy,
                     profiles=self.profiles, timings=self.timings, simulations=self.simulations,
                     confidence=self.confidence, geometry_factor=self.geometry_factor, warnings=self.warnings,
                     surrogate=self.surrogate_source, path_comparison=self.path_comparison,
