@@ -35,7 +35,28 @@ __all__ = ["Problem", "BoundarySpec", "Prescribed", "Traction", "ConvergenceErro
 
 
 def _compiled(cf, mode: str):
-    return cf if cf is None or mode == "none" else cf.Compile(realcompile=mode == "real", wait=True)
+    """``cf`` compiled as ``mode`` asks; a C++ build that cannot run (NGSolve calls ``ngscxx`` through the shell, so
+    a virtual environment's python that was not activated finds none) falls back to NGSolve's fast compile with
+    one warning per process (issue 39 item 5): the numbers are the same, only slower — never a failed run."""
+    if cf is None or mode == "none":
+        return cf
+    if mode == "real":
+        global _REAL_COMPILE_FAILED
+        if not _REAL_COMPILE_FAILED:
+            try:
+                return cf.Compile(realcompile=True, wait=True)
+            except Exception as exc:  # NGSolve's NgException: "problem calling compiler"
+                _REAL_COMPILE_FAILED = True
+                import warnings
+
+                warnings.warn(f"compile='real': the C++ build failed ({exc}); the forms are compiled with NGSolve's "
+                              "fast Compile instead (same numbers, slower). Activate the virtual environment or put "
+                              "ngscxx on PATH to build C++ forms.", RuntimeWarning, stacklevel=2)
+    return cf.Compile(realcompile=False, wait=True)
+
+
+#: set once a C++ build failed in this process: later forms go straight to the fast compile
+_REAL_COMPILE_FAILED = False
 
 
 class Problem:

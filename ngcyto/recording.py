@@ -300,16 +300,7 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
     header = [c.strip() for c in lines[0].split(sep)]
     cols = parse_header(header)
 
-    def number(x: str) -> float:
-        x = x.strip()
-        return float(x.replace(",", ".") if sep == ";" else x) if x else np.nan  # ';' files use decimal commas
-
-    try:
-        data = np.array([[number(x) for x in ln.split(sep)] for ln in lines[1:]], float)
-    except ValueError as exc:
-        raise ValueError(f"recording {str(path)!r}: a value is not a number ({exc})") from None
-    if data.ndim != 2 or data.shape[0] == 0 or data.shape[1] < len(header):
-        raise ValueError(f"recording {str(path)!r}: every row needs {len(header)} values separated by {_SEP_NAMES[sep]}")
+    data = _table(path, lines, sep, header)
     given = {"time": time_unit, "force": force_unit, "displacement": displacement_unit}
     dims = {"time": "[time]", "force": "[force]", "displacement": "[length]"}
     si = {"time": "s", "force": "N", "displacement": "m"}
@@ -334,6 +325,42 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
 
 
 _SEP_NAMES = {",": "commas", "\t": "tabs", ";": "semicolons"}
+
+
+def _table(path: Path, lines: list[str], sep: str, header: list[str]) -> np.ndarray:
+    """The numbers of a delimited file's data rows; every error names the row (the file's line, counting from 1,
+    comments and blank lines included) and the column, and a comma-separated file with decimal commas says so."""
+    raw = path.read_text().splitlines()
+    line_of = []
+    for k, ln in enumerate(raw):  # the file line of each kept line
+        if ln.strip() and not ln.lstrip().startswith("#"):
+            line_of.append(k + 1)
+    rows = []
+    for i, ln in enumerate(lines[1:], start=1):
+        cells = ln.split(sep)
+        while len(cells) > len(header) and not cells[-1].strip():
+            cells.pop()  # a trailing separator
+        where = f"recording {str(path)!r}, line {line_of[i]}"
+        if len(cells) != len(header):
+            hint = ""
+            if sep == "," and len(cells) > len(header) and re.search(r"\d,\d", ln):
+                hint = (" — the values look like decimal commas in a comma-separated file (e.g. '0,5' for 0.5): "
+                        "export with decimal points, or separate the columns with semicolons or tabs")
+            raise ValueError(f"{where}: {len(cells)} values where the header {header!r} has {len(header)} columns, "
+                             f"separated by {_SEP_NAMES[sep]}{hint}")
+        row = []
+        for j, cell in enumerate(cells):
+            x = cell.strip()
+            if sep == ";":
+                x = x.replace(",", ".")  # ';' files use decimal commas
+            try:
+                row.append(float(x) if x else np.nan)
+            except ValueError:
+                raise ValueError(f"{where}, column {j + 1} ({header[j]!r}): {cell.strip()!r} is not a number") from None
+        rows.append(row)
+    if not rows:
+        raise ValueError(f"recording {str(path)!r}: a header and no data rows")
+    return np.array(rows, float)
 
 
 def _separator(header_line: str) -> str:

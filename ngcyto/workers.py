@@ -48,8 +48,9 @@ def resolve_compile(mode: str, points_per_worker: float | None = None) -> str:
         return mode
     if points_per_worker is not None and points_per_worker < REAL_COMPILE_MIN_POINTS:
         return "fast"
-    exe_dir = Path(sys.executable).parent
-    return "real" if (shutil.which("ngscxx") or (exe_dir / "ngscxx").exists()) else "fast"
+    # NGSolve runs "ngscxx" through the shell: it must be on PATH, not only beside the interpreter (an environment
+    # that was not activated has it there but not on PATH; the build would fail)
+    return "real" if shutil.which("ngscxx") else "fast"
 
 
 def cached_problem(scene: Scene, compile: str = "fast"):

@@ -386,7 +386,7 @@ def _shifted(rec: Recording, shift: float) -> Recording:
 
 
 def test_guardrails_sign_ramp_start_and_residuals():
-    from ngcyto.fitting.guardrails import oriented, ramp_start_warnings, residual_warnings
+    from ngcyto.fitting.guardrails import detect_ramp, oriented, protocol_mismatch, residual_warnings
 
     t = np.linspace(-0.05, 1.1, 200)
     f = np.where(t > 0, np.minimum(t, 0.1) * 4e-10 * np.exp(-np.maximum(t - 0.1, 0) / 0.5), 0.0)
@@ -395,9 +395,9 @@ def test_guardrails_sign_ramp_start_and_residuals():
     flipped, notes = oriented(dataclasses.replace(rec, force=-f))
     assert np.array_equal(flipped.force, f) and "sign flipped" in notes[0]
     assert oriented(rec) == (rec, [])
-    assert ramp_start_warnings(rec) == []  # the ramp starts where the force rises
+    assert protocol_mismatch(rec, detect_ramp(rec.time, rec.force)) is None  # the ramp starts where the force rises
     late = _shifted(rec, 0.3)  # the ramp really starts at 0.3 s, the recording says 0
-    (note,) = ramp_start_warnings(late)
+    note = protocol_mismatch(late, detect_ramp(late.time, late.force))
     assert "starts to rise at t = 0.3" in note and "--ramp-start" in note
     rng = np.random.default_rng(2)
     white = rng.normal(size=2000)

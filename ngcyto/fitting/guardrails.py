@@ -61,8 +61,9 @@ def detect_ramp(time: np.ndarray, force: np.ndarray) -> RampDetection:
     """The ramp as the force shows it: onset, peak, relaxation, sign and baseline (:class:`RampDetection`).
 
     The force is smoothed by a running median over 1 % of the samples (none below 100 samples), so that one noisy
-    sample moves nothing; the starting level is the median of the first 1 % (at least 3 samples): on a recording
-    that starts with the ramp that is the ramp's first few samples, close to zero, not a baseline."""
+    sample moves nothing; the starting level is the smoothed first sample (on a recording that starts with the
+    ramp, the ramp's start, close to zero, not a baseline); once the onset is known, the samples before it (five or
+    more) are the baseline and the level."""
     from scipy.ndimage import median_filter
 
     t, f = np.asarray(time, float), np.asarray(force, float)
@@ -72,7 +73,9 @@ def detect_ramp(time: np.ndarray, force: np.ndarray) -> RampDetection:
     width = max(1, n // 100) | 1
     smooth = median_filter(f, size=width, mode="nearest") if width > 1 else f
     spacing = float(np.median(np.diff(t)))
-    level = float(np.median(f[:3]))  # the first samples: a baseline's, or the ramp's first, close to its start
+    # the starting level: the smoothed first sample (the running median pads with it, so a step at the second sample
+    # — a dashpot's force — still starts from the first), a baseline's or the ramp's first, close to its start
+    level = float(smooth[0])
     for _ in range(2):  # again from the baseline's median once the onset says which samples precede it
         i_peak = int(np.argmax(np.abs(smooth - level)))
         rise = float(smooth[i_peak] - level)
