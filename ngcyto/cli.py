@@ -353,7 +353,9 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--speed", help="pulling speed, e.g. 0.5um/s (measured from a displacement column if present)")
     ft.add_argument("--distance", help="ramp travel, e.g. 50nm (measured from a displacement column if present)")
     ft.add_argument("--ramp-start", type=_ramp_start, help="time the ramp starts (number in the file's time unit, "
-                                                          "or a quantity; default 0)")
+                                                          "or a quantity; default 0), or 'auto': the onset the force "
+                                                          "shows (reported); a ramp start the curve contradicts stops "
+                                                          "the fit before any simulation")
     ft.add_argument("--force-channel", help="HDF5: the force channel (default 'Force HF/Force 1x')")
     ft.add_argument("--position-channel", help="HDF5: a trap or bead position channel, e.g. 'Trap position/1X' "
                                                "(the measured ramp; else give --speed and --distance)")

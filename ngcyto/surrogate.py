@@ -258,6 +258,12 @@ def surrogate_sweep(base: Scene, n: int = 12, tau_range=(1e-4, 5e3)):
     return Sweep(base=base, axes=(Axis("tau_ve", values), Axis("tau_pe", values)), compile="auto")
 
 
+#: seconds one surrogate point takes on one core for a 2-unit hold, by geometry (the shipped bases at τ_ve = τ_pe = 1
+#: took 1.9 s planar and 5.4 s axisymmetric on this project's 2-core machine, 2026-12-24, loaded; points at other
+#: timescales take up to twice as many steps): for the estimate a surrogate build prints before it starts
+SECONDS_PER_POINT = {"planar": 3.0, "axisymmetric": 10.0}
+
+
 def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: int | None = None,
                   default: Surrogate | None = None) -> Surrogate:
     """A surrogate for ``base``'s protocol: the shipped default (``default``, loaded if not given) if it
@@ -266,8 +272,13 @@ def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: i
         default = default or default_surrogate(base.geometry)
         if default.covers(base.displacement, base.hold_time) and same_model(default.base, base):
             return default
-    except ValueError:
-        pass
+        why = (f"it was built for displacement {default.base.displacement:g} and holds up to "
+               f"{default.base.hold_time:g}" if not default.covers(base.displacement, base.hold_time) else
+               "its fixed physics or numerics differ from this scene's: "
+               + ", ".join(k for k in base.identity() if k not in set(AXIS_FIELDS) | set(PROTOCOL_FIELDS)
+                           and base.identity()[k] != default.base.identity()[k]))
+    except ValueError as exc:  # said, not swallowed (issue 35 item 5)
+        why = f"it cannot be read ({exc})"
     definition = surrogate_sweep(base, n)
     digest = hashlib.sha256(definition.to_toml().encode()).hexdigest()[:16]
     root = cache_dir() / "surrogates" / digest
@@ -276,9 +287,12 @@ def surrogate_for(base: Scene, *, n: int = 12, progress: bool = True, workers: i
         return Surrogate.load(packed)
     from .sweeps import sweep
 
-    # said even without progress output (--quiet): n² simulations are minutes of work the user did not ask for
-    print(f"ngcyto: building a surrogate for displacement {base.displacement:g}, hold {base.hold_time:g} "
-          f"({n} x {n} simulations, cached in {root})", file=sys.stderr)
+    # said first, even without progress output (--quiet): n² simulations are minutes of work the user did not ask for
+    n_workers = workers or max(1, min(2, os.cpu_count() or 1))
+    minutes = n * n * SECONDS_PER_POINT.get(base.geometry, 10.0) * max(base.hold_time, 1.0) / 2.0 / n_workers / 60
+    print(f"ngcyto: the shipped {base.geometry} surrogate does not serve this recording ({why}); building one for "
+          f"displacement {base.displacement:g}, hold {base.hold_time:g}: {n} x {n} = {n * n} simulations on "
+          f"{n_workers} worker(s), expected about {minutes:.0f} min (once: cached in {root})", file=sys.stderr)
     sweep(definition, root / "store", workers=workers, progress=progress)
     surrogate = Surrogate.from_sweep(root / "store")
     surrogate.save(packed)

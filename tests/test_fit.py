@@ -237,7 +237,9 @@ def test_surrogate_interpolation_is_scipys_tensor_pchip(shape):
 
 
 def test_surrogate_protocol_mismatch_is_an_error(tiny_surrogate):
-    rec = Recording(time=np.linspace(0, 1.0, 50), force=np.linspace(0, 1, 50), diameter=D, speed=V, distance=0.2 * D)
+    t = np.linspace(0, 1.0, 50)  # a ramp of 0.2 and a relaxation: the protocol is consistent, the surrogate's is not
+    rec = Recording(time=t, force=np.minimum(t, 0.2) * np.exp(-np.maximum(t - 0.2, 0)), diameter=D, speed=V,
+                    distance=0.2 * D)
     with pytest.raises(FitError, match="displacement"):
         fit(rec, surrogate=tiny_surrogate)
     with pytest.raises(FitError, match="stiffness"):

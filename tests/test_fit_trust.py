@@ -283,3 +283,23 @@ def test_a_missing_compiler_falls_back_to_the_fast_compile(tmp_path):
     assert out.returncode == 0, out.stderr[-2000:]
     n, diff = out.stdout.split()
     assert int(n) == 1 and float(diff) < 1e-12
+
+
+def test_a_surrogate_build_is_announced_with_its_size_and_cost(tmp_path, monkeypatch, capsys):
+    """Before the first of its simulations: why the shipped one does not serve, how many simulations, how long."""
+    import ngcyto.sweeps as sweeps
+    from ngcyto.surrogate import default_surrogate, surrogate_for
+
+    class Stop(Exception):
+        pass
+
+    def no_sweep(*a, **k):
+        raise Stop
+
+    monkeypatch.setenv("NGCYTO_CACHE", str(tmp_path))
+    monkeypatch.setattr(sweeps, "sweep", no_sweep)
+    base = default_surrogate("axisymmetric").base.replace(hold_time=5.0)  # longer than the shipped one holds
+    with pytest.raises(Stop):
+        surrogate_for(base, n=12, workers=2, progress=False)
+    err = capsys.readouterr().err
+    assert "holds up to 2" in err and "144 simulations on 2 worker(s)" in err and "expected about" in err

@@ -108,9 +108,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     if isinstance(surrogate, (str, Path)) and str(surrogate) not in ("auto", "default"):
         surrogate = Surrogate.load(surrogate)  # once: it implies the geometry and feeds the global stage
     geometry = _resolve_geometry(geometry, base, surrogate, geometry_factor)
-    rec, checks = _checked_protocol(rec, auto_start)  # the sign, the ramp start and duration, before any simulation
     free, fixed, fixed_scale, area = _check_request(rec, free, fixed, stiffness, confidence, geometry_factor,
                                                     max_simulations)
+    rec, checks = _checked_protocol(rec, auto_start)  # the sign, the ramp start and duration, before any simulation
     warnings: list[str] = list(checks)
     if not local and surrogate is not None:
         warnings.append("surrogate only (no direct simulations): the estimates carry the surrogate's interpolation "
