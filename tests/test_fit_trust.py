@@ -303,3 +303,19 @@ def test_a_surrogate_build_is_announced_with_its_size_and_cost(tmp_path, monkeyp
         surrogate_for(base, n=12, workers=2, progress=False)
     err = capsys.readouterr().err
     assert "holds up to 2" in err and "144 simulations on 2 worker(s)" in err and "expected about" in err
+
+
+@pytest.mark.slow
+def test_a_planar_recording_from_t0_fits_with_the_truth_inside():
+    """The same lab recording of the paper's planar model (simulated at h_bead 0.025, finer than the planar
+    surrogate's 0.05), fitted with --geometry planar: the truth inside every interval (c up to g = 1 by
+    construction of the force scale)."""
+    from ngcyto.surrogate import default_surrogate
+
+    base = default_surrogate("planar").base
+    r = simulate(base.replace(h_bead=0.025, hold_time=2.0, output_times=(), **TRUTH), compile="fast")
+    t, F = lab((np.asarray(r.time), np.asarray(r.force)), rate=1000.0, seed=13)
+    res = fit(recording(t, F), geometry="planar")
+    print(res.table())
+    assert res.model_adequate, res.adequacy
+    assert covers(res, "tau_ve", 1.0) and covers(res, "tau_pe", 1.0) and covers(res, "scale", force_scale(D, C))

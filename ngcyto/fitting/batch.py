@@ -26,7 +26,7 @@ RECORDING_SUFFIXES = (".csv", ".txt", ".tsv", ".h5", ".hdf5")
 TYPICAL_SIMULATIONS_PER_FIT = 15
 PER_FILE = ("diameter", "radius", "speed", "distance", "ramp_start")
 #: the columns of the batch table, in order (SI values in their unit's name)
-COLUMNS = ("name", "file", "status", "error", "geometry", "regime", "regime_probability",
+COLUMNS = ("name", "file", "status", "error", "geometry", "model_adequate", "regime", "regime_probability",
            "tau_ve", "tau_ve_low", "tau_ve_high", "tau_pe", "tau_pe_low", "tau_pe_high",
            "t_ve_s", "k_m4_per_N_s", "c_Pa", "c_Pa_low", "c_Pa_high", "D_p_m2_per_s", "D_p_low", "D_p_high",
            "E_A_Pa", "noise_N", "n", "aic_poroviscoelastic")
@@ -120,7 +120,8 @@ def row_of(name: str, file: str, folder: Path, status: str = "done", error: str 
     def number(v):
         return None if v is None or v == "inf" else float(v)
 
-    row.update(geometry=fit.get("geometry", "planar"), regime=fit["regime"], regime_probability=fit["regime_probability"].get(fit["regime"]),
+    row.update(geometry=fit.get("geometry", "planar"), model_adequate=fit.get("model_adequate"), regime=fit["regime"],
+               regime_probability=fit["regime_probability"].get(fit["regime"]),
                tau_ve=number(est.get("tau_ve")), tau_pe=number(est.get("tau_pe")),
                t_ve_s=number(dim.get("t_ve")), k_m4_per_N_s=number(dim.get("k")), c_Pa=number(dim.get("c")),
                D_p_m2_per_s=number(dim.get("D_p")), E_A_Pa=number(dim.get("E_A")), noise_N=fit.get("noise"),
