@@ -67,6 +67,8 @@ def signature(result) -> dict[str, float]:
         tau = float(np.interp(target, [hold_F[k], hold_F[k - 1]], [hold_t[k], hold_t[k - 1]])) if k > 0 else 0.0
     else:
         tau = math.nan
+    if "skeleton_pressure_bead" not in result.series:
+        raise ValueError("signature needs the bead pressures: simulate(..., diagnostics=True)")
     p = result.skeleton_pressure_bead[n]
     return dict(
         loading_linearity=float(linearity),

@@ -62,7 +62,8 @@ def _run(args: argparse.Namespace) -> int:
     try:
         compile_mode = args.compile or (scene.compile if scene.compile != "none" else "fast")
         result = simulate(scene, progress=not args.quiet, compile=compile_mode, vtk_dir=str(out / "fields"),
-                          threads=args.threads, linear_solver=args.linear_solver, keep_on_interrupt=True)
+                          threads=args.threads, linear_solver=args.linear_solver, keep_on_interrupt=True,
+                          diagnostics=args.diagnostics)
     except (ConvergenceError, StepSizeError) as exc:
         print(f"ngcyto: {exc}", file=sys.stderr)
         return 3
@@ -303,6 +304,9 @@ def main(argv: list[str] | None = None) -> int:
                      help="compile the forms (real needs ngscxx on PATH; default: the scene's [solver] compile, "
                           "fast if it says none)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--diagnostics", action="store_true",
+                     help="also record the comparison-only series (boundary-integral forces, the mixture's traction, "
+                          "the mean bead pressures); they cost a stress projection per step and never steer the steps")
     run.add_argument("--threads", type=_positive_int, default=os.cpu_count() or 1,
                      help="NGSolve threads (TaskManager; default: the number of cores)")
     run.add_argument("--linear-solver", choices=LINEAR_SOLVERS,

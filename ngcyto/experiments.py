@@ -21,7 +21,7 @@ import ngsolve as ngs
 
 from geometry import AXIS, BASE, BEAD, OUTER, SIDE, SYMMETRY, TOP, axisymmetric_bead_domain, bead_domain, column
 
-from .observables import apparent_modulus, bead_forces, bead_pressures
+from .observables import apparent_modulus, bead_force_diagnostics, bead_forces, bead_pressures
 from .boundary import BoundarySpec, Prescribed, Traction
 from .problem import Problem
 from .scene import Scene
@@ -70,8 +70,17 @@ class Experiment:
         return uniform_grid(path.loading_end, path.duration - path.loading_end, scene.time_step(scene.h_bead),
                             scene.hold_dt_growth)
 
+    #: the observables the adaptive step size judges (docs/user-guide.md "Time steps"); None: every scalar that
+    #: :meth:`observe` returns (the default of an experiment that declares nothing)
+    controlled: tuple[str, ...] | None = None
+
     def observe(self, problem: Problem, scene: Scene, t: float) -> dict[str, float]:
         """Scalar observables of the current state (each becomes a time series)."""
+        return {}
+
+    def diagnose(self, problem: Problem, scene: Scene, t: float) -> dict[str, float]:
+        """Comparison-only observables, computed only when asked for (``simulate(diagnostics=True)``, ``ngcyto run
+        --diagnostics``): they never steer the step size and cost nothing otherwise."""
         return {}
 
     def summarize(self, series: dict[str, np.ndarray], loading_end: int, scene: Scene) -> dict:
@@ -81,6 +90,7 @@ class Experiment:
 
 class BeadPull(Experiment):
     name = "bead-pull"
+    controlled = ("force",)  # what the scene reports and E_A is taken from
 
     def mesh(self, scene):
         if scene.geometry == "axisymmetric":
@@ -114,6 +124,11 @@ class BeadPull(Experiment):
         out.update(bead_forces(problem, BEAD, scene.symmetric))  # the axisymmetric force scale ignores it
         if scene.resolved_bead_force == "total":  # the paper's split stays in force_skeleton / force_pore
             out["force_split"], out["force"] = out["force"], out["force_reaction"]
+        return out
+
+    def diagnose(self, problem, scene, t):
+        """The boundary-integral forces and the bead pressures (the regime signatures' pressure ratios)."""
+        out = bead_force_diagnostics(problem, BEAD, scene.symmetric)
         out.update(bead_pressures(problem, BEAD))
         return out
 
@@ -125,6 +140,7 @@ class ConfinedCompression(Experiment):
     """1D consolidation: the drained top (p_pore = 0) carries the step traction −load·e_y."""
 
     name = "confined-compression"
+    controlled = ("settlement",)
 
     def mesh(self, scene):
         return column(scene.column_height, h=scene.h_bead, order=scene.displacement_order)

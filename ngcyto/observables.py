@@ -23,20 +23,11 @@ import numpy as np
 import ngsolve as ngs
 
 
-def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
-    """x-components of the Eqs. 42–43 forces and the total traction on ``bead``."""
+def _bead_surface(problem, bead: str, symmetric: bool):
+    """What the bead-surface integrals share: the pull component, the outward normal, the force scale and an
+    integrator over the bead."""
     mesh, coords = problem.mesh, problem.coords
-    k = coords.pull_component
-    # evaluate volume quantities from the adjacent element; the normal is taken outside
-    # BoundaryFromVolumeCF so that it is the boundary normal (pointing into the medium)
     n = coords.vector(ngs.specialcf.normal(mesh.dim))
-    vol = ngs.BoundaryFromVolumeCF
-    P = vol(problem.total_first_piola())
-    cof = vol(problem.J_cf * ngs.Inv(problem.F_cf).trans)  # Nanson: n da = J F^{-T} N dA
-    phi = vol(problem.phi_cf)
-    p_pore = vol(problem.p_pore_cf)
-    Pn = P * n
-    cof_n = cof * n
     scale = coords.force_scale(symmetric)
     region = mesh.Boundaries(bead)
 
@@ -44,9 +35,17 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
         return scale * float(ngs.Integrate(coords.weighted(cf), mesh, ngs.BND, definedon=region,
                                            order=2 * problem.order_u + 2))
 
-    f_sk_integral = -integral((1 - phi) * Pn[k])
-    f_sk = scale * problem.weighted_reaction(k, bead, 1 - phi)
-    f_pore = integral(phi * p_pore * cof_n[k])
+    return coords.pull_component, n, scale, integral
+
+
+def _pore_force(problem, bead: str, k: int, n, scale: float, integral) -> tuple[float, float]:
+    """(F_pore, its viscous part) of Eq. 43 on ``bead``."""
+    vol = ngs.BoundaryFromVolumeCF
+    # volume quantities from the adjacent element; the normal is taken outside BoundaryFromVolumeCF so that it is
+    # the boundary normal (pointing into the medium)
+    cof = vol(problem.J_cf * ngs.Inv(problem.F_cf).trans)  # Nanson: n da = J F^{-T} N dA
+    phi = vol(problem.phi_cf)
+    f_pore = integral(phi * vol(problem.p_pore_cf) * (cof * n)[k])
     f_vis = 0.0
     if getattr(problem, "brinkman", False):
         from .brinkman import viscous_traction
@@ -57,10 +56,33 @@ def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
             tv = viscous_traction(vol(problem.F_cf), vol(problem.grad_w_cf), problem.scene.tau_vis, n)
             f_vis = -integral(phi * tv[k])  # Eq. 43 F_vis with n̂ = −n
         f_pore += f_vis
-    f_tr = -integral(Pn[k])
+    return f_pore, f_vis
+
+
+def bead_forces(problem, bead: str, symmetric: bool) -> dict[str, float]:
+    """x-components of the Eqs. 42–43 forces on ``bead`` and the mixture's reaction: ``force_skeleton`` (the
+    residual form), ``force_pore`` (with ``force_viscous``, its Brinkman part), ``force`` and ``force_reaction``.
+    The comparison-only integrals are :func:`bead_force_diagnostics` (they rebuild the stress)."""
+    k, n, scale, integral = _bead_surface(problem, bead, symmetric)
+    phi = ngs.BoundaryFromVolumeCF(problem.phi_cf)
+    f_sk = scale * problem.weighted_reaction(k, bead, 1 - phi)
+    f_pore, f_vis = _pore_force(problem, bead, k, n, scale, integral)
     f_react = scale * problem.reaction(k, bead)
-    return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_traction=f_tr,
-                force_reaction=f_react, force_viscous=f_vis, force_skeleton_integral=f_sk_integral,
+    return dict(force_skeleton=f_sk, force_pore=f_pore, force=f_sk + f_pore, force_reaction=f_react,
+                force_viscous=f_vis)
+
+
+def bead_force_diagnostics(problem, bead: str, symmetric: bool) -> dict[str, float]:
+    """The comparison-only force integrals (``simulate(diagnostics=True)``): ``force_skeleton_integral`` (Eq. 42 as
+    a boundary integral), ``force_integral`` (it + F_pore) and ``force_traction`` (the mixture's total traction).
+    Each needs the total first Piola stress on the bead, an L2 projection of the viscoelastic history."""
+    k, n, scale, integral = _bead_surface(problem, bead, symmetric)
+    vol = ngs.BoundaryFromVolumeCF
+    Pn = vol(problem.total_first_piola()) * n
+    phi = vol(problem.phi_cf)
+    f_sk_integral = -integral((1 - phi) * Pn[k])
+    f_pore, _ = _pore_force(problem, bead, k, n, scale, integral)
+    return dict(force_traction=-integral(Pn[k]), force_skeleton_integral=f_sk_integral,
                 force_integral=f_sk_integral + f_pore)
 
 

@@ -18,7 +18,7 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
              compile: str | None = None, mesh: ngs.Mesh | None = None, vtk_dir: str | None = None,
              linear_solver: str | None = None, callback=None, problem: Problem | None = None,
              jacobian_reuse: bool | None = None, threads: int | None = None,
-             keep_on_interrupt: bool = False) -> Result:
+             keep_on_interrupt: bool = False, diagnostics: bool = False) -> Result:
     """Run ``scene`` (its ``experiment`` field, or a user ``experiment``) and return a :class:`Result`.
 
     progress : show a tqdm bar over time steps.
@@ -29,6 +29,10 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
     callback : ``callback(problem, t)`` after every converged step (sampling fields, custom output).
     problem : reuse a built :class:`Problem` (same :func:`~ngcyto.problem.structure_key`); its mesh,
         forms and compiled code are kept and only the runtime fields (τ's, steps, Newton) change.
+    diagnostics : also record the experiment's comparison-only observables (:meth:`Experiment.diagnose`: for the
+        bead pull the boundary-integral forces ``force_integral``, ``force_skeleton_integral``, ``force_traction``
+        and the mean bead pressures the regime signatures use); they cost a stress projection per step and never
+        steer the step size.
     keep_on_interrupt : on Ctrl-C (``KeyboardInterrupt``) return the steps finished so far, with
         ``result.interrupted`` true, instead of raising (``ngcyto run`` does; a sweep worker must not).
     threads : NGSolve threads for this run (``TaskManager``; parallel assembly and residuals); ``None``
@@ -59,13 +63,15 @@ def simulate(scene: Scene | None = None, *, experiment: Experiment | None = None
         ngs.SetNumThreads(threads)
     try:
         with threadpool_limits(1):  # every BLAS pool (OpenBLAS, MKL) and an OpenMP runtime if one is loaded
-            return _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, keep_on_interrupt)
+            return _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, keep_on_interrupt,
+                             diagnostics)
     finally:
         if threads is not None:
             ngs.SetNumThreads(saved)
 
 
-def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, keep_on_interrupt) -> Result:
+def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, keep_on_interrupt,
+              diagnostics=False) -> Result:
     experiment = experiment or EXPERIMENTS[scene.experiment]
     wall0 = _time.perf_counter()
     if problem is not None:
@@ -77,7 +83,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
         from .stepping import AdaptiveSteps
 
         t_load = scene.loading_time
-        stepper = AdaptiveSteps(scene, t_load, scene.total_time)
+        stepper = AdaptiveSteps(scene, t_load, scene.total_time, experiment.controlled)
         total_time = scene.total_time
     else:
         grid, n_load = experiment.time_grid(scene)
@@ -94,12 +100,18 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
             obs["newton_iterations"] = its
             return obs
 
+        def diagnose(obs: dict[str, float], t: float) -> dict[str, float]:
+            # after the step is accepted: a diagnostic never steers the step size, and a rejected step costs none
+            if diagnostics:
+                obs.update(experiment.diagnose(problem, scene, t))
+            return obs
+
         def record(obs: dict[str, float]) -> None:
             for k, v in obs.items():
                 rec.setdefault(k, []).append(v)
 
         obs0 = observe(0.0, 0)
-        record(obs0)
+        record(diagnose(dict(obs0), 0.0))
         if adaptive:
             stepper.start(0.0, obs0)
         fields_out = FieldSeries(problem, vtk_dir) if vtk_dir is not None and scene.output_times else None
@@ -125,7 +137,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
                 if adaptive and not stepper.judge(t0, t1, obs):
                     problem.rollback(cp)
                     continue
-                record(obs)
+                record(diagnose(obs, float(t1)))
                 times.append(float(t1))
                 jmin = min(jmin, problem.min_jacobian())
                 if callback is not None:

@@ -12,8 +12,10 @@ same order and the same third derivative — so
 
     err = max_k |s_k(t_{n+1}) − P₂[s_k](t_{n+1})| / S,
 
-with S the largest |s| of any observable so far (the bead forces F, F_sk, F_pore, the reactions
-— every scalar the experiment observes), is a cheap embedded estimate: no extra solves.  With two
+with S the largest |s| of any judged observable so far, is a cheap embedded estimate: no extra solves.  The judged
+observables are the experiment's ``controlled`` ones — the bead force F (what the scene reports, and E_A's) for the
+bead pull, the settlement for confined compression, every scalar of a user experiment that declares none —
+never the comparison-only diagnostics, so that cost and result do not depend on what a run chooses to report.  With two
 points the linear extrapolant is used (order 2, a conservative indicator).  A step is rejected
 (state rolled back, history included) when err > 1.5 tol and retried with
 Δt · max(0.2, 0.9 (tol/err)^(1/3)); an accepted step sets the next to Δt · clip(0.9 (tol/err)^(1/3),
@@ -47,7 +49,8 @@ class StepSizeError(RuntimeError):
 class AdaptiveSteps:
     """Step-size controller; ``propose`` → run the step → ``judge`` (accept or reject)."""
 
-    def __init__(self, scene: Scene, t_load: float, t_end: float):
+    def __init__(self, scene: Scene, t_load: float, t_end: float, controlled: tuple[str, ...] | None = None):
+        self.controlled = controlled  # the observables judged (None: all but IGNORED)
         self.tol = scene.dt_tolerance
         self.t_load, self.t_end = t_load, t_end
         self.dt = scene.initial_adaptive_step
@@ -66,8 +69,9 @@ class AdaptiveSteps:
     def start(self, t: float, obs: dict[str, float]) -> None:
         self.points = [(t, self._signals(obs))]
 
-    @staticmethod
-    def _signals(obs: dict[str, float]) -> np.ndarray:
+    def _signals(self, obs: dict[str, float]) -> np.ndarray:
+        if self.controlled is not None:
+            return np.array([obs[k] for k in self.controlled], float)
         return np.array([v for k, v in sorted(obs.items()) if k not in IGNORED], float)
 
     def propose(self, t: float) -> float:

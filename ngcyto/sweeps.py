@@ -318,7 +318,8 @@ def run_point(scene_data: dict, directory: str, threads: int = 1, compile: str =
     t0 = time.perf_counter()
     try:
         problem = cached_problem(scene, compile)
-        result = simulate(scene, problem=problem)  # simulate takes the built problem's compile mode
+        # diagnostics: the regime signature of every point needs the bead pressures (analysis.classify)
+        result = simulate(scene, problem=problem, diagnostics=True)  # takes the built problem's compile mode
         record = point_record(result, scene)
         record["wall_time"] = time.perf_counter() - t0
         record["key"] = key

@@ -71,7 +71,7 @@ for regime in REGIMES:
     out = dict(regime=regime)
     for name, extra in (("planar", {}), ("planar-isotropic", ISO), ("axisymmetric", AXI)):
         t0 = time.perf_counter()
-        r = simulate(Scene(**common, **extra), compile="fast")
+        r = simulate(Scene(**common, **extra), compile="fast", diagnostics=True)  # classify needs the pressures
         out[f"E_A_{name}"] = r.apparent_modulus
         out[f"label_{name}"] = classify(r)[0]
         out[f"wall_{name}"] = time.perf_counter() - t0

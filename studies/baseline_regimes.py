@@ -75,7 +75,7 @@ for arrangement in ARRANGEMENTS:
     for regime in REGIME_LIST:
         scene = baseline(regime, arrangement)
         snaps = FieldSnapshots((0.1, 0.2))
-        r = simulate(scene, compile="fast", callback=snaps)
+        r = simulate(scene, compile="fast", callback=snaps, diagnostics=True)  # pressures, force_integral
         label, sig = classify(r)
         row = dict(regime=regime, arrangement=arrangement, label=label, ndof=r.stats["ndof"],
                    nsteps=r.stats["nsteps"], wall_time=r.stats["wall_time"], **sig)
@@ -83,7 +83,8 @@ for arrangement in ARRANGEMENTS:
         row["E_A_integral"] = e_a(r, "force_integral")
         if arrangement == "maxwell" and not QUICK:
             loading = scene.replace(hold_time=0.0, hold_dt_growth=1.0, output_times=())
-            r_h = simulate(loading.replace(h_bead=scene.h_bead / 2, h_far=scene.h_far / 2), compile="fast")
+            r_h = simulate(loading.replace(h_bead=scene.h_bead / 2, h_far=scene.h_far / 2), compile="fast",
+                           diagnostics=True)
             r_t = simulate(loading.replace(dt=dt_of(scene) / 2), compile="fast")
             row["E_A_change_h2"] = (r_h.apparent_modulus - r.apparent_modulus) / r.apparent_modulus
             row["E_A_change_dt2"] = (r_t.apparent_modulus - r.apparent_modulus) / r.apparent_modulus

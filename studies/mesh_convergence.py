@@ -59,7 +59,7 @@ for regime in REGIMES:
         for h_bead, h_far in MESHES:
             t0 = time.perf_counter()
             r = simulate(Scene(tau_ve=tv, tau_pe=tp, h_bead=h_bead, h_far=h_far, layer_refinement=layer, **base),
-                         compile="fast")
+                         compile="fast", diagnostics=True)  # force_integral
             row = dict(regime=regime, layer_refinement=layer, h_bead=h_bead, h_far=h_far, ndof=r.stats["ndof"],
                        wall_s=time.perf_counter() - t0)
             for key in SERIES:

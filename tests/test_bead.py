@@ -26,8 +26,8 @@ def test_half_and_full_domain_agree():
 def test_traction_free_outer_boundary_gives_zero_force(tau_pe):
     """docs/model.md, note 11: with a traction-free outer boundary the rigid translation solves
     everything exactly, so the force on the bead is zero to solver tolerance."""
-    r = simulate(Scene(outer_boundary="traction-free", tau_pe=tau_pe, **COARSE))
-    clamped = simulate(Scene(tau_pe=tau_pe, **COARSE))
+    r = simulate(Scene(outer_boundary="traction-free", tau_pe=tau_pe, **COARSE), diagnostics=True)
+    clamped = simulate(Scene(tau_pe=tau_pe, **COARSE), diagnostics=True)
     scale = np.abs(clamped.force_reaction).max()
     for key in ("force", "force_reaction", "force_traction"):
         assert np.abs(getattr(r, key)).max() < 1e-8 * max(scale, 1e-3) + 1e-12, key
@@ -39,7 +39,7 @@ def test_reaction_and_traction_agree_as_refined():
     gaps, ratios = [], []
     for h in (0.1, 0.05, 0.025):
         r = simulate(Scene(**{**LEGACY_DEFAULTS, "h_bead": h, "domain_size": 10.0, "h_far": 2.0, "hold_time": 0.0,
-                              "dt": 0.02}))  # the plain-graded mesh whose gaps were measured
+                              "dt": 0.02}), diagnostics=True)  # the plain-graded mesh whose gaps were measured
         i = r.loading_end
         gaps.append(abs(r.force_traction[i] - r.force_reaction[i]) / abs(r.force_reaction[i]))
         ratios.append(r.force[i] / r.force_reaction[i])
@@ -148,7 +148,7 @@ def test_residual_skeleton_force_converges_faster_than_boundary_integral():
     vals = {"force_skeleton": [], "force_skeleton_integral": []}
     for h in (0.2, 0.1, 0.05):
         r = simulate(Scene(tau_ve=200.0, tau_pe=1e-4, h_bead=h, domain_size=10.0, h_far=2.0,
-                           layer_refinement=0.1, hold_time=0.0, dt=0.02))
+                           layer_refinement=0.1, hold_time=0.0, dt=0.02), diagnostics=True)
         for k in vals:
             vals[k].append(getattr(r, k)[r.loading_end])
     res, bnd = (np.asarray(vals[k]) for k in ("force_skeleton", "force_skeleton_integral"))

@@ -71,7 +71,8 @@ def test_channel_mixed_darcy_flux_is_plug_flow_to_the_walls(disc):
     linear pressure lie in the spaces, so they are reproduced to round-off up to the walls — where a no-slip
     condition left in place would pin w to 0.  P1 without Eq. 37's term (α_s = 0): it is not consistent for a
     linear pressure (measured with α_s = 0.2: p_pore off by 1.3e-5 G, w by 1.2e-4 G)."""
-    pb, mesh = channel(None, disc, h=0.1, tau_pe=2.0, darcy_flux="mixed", alpha_s=0.0)
+    pb, mesh = channel(None, disc, h=0.1, tau_pe=2.0, darcy_flux="mixed",
+                       **(dict(alpha_s=0.0) if disc == "p1-stabilized" else {}))  # Taylor–Hood has no Eq. 37
     assert pb.scene.has_flux_unknown and not pb.scene.has_brinkman
     ys = np.linspace(-0.5, 0.5, 11)
     wx = np.array([pb.w_cf[0](mesh(1.0, y)) for y in ys])

@@ -76,7 +76,7 @@ def test_results_of_a_physical_scene_carry_si_columns(tmp_path):
     xr = pytest.importorskip("xarray")
     scene = Scene.from_physical(bead_diameter="1 um", speed="1 um/s", stiffness="100 Pa", t_ve="1 s",
                                 k="1e-14 m^4/(N s)", **TINY)
-    r = simulate(scene)
+    r = simulate(scene, diagnostics=True)  # the bead pressures carry Pa
     r.save(tmp_path)
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert {"time [s]", "force [N]", "force_skeleton [N]", "force_pore [N]", "bead_displacement [m]",

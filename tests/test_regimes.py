@@ -13,7 +13,7 @@ def run(regime):
     s = Scene.from_toml(resources.files("ngcyto") / "scenes" / f"regime-{regime}.toml").replace(**COARSE)
     if regime == "I":
         s = s.replace(dt=2e-3, hold_time=0.2)  # relaxes at once; Δt = 2 τ_ve with the exact-linear weight
-    return classify(simulate(s, compile="fast"))
+    return classify(simulate(s, compile="fast", diagnostics=True))
 
 
 @pytest.fixture(scope="module")

@@ -219,3 +219,36 @@ def test_paper_setting_is_one_preset():
     imp = Scene.preset("paper", tau_pe=math.inf)
     assert (imp.formulation, imp.discretization) == ("reduced", "p1-stabilized")
     assert Scene.from_dict({"quality": "paper", "tau_ve": 2.0}).tau_ve == 2.0
+
+
+# ---------------------------------------------------------------------------- no silent acceptance (issue 35 item 5)
+@pytest.mark.parametrize("fields, message", [
+    (dict(hold_dt_growth=1.3), r"hold_dt_growth=1\.3: grades a fixed step .* adaptive"),
+    (dict(alpha_s=0.1), r"alpha_s=0\.1: .* Taylor–Hood is stable without it"),
+    (dict(stabilization_modulus="eq38", network="axes"), r"stabilization_modulus='eq38': is the modulus of Eq\. 37"),
+    (dict(geometry="axisymmetric", symmetric=False), r"symmetric=False: .* meridian half-plane"),
+    (dict(network_quadrature=15), r"network_quadrature=15: .* coordinate-axis network"),
+])
+def test_an_option_other_choices_make_meaningless_is_refused(fields, message):
+    with pytest.raises(ValueError, match=message):
+        Scene(**fields)
+
+
+def test_the_same_options_are_accepted_where_they_mean_something():
+    assert Scene(hold_dt_growth=1.3, dt=0.01).hold_dt_growth == 1.3
+    assert Scene(alpha_s=0.1, discretization="p1-stabilized").alpha_s == 0.1
+    assert Scene(symmetric=False).symmetric is False
+    assert Scene(network="isotropic", network_quadrature=15).network_quadrature == 15
+    # at their defaults they are carried by every scene, meaningful or not
+    assert Scene(geometry="axisymmetric").symmetric is True and Scene().alpha_s == 0.2
+
+
+def test_far_size_follows_a_small_container():
+    """h_far follows domain_size when only the latter is given (it failed on h_far, a field the user never set);
+    presets too; an explicit h_far is checked as given."""
+    assert Scene(domain_size=10.0).h_far == 2.5
+    assert Scene(domain_size=100.0).h_far == 10.0
+    assert Scene.preset("standard", domain_size=20.0).h_far == 5.0
+    assert Scene.preset("standard", tau_pe=math.inf, domain_size=100.0).h_far == 5.0  # the reduced preset's own
+    with pytest.raises(ValueError, match=r"h_far=5\.0: allowed range \(0, domain_size/4 = 2\.5\]"):
+        Scene(domain_size=10.0, h_far=5.0)
