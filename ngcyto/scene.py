@@ -22,7 +22,8 @@ from pathlib import Path
 from typing import Any
 
 from .settings import (EXPERIMENTS, FIELDS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings, Numerics,
-                       Protocol, Scales, Solver, TimeStepping, field_names, meta)
+                       Protocol, Scales, Solver, TimeStepping, far_size_following_domain, field_names,
+                       meaningless_options, meta)
 
 __all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "AXISYMMETRIC_QUALITY_PRESETS", "PAPER_SETTING", "LEGACY_DEFAULTS", "EXPERIMENTS", "FORMULATIONS",
            "load_scene", "builtin_scenes", "structure_key", "Material", "Flow", "Protocol", "MeshSettings",
@@ -102,20 +103,6 @@ REMOVED_FIELDS: dict[str, tuple[Any, str]] = {
 }
 
 
-def _far_size_following_domain(mesh_fields: dict[str, Any]) -> dict[str, Any]:
-    """The flat fields with ``h_far`` following ``domain_size`` when only the latter is given: the far-field
-    element size is at most a quarter of the container (a default that depends on another field follows it, rather
-    than failing on a field the user never set; an ``h_far`` given explicitly is checked as given)."""
-    if "domain_size" not in mesh_fields or "h_far" in mesh_fields:
-        return mesh_fields
-    size = mesh_fields["domain_size"]
-    default = MeshSettings.__dataclass_fields__["h_far"].default
-    if isinstance(size, (int, float)) and not isinstance(size, bool) and math.isfinite(size) and size > 0 \
-            and default > size / 4:
-        return {**mesh_fields, "h_far": size / 4}
-    return mesh_fields
-
-
 def _did_you_mean(name: str, known) -> str:
     close = difflib.get_close_matches(name, list(known), n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""
@@ -155,7 +142,7 @@ class Scene:
                 raise ValueError(f"unknown scene field {name!r}{_did_you_mean(name, FIELDS)}; known fields: "
                                  f"{sorted(FIELDS)}")
         if given["mesh"] is None:
-            flat = _far_size_following_domain(flat)
+            flat = far_size_following_domain(flat)
         for group, cls in GROUPS.items():
             mine = {k: v for k, v in flat.items() if FIELDS[k][0] == group}
             value = given[group]
@@ -231,7 +218,8 @@ class Scene:
         if self.geometry == "axisymmetric" and self.geometry_factor != 1.0:
             raise ValueError(f"geometry_factor={self.geometry_factor!r}: an axisymmetric scene's force is the "
                              "bead's total force (a 3D force); only 1 is allowed")
-        self._refuse_meaningless()
+        for name, why in meaningless_options(self):  # issue 35 item 5: refused, not silently ignored
+            raise ValueError(f"{name}={getattr(self, name)!r}: {why} (its default is {FIELDS[name][1].default!r})")
         if self.h_bead > self.h_far:
             raise ValueError(f"h_bead={self.h_bead!r}: must not exceed h_far={self.h_far!r}")
         if self.h_far > self.domain_size / 4:
@@ -241,34 +229,6 @@ class Scene:
                 "theta_ve=0.0: allowed range (0, 1000] with viscoelastic_arrangement='maxwell' "
                 "(the Maxwell branch is the only skeletal stiffness); use 'sls' for a purely hyperelastic skeleton"
             )
-
-    def _refuse_meaningless(self) -> None:
-        """An option that the scene's other choices make meaningless is refused when set away from its default (it
-        would otherwise enter the scene's identity, so a sweep would recompute points it cannot change; issue 35
-        item 5).  At its default it is left alone: every scene carries every field."""
-        def given(name: str) -> bool:
-            return getattr(self, name) != FIELDS[name][1].default
-
-        rules = [
-            ("hold_dt_growth", self.dt == "adaptive",
-             "grades a fixed step through the hold; adaptive steps (dt='adaptive') size themselves — give a fixed dt "
-             "or leave it at 1"),
-            ("alpha_s", self.discretization == "taylor-hood",
-             "weights Eq. 37's stabilization of equal-order P1 elements; Taylor–Hood is stable without it — use "
-             "discretization='p1-stabilized' or leave it"),
-            ("stabilization_modulus", self.discretization == "taylor-hood",
-             "is the modulus of Eq. 37's P1 stabilization; Taylor–Hood has none — use discretization='p1-stabilized' "
-             "or leave it"),
-            ("symmetric", self.geometry == "axisymmetric",
-             "halves the planar disc by its symmetry line; an axisymmetric scene is a meridian half-plane already"),
-            ("network_quadrature", self.resolved_network == "axes",
-             "is the isotropic network's direction quadrature; the coordinate-axis network has three fixed families "
-             "— use network='isotropic' or leave it"),
-        ]
-        for name, meaningless, why in rules:
-            if meaningless and given(name):
-                raise ValueError(f"{name}={getattr(self, name)!r}: {why} (its default is "
-                                 f"{FIELDS[name][1].default!r})")
 
     # ------------------------------------------------------------------ derived
     @property

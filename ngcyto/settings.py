@@ -410,3 +410,43 @@ def field_names(*, runtime: bool | None = None, execution: bool | None = None,
 
 def default(name: str) -> Any:
     return FIELDS[name][1].default
+
+
+# ---------------------------------------------------------------------------- rules across groups (issue 35 item 5)
+def meaningless_options(scene) -> list[tuple[str, str]]:
+    """(field, why) of each option that ``scene``'s other choices make meaningless and that is set away from its
+    default: :class:`~ngcyto.scene.Scene` refuses them (left in, they would enter the scene's identity, so a sweep
+    would recompute points they cannot change).  At its default an option is left alone: every scene carries every
+    field."""
+    rules = [
+        ("hold_dt_growth", scene.dt == "adaptive",
+         "grades a fixed step through the hold; adaptive steps (dt='adaptive') size themselves — give a fixed dt "
+         "or leave it at 1"),
+        ("alpha_s", scene.discretization == "taylor-hood",
+         "weights Eq. 37's stabilization of equal-order P1 elements; Taylor–Hood is stable without it — use "
+         "discretization='p1-stabilized' or leave it"),
+        ("stabilization_modulus", scene.discretization == "taylor-hood",
+         "is the modulus of Eq. 37's P1 stabilization; Taylor–Hood has none — use discretization='p1-stabilized' "
+         "or leave it"),
+        ("symmetric", scene.geometry == "axisymmetric",
+         "halves the planar disc by its symmetry line; an axisymmetric scene is a meridian half-plane already"),
+        ("network_quadrature", scene.resolved_network == "axes",
+         "is the isotropic network's direction quadrature; the coordinate-axis network has three fixed families "
+         "— use network='isotropic' or leave it"),
+    ]
+    return [(name, why) for name, meaningless, why in rules
+            if meaningless and getattr(scene, name) != FIELDS[name][1].default]
+
+
+def far_size_following_domain(flat: dict[str, Any]) -> dict[str, Any]:
+    """The flat scene fields with ``h_far`` following ``domain_size`` when only the latter is given: the far-field
+    element size is at most a quarter of the container (a default that depends on another field follows it,
+    rather than failing on a field the user never set; an ``h_far`` given explicitly is checked as given)."""
+    if "domain_size" not in flat or "h_far" in flat:
+        return flat
+    size = flat["domain_size"]
+    default = FIELDS["h_far"][1].default
+    if isinstance(size, (int, float)) and not isinstance(size, bool) and math.isfinite(size) and size > 0 \
+            and default > size / 4:
+        return {**flat, "h_far": size / 4}
+    return flat

@@ -169,7 +169,7 @@ def test_a_dense_recording_from_t0_fits_with_the_truth_inside(truth_curve):
     """The recording the README describes: from t = 0 (no baseline), 1 kHz, 2 % noise — it failed before
     ("the fitted stiffness is not positive").  Now every truth is inside its interval and the model is adequate."""
     t, F = lab(truth_curve, rate=1000.0, seed=11)
-    res = fit(recording(t, F))
+    res = fit(recording(t, F), confidence=SINGLE_DRAW)
     print(res.table())
     assert res.model_adequate, res.adequacy
     assert not any("sign flipped" in w for w in res.warnings)
@@ -178,19 +178,23 @@ def test_a_dense_recording_from_t0_fits_with_the_truth_inside(truth_curve):
     assert res.regime_probability  # assessed for an adequate model
 
 
+#: single-draw recovery checks use the 99.9 % intervals: a 95 % interval misses in one draw in twenty (about one in
+#: seven for three parameters), which a test of one draw must not call a failure; the 95 % coverage is measured over
+#: 40 draws by studies/bench_fit_lab.py (docs/user-guide.md, "Model adequacy")
+SINGLE_DRAW = 0.999
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("kw", [dict(rate=200.0, noise=0.0, seed=0), dict(rate=1000.0, lead=0.2, seed=5),
+@pytest.mark.parametrize("kw", [dict(rate=200.0, noise=0.01, seed=0), dict(rate=1000.0, lead=0.2, seed=5),
                                 dict(rate=1000.0, lead=0.5, seed=6, auto=True)])
 def test_lab_recordings_fit_with_the_truth_inside(truth_curve, kw):
-    """Without noise at 200 Hz, with a 0.2 s baseline, and with the ramp at 0.5 s found by ramp_start='auto'."""
+    """At 200 Hz with 1 % noise, with a 0.2 s baseline, and with the ramp at 0.5 s found by ramp_start='auto'."""
     kw = dict(kw)
     auto = kw.pop("auto", False)
     t, F = lab(truth_curve, **kw)
-    if kw.get("noise") == 0.0:  # a noise-free curve has no noise level: add a floor far below the signal
-        F = F + np.random.default_rng(9).normal(0, 1e-4 * F.max(), t.size)
     lead = kw.get("lead", 0.0)
-    res = fit(recording(t, F, 0.0 if auto else lead), ramp_start="auto" if auto else 0.0) if auto else \
-        fit(recording(t, F, lead))
+    res = fit(recording(t, F), ramp_start="auto", confidence=SINGLE_DRAW) if auto else \
+        fit(recording(t, F, lead), confidence=SINGLE_DRAW)
     print(res.table())
     if auto:
         assert any("detected from the force" in w for w in res.warnings)
@@ -315,7 +319,29 @@ def test_a_planar_recording_from_t0_fits_with_the_truth_inside():
     base = default_surrogate("planar").base
     r = simulate(base.replace(h_bead=0.025, hold_time=2.0, output_times=(), **TRUTH), compile="fast")
     t, F = lab((np.asarray(r.time), np.asarray(r.force)), rate=1000.0, seed=13)
-    res = fit(recording(t, F), geometry="planar")
+    res = fit(recording(t, F), geometry="planar", confidence=SINGLE_DRAW)
     print(res.table())
     assert res.model_adequate, res.adequacy
     assert covers(res, "tau_ve", 1.0) and covers(res, "tau_pe", 1.0) and covers(res, "scale", force_scale(D, C))
+
+
+def test_the_same_recording_in_other_units_reads_the_same(truth_curve, tmp_path):
+    """s/pN, ms/N and (with a displacement column) nm and µm: the same SI recording, the same detected ramp."""
+    t, F = lab(truth_curve, rate=500.0, seed=4)
+    x = np.clip(t, 0, 0.1) * 1e-6  # the bead path (m): the ramp at 1 µm/s for 0.1 s, then the hold
+    files = {"s-pN": ("time [s],force [pN]", np.column_stack([t, F * 1e12])),
+             "ms-N": ("time [ms],force [N]", np.column_stack([t * 1e3, F])),
+             "nm": ("time [s],force [pN],displacement [nm]", np.column_stack([t, F * 1e12, x * 1e9])),
+             "um": ("time [s],force [pN],displacement [um]", np.column_stack([t, F * 1e12, x * 1e6]))}
+    recs = {}
+    for name, (header, data) in files.items():
+        p = tmp_path / f"{name}.csv"
+        np.savetxt(p, data, delimiter=",", header=header, comments="", fmt="%.12g")
+        kw = dict(speed="1 um/s", distance="100 nm") if "displacement" not in header else {}
+        recs[name] = read_recording(p, diameter="1 um", **kw)
+    for name, rec in recs.items():
+        np.testing.assert_allclose(rec.time, t, rtol=1e-10, atol=1e-15)
+        np.testing.assert_allclose(rec.force, F, rtol=1e-10, atol=1e-25)
+        assert rec.speed == pytest.approx(V, rel=1e-6) and rec.distance == pytest.approx(0.1 * D, rel=1e-6), name
+        assert abs(rec.ramp_start) < 2e-3, name
+        assert protocol_mismatch(rec, detect_ramp(rec.time, rec.force)) is None, name

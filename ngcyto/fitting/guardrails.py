@@ -86,8 +86,15 @@ def detect_ramp(time: np.ndarray, force: np.ndarray) -> RampDetection:
         i10 = int(np.argmax(up >= 0.1))
         i30 = int(np.argmax(up >= 0.3))
         t10, t30 = float(t[i10]), float(t[i30])
-        # the line through the 10 % and 30 % crossings, back to the starting level
-        onset = max(float(t[0]), t10 - 0.5 * (t30 - t10)) if i30 > i10 else max(float(t[0]), t10 - spacing)
+        if i30 - i10 >= 3:
+            # a least-squares line through the raw samples of the early rise (10–30 % of the peak), back to the
+            # starting level: every sample of the rise counts, not two noisy crossings
+            seg = slice(i10, i30 + 1)
+            slope, icpt = np.polyfit(t[seg], sign * (f[seg] - level), 1)
+            onset = -icpt / slope if slope > 0 else t10
+        else:  # a rise within a few samples: the sample before the 10 % crossing
+            onset = t10 - spacing if i30 > i10 else t10 - spacing
+        onset = max(float(t[0]), min(float(onset), t10))
         # baseline samples end well before the onset (a margin of a twentieth of the rise time and two samples)
         before = f[t < onset - max(2 * spacing, 0.05 * (float(t[i_peak]) - onset))]
         baseline = float(np.median(before)) if before.size >= 5 else None
