@@ -188,11 +188,6 @@ def axisymmetric_bead_domain(
     return mesh
 
 
-def bead_perimeter(symmetric: bool) -> float:
-    """Length of the meshed part of the bead surface (pi a, or half of it)."""
-    return math.pi * BEAD_DIAMETER / (2 if symmetric else 1)
-
-
 #: confined-compression column: base (fixed, impermeable), sides (rollers, impermeable), top (loaded, drained)
 BASE = "base"
 SIDE = "side"

@@ -8,10 +8,6 @@ from __future__ import annotations
 import ngsolve as ngs
 
 
-def dimension(F: ngs.CoefficientFunction) -> int:
-    return F.dims[0]
-
-
 def identity(d: int) -> ngs.CoefficientFunction:
     return ngs.Id(d)
 
@@ -31,23 +27,16 @@ def jacobian(F: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
     return ngs.Det(F)
 
 
-def isochoric_cauchy_green(C: ngs.CoefficientFunction, split: str = "j-2/d") -> ngs.CoefficientFunction:
-    """Modified right Cauchy–Green tensor C̄ used by the network energy (Eq. 15).
-
-    ``split="j-2/d"`` is the isochoric part C̄ = J^(-2/d) C, det C̄ = 1: with it the
-    pre-stretched reference state is stress-free (docs/model.md, note 2).  ``split="j-2"``
-    is the paper's text read literally, C̄ = J^(-2) C, which is *not* isochoric in
-    2D and leaves an isotropic residual stress in the reference state.
-    """
+def isochoric_cauchy_green(C: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
+    """Modified right Cauchy–Green tensor C̄ = J^(-2/d) C used by the network energy (Eq. 15), det C̄ = 1: with it
+    the pre-stretched reference state is stress-free (docs/model.md, note 2; the paper's text read literally,
+    C̄ = J^(-2) C, is not isochoric in 2D and leaves an isotropic residual stress — removed in 0.2, shown by
+    tests/test_materials.py)."""
     d = C.dims[0]
     detC = ngs.Det(C)  # = J^2
-    if split == "j-2/d":
-        # 1/sqrt rather than a power in 2D: the same number, and the linearization evaluates this
-        # with second-order dual numbers at every quadrature point, where pow (exp/log) is dear
-        return (1.0 / ngs.sqrt(detC) if d == 2 else detC ** (-1.0 / d)) * C
-    if split == "j-2":
-        return (1.0 / detC) * C
-    raise ValueError(f"isochoric_split={split!r}; allowed: 'j-2/d', 'j-2'")
+    # 1/sqrt rather than a power in 2D: the same number, and the linearization evaluates this
+    # with second-order dual numbers at every quadrature point, where pow (exp/log) is dear
+    return (1.0 / ngs.sqrt(detC) if d == 2 else detC ** (-1.0 / d)) * C
 
 
 def porosity(J: ngs.CoefficientFunction, phi0: float) -> ngs.CoefficientFunction:

@@ -32,7 +32,7 @@ def _family_stretch(Cbar: ngs.CoefficientFunction, a0: tuple[float, ...],
     return ngs.sqrt(i4)
 
 
-def network_energy(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d") -> ngs.CoefficientFunction:
+def network_energy(C: ngs.CoefficientFunction, alpha: float) -> ngs.CoefficientFunction:
     """Köry-type filament network energy Ψ_hyp(C̄) of Eq. 16 (units of c).
 
     Ψ_hyp = ½ Σ_families (sqrt(a0·C̄ a0) − 1/α)², minus its reference value
@@ -40,7 +40,7 @@ def network_energy(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d
     the filaments; the families are the coordinate axes.
     """
     d = C.dims[0]
-    Cbar = isochoric_cauchy_green(C, split)
+    Cbar = isochoric_cauchy_green(C)
     psi = 0
     for a0 in filament_directions(d):
         psi = psi + 0.5 * (_family_stretch(Cbar, a0) - 1.0 / alpha) ** 2
@@ -111,10 +111,6 @@ def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: i
     return psi - 0.5 * sum(weights) * (1 - 1.0 / alpha) ** 2
 
 
-#: the scene's choice of network (``Scene.network``)
-NETWORKS = ("axes", "isotropic")
-
-
 def scene_network_energy(C: ngs.CoefficientFunction, scene) -> ngs.CoefficientFunction:
     """Ψ_hyp of the scene's network: the paper's coordinate-axis families (:func:`network_energy`) or the
     isotropic network (:func:`isotropic_network_energy` with ``scene.network_quadrature``)."""
@@ -143,13 +139,13 @@ def pore_fluid_pressure(J: ngs.CoefficientFunction, h_over_r: float) -> ngs.Coef
     return pore_fluid_energy(Jv, h_over_r).Diff(Jv)
 
 
-def network_shear_modulus(C: ngs.CoefficientFunction, alpha: float, split: str = "j-2/d") -> ngs.CoefficientFunction:
+def network_shear_modulus(C: ngs.CoefficientFunction, alpha: float) -> ngs.CoefficientFunction:
     """μ_e = ∂Ψ_hyp/∂Ī_4f + ∂Ψ_hyp/∂Ī_4s (Eq. 38), used by the P1 stabilization.
 
     Equals (1 − 1/α) in the reference state, i.e. zero at α = 1 (docs/model.md, note 5).
     """
     d = C.dims[0]
-    Cbar = isochoric_cauchy_green(C, split)
+    Cbar = isochoric_cauchy_green(C)
     mu = 0
     for a0 in filament_directions(d):
         # Ψ = ½(√I4 − 1/α)²  ⇒  ∂Ψ/∂I4 = ½ (1 − 1/(α √I4))

@@ -211,9 +211,6 @@ class Recording:
         """Duration of the hold in units of a/V (the scene's ``hold_time``)."""
         return float(self.nondimensional_time[-1]) - self.nondimensional_displacement
 
-    def force_in(self, unit: str) -> np.ndarray:
-        return units().Quantity(self.force, "N").to(unit).magnitude
-
     def describe(self) -> str:
         ureg = units()
         a = ureg.Quantity(self.diameter, "m").to_compact()

@@ -21,7 +21,8 @@ from typing import Any, Callable
 
 from .loading import check_trace
 
-# choices shared with the modules that act on them (they import these; this module imports nothing of ngcyto)
+# choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
+# trace check of ngcyto.loading, which imports nothing of ngcyto)
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")

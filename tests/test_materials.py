@@ -30,9 +30,19 @@ def test_energies_vanish_in_reference_state(point_mesh):
     assert abs(evaluate(pore_fluid_pressure(ngs.CF(1.0), 0.077), point_mesh)) < 1e-14
 
 
+def literal_network_energy(C, alpha=ALPHA):
+    """Eq. 16 with the paper's text read literally, C̄ = J^(-2) C (removed from the library in 0.2; written here to
+    show docs/model.md note 2)."""
+    Cb = (1.0 / ngs.Det(C)) * C
+    return 0.5 * ((ngs.sqrt(Cb[0, 0]) - 1 / alpha) ** 2 + (ngs.sqrt(Cb[1, 1]) - 1 / alpha) ** 2) - (1 - 1 / alpha) ** 2
+
+
+ENERGIES = {"j-2/d": lambda C: network_energy(C, ALPHA), "j-2": literal_network_energy}
+
+
 @pytest.mark.parametrize("split,stress_free", [("j-2/d", True), ("j-2", False)])
 def test_reference_state_stress(point_mesh, split, stress_free):
-    S = evaluate(second_piola_kirchhoff(lambda C: network_energy(C, ALPHA, split), ngs.Id(2) + 0 * ngs.x), point_mesh)
+    S = evaluate(second_piola_kirchhoff(ENERGIES[split], ngs.Id(2) + 0 * ngs.x), point_mesh)
     if stress_free:
         assert np.abs(S).max() < 1e-14
     else:  # literal J^-2: isotropic residual stress -2(1-1/α)·... (docs/model.md, note 2)
@@ -74,10 +84,10 @@ def test_frame_indifference(point_mesh):
     F = np.array([[1.1, 0.05], [-0.03, 0.95]])
     for angle in (0.3, 1.2, 2.9):
         Q = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
-        for split in ("j-2/d", "j-2"):
-            a = evaluate(network_energy(matrix(F.T @ F), ALPHA, split), point_mesh)
+        for energy in ENERGIES.values():
+            a = evaluate(energy(matrix(F.T @ F)), point_mesh)
             QF = Q @ F
-            b = evaluate(network_energy(matrix(QF.T @ QF), ALPHA, split), point_mesh)
+            b = evaluate(energy(matrix(QF.T @ QF)), point_mesh)
             assert abs(a - b) < 1e-13
     # the network is anisotropic: rotating the *material* (F Q) changes Ψ
     FQ = F @ Q
@@ -105,4 +115,4 @@ def test_shear_modulus_eq38(point_mesh):
 
 def test_isochoric_split_has_unit_determinant(point_mesh):
     C = matrix([[1.3, 0.1], [0.1, 0.8]])
-    assert abs(evaluate(ngs.Det(isochoric_cauchy_green(C, "j-2/d")), point_mesh) - 1) < 1e-13
+    assert abs(evaluate(ngs.Det(isochoric_cauchy_green(C)), point_mesh) - 1) < 1e-13
