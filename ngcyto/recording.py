@@ -407,18 +407,32 @@ def ramp_from_displacement(t: np.ndarray, x: np.ndarray) -> tuple[float, float, 
     """(speed, distance, ramp start) of a ramp-and-hold displacement record; raises if it is not one.
 
     The hold level is the median of the last quarter; the ramp is where x rises from 5 % to 95 % of
-    it, and a straight line through that part gives the speed and the start.
+    it, and a straight line through that part gives the speed and the start.  The starting level is the first
+    samples', then the median of the samples before the start the line gives (five or more): a record that starts
+    with the ramp has no baseline, and none is taken from the ramp (issue 39: the first 5 % of the samples were).
     """
-    x = np.asarray(x, float) - float(np.median(x[: max(2, x.size // 20)]))
-    D = float(np.median(x[-max(2, x.size // 4):]))
-    if not D > 0:
-        raise ValueError("the displacement column does not increase: expected a ramp to a hold at positive displacement")
-    ramp = (x > 0.05 * D) & (x < 0.95 * D)
-    if ramp.sum() < 2:
-        raise ValueError("the displacement column has fewer than 2 samples on its ramp (5–95 % of the travel)")
-    slope, icpt = np.polyfit(t[ramp], x[ramp], 1)
-    if slope <= 0:
-        raise ValueError("the displacement ramp does not rise")
+    raw = np.asarray(x, float)
+    spacing = float(np.median(np.diff(t)))
+    base = float(np.median(raw[:3]))
+    for _ in range(3):
+        x = raw - base
+        D = float(np.median(x[-max(2, x.size // 4):]))
+        if not D > 0:
+            raise ValueError("the displacement column does not increase: expected a ramp to a hold at positive "
+                             "displacement")
+        ramp = (x > 0.05 * D) & (x < 0.95 * D)
+        if ramp.sum() < 2:
+            raise ValueError("the displacement column has fewer than 2 samples on its ramp (5–95 % of the travel)")
+        slope, icpt = np.polyfit(t[ramp], x[ramp], 1)
+        if slope <= 0:
+            raise ValueError("the displacement ramp does not rise")
+        before = raw[t < -icpt / slope - 2 * spacing]
+        if before.size >= 5:
+            base = float(np.median(before))
+        elif abs(slope * t[0] + icpt) > 1e-12 * D:
+            base += float(slope * t[0] + icpt)  # no baseline: the ramp starts at the first sample, on its line
+        else:
+            break
     resid = x[ramp] - (slope * t[ramp] + icpt)
     if np.abs(resid).max() > 0.1 * D:
         raise ValueError("the displacement ramp is not at constant speed (deviates > 10 % of the travel from a line); "
