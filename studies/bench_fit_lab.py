@@ -9,7 +9,10 @@ off); the coverage of the 95 % intervals of tau_ve, tau_pe and c, the model-adeq
 each fit are written to studies/out/bench_fit_lab.csv and summarized.  --nonmodel also fits the power-law,
 double-exponential and dashpot recordings of tests/test_fit_trust.py once each.
 
-Run: python studies/bench_fit_lab.py [--draws N] [--rate HZ] [--nonmodel]   (about 1 min a draw on 2 cores)
+--onset only measures the ramp onset detect_ramp reads (what --ramp-start auto uses) over 30 draws per case: the
+ramp at 0, 0.2 and 0.5 s, 1 kHz and 200 Hz (seconds; no fit).
+
+Run: python studies/bench_fit_lab.py [--draws N] [--rate HZ] [--nonmodel] [--onset]   (about 1 min a draw on 2 cores)
 """
 import csv
 import math
@@ -52,10 +55,27 @@ def nonmodel(kind: str) -> Recording:
     return Recording(time=t, force=F, diameter=D, speed=V, distance=0.1 * D, source=kind)
 
 
+def onset_errors(truth) -> None:
+    """Mean and spread of the detected onset minus the true ramp start (2 % noise, 30 seeded draws per case)."""
+    from ngcyto.fitting.guardrails import detect_ramp
+
+    for lead, rate in ((0.0, 1000.0), (0.2, 1000.0), (0.5, 1000.0), (0.2, 200.0)):
+        t = np.arange(0.0, lead + 2.1 + 1e-12, 1.0 / rate)
+        s = t - lead
+        F = np.where(s > 0, PchipInterpolator(truth.time, truth.force)(np.clip(s, 0, truth.time[-1])), 0.0)
+        e = [detect_ramp(t, F + np.random.default_rng(seed).normal(0, 0.02 * F.max(), t.size)).onset - lead
+             for seed in range(30)]
+        print(f"ramp at {lead:g} s, {rate:g} Hz: onset error mean {np.mean(e) * 1e3:+.2f} ms, sd "
+              f"{np.std(e) * 1e3:.2f} ms (ramp 100 ms)")
+
+
 def main() -> None:
     OUT.mkdir(exist_ok=True)
     truth = simulate(Scene(geometry="axisymmetric", h_bead=0.05, hold_time=2.0, output_times=(), tau_ve=1.0,
                            tau_pe=1.0), compile="fast")
+    if "--onset" in sys.argv:
+        onset_errors(truth)
+        return
     t = np.arange(0.0, 2.1 + 1e-12, 1.0 / RATE)
     F = np.where(t > 0, PchipInterpolator(truth.time, truth.force)(np.clip(t, 0, truth.time[-1])), 0.0)
     F = F * force_scale(D, C)
