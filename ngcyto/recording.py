@@ -290,14 +290,17 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
     a = length_scale(diameter=diameter, radius=radius)  # checked before the file is read
     if not path.exists():
         raise ValueError(f"recording {str(path)!r}: no such file")
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    # the kept lines with their line numbers in the file (counting from 1, comments and blank lines included)
+    numbered = [(k + 1, ln) for k, ln in enumerate(path.read_text().splitlines())
+                if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = [ln for _, ln in numbered]
     if not lines:
         raise ValueError(f"recording {str(path)!r} is empty")
     sep = _separator(lines[0])
     header = [c.strip() for c in lines[0].split(sep)]
     cols = parse_header(header)
 
-    data = _table(path, lines, sep, header)
+    data = _table(path, numbered[1:], sep, header)
     given = {"time": time_unit, "force": force_unit, "displacement": displacement_unit}
     dims = {"time": "[time]", "force": "[force]", "displacement": "[length]"}
     si = {"time": "s", "force": "N", "displacement": "m"}
@@ -324,20 +327,15 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
 _SEP_NAMES = {",": "commas", "\t": "tabs", ";": "semicolons"}
 
 
-def _table(path: Path, lines: list[str], sep: str, header: list[str]) -> np.ndarray:
-    """The numbers of a delimited file's data rows; every error names the row (the file's line, counting from 1,
-    comments and blank lines included) and the column, and a comma-separated file with decimal commas says so."""
-    raw = path.read_text().splitlines()
-    line_of = []
-    for k, ln in enumerate(raw):  # the file line of each kept line
-        if ln.strip() and not ln.lstrip().startswith("#"):
-            line_of.append(k + 1)
+def _table(path: Path, rows_text: list[tuple[int, str]], sep: str, header: list[str]) -> np.ndarray:
+    """The numbers of a delimited file's data rows (``(line number, text)`` pairs); every error names the row (the
+    file's line) and the column, and a comma-separated file with decimal commas says so."""
     rows = []
-    for i, ln in enumerate(lines[1:], start=1):
+    for line_no, ln in rows_text:
         cells = ln.split(sep)
         while len(cells) > len(header) and not cells[-1].strip():
             cells.pop()  # a trailing separator
-        where = f"recording {str(path)!r}, line {line_of[i]}"
+        where = f"recording {str(path)!r}, line {line_no}"
         if len(cells) != len(header):
             hint = ""
             if sep == "," and len(cells) > len(header) and re.search(r"\d,\d", ln):

@@ -184,12 +184,8 @@ def _judge(result: FitResult) -> None:
     first (``model_adequate``, the reasons at the head of ``warnings``) and the regime probability, which assumes the
     model, is not assessed; implausible magnitudes add a warning naming the likely unit mistake."""
     rec = result.recording
-    f = result._force_unit_factor()
-    nm = result.noise_model
-    rho = float(nm.get("rho_noise", 0.0)) if nm.get("method") == "ar1" else 0.0
-    y = rec.force * f
-    alternatives = {lf.model: (y - np.asarray(lf.prediction) * f, lf.k) for lf in result.lumped}
-    verdict = adequacy(y - np.asarray(result.model_force) * f, rho, result.n_parameters, alternatives)
+    (_, k, own), *others = result.residuals()
+    verdict = adequacy(own, result.likelihood_rho, k, {name: (res, k_alt) for name, k_alt, res in others})
     result.model_adequate, result.adequacy = bool(verdict["adequate"]), verdict
     if not verdict["adequate"]:
         result.warnings[:0] = verdict["reasons"]

@@ -93,7 +93,7 @@ def detect_ramp(time: np.ndarray, force: np.ndarray) -> RampDetection:
             slope, icpt = np.polyfit(t[seg], sign * (f[seg] - level), 1)
             onset = -icpt / slope if slope > 0 else t10
         else:  # a rise within a few samples: the sample before the 10 % crossing
-            onset = t10 - spacing if i30 > i10 else t10 - spacing
+            onset = t10 - spacing
         onset = max(float(t[0]), min(float(onset), t10))
         # baseline samples end well before the onset (a margin of a twentieth of the rise time and two samples)
         before = f[t < onset - max(2 * spacing, 0.05 * (float(t[i_peak]) - onset))]

@@ -89,6 +89,20 @@ class FitResult:
     def _force_unit_factor(self) -> float:
         return float(units().Quantity(1.0, "N").to(self.recording.force_unit).magnitude)
 
+    @property
+    def likelihood_rho(self) -> float:
+        """The AR(1) coefficient of the likelihood every model is compared on: the intervals' noise model's
+        (``noise_model["rho_noise"]``) when it is AR(1), else 0 (independent noise)."""
+        return float(self.noise_model.get("rho_noise", 0.0)) if self.noise_model.get("method") == "ar1" else 0.0
+
+    def residuals(self) -> list[tuple[str, int, np.ndarray]]:
+        """(model, fitted parameters, residuals in the recording's force unit) of the poroviscoelastic fit, then of
+        each lumped model: what :meth:`model_comparison` and the adequacy test judge."""
+        f = self._force_unit_factor()
+        y = self.recording.force * f
+        return [("poroviscoelastic", self.n_parameters, y - np.asarray(self.model_force) * f)] + \
+            [(lf.model, lf.k, y - np.asarray(lf.prediction) * f) for lf in self.lumped]
+
     def model_comparison(self) -> list[dict[str, Any]]:
         """The poroviscoelastic fit and each lumped model on one likelihood (:func:`~ngcyto.fitting.guardrails.
         information_criteria`: residuals in the recording's force unit, the noise model of the intervals — AR(1)
@@ -96,14 +110,9 @@ class FitResult:
         "delta_aic"}``, ΔAIC relative to the poroviscoelastic fit (negative: the other model is better)."""
         from .guardrails import information_criteria
 
-        f = self._force_unit_factor()
-        rho = float(self.noise_model.get("rho_noise", 0.0)) if self.noise_model.get("method") == "ar1" else 0.0
-        y = self.recording.force * f
-        rows = [("poroviscoelastic", self.n_parameters, y - np.asarray(self.model_force) * f)]
-        rows += [(lf.model, lf.k, y - np.asarray(lf.prediction) * f) for lf in self.lumped]
         out = []
-        for name, k, res in rows:
-            ic = information_criteria(res, k, rho)
+        for name, k, res in self.residuals():
+            ic = information_criteria(res, k, self.likelihood_rho)
             out.append(dict(model=name, k=int(k), rss=float(res @ res), aic=ic["aic"], bic=ic["bic"]))
         for row in out:
             row["delta_aic"] = row["aic"] - out[0]["aic"]
@@ -115,7 +124,7 @@ class FitResult:
         fu = self.recording.force_unit
         adequacy = ("model adequacy: the fitted model describes the recording within its noise model"
                     if self.model_adequate else
-                    "MODEL INADEQUATE: " + "; ".join(self.adequacy.get("reasons", [])) or "see the warnings")
+                    "MODEL INADEQUATE: " + ("; ".join(self.adequacy.get("reasons", [])) or "see the warnings"))
         lines = [adequacy, f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
                  f"model: {self.model_description} poroviscoelastic bead pull, free {', '.join(self.free)}; "
                  f"{self.simulations} direct simulations; RSS-based noise σ = "
@@ -172,7 +181,7 @@ class FitResult:
         not_assessed = "the model does not describe the data" if not self.model_adequate else "intervals=False"
         lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; {probs})"
                   if self.regime_probability else f"regime: {self.regime}  (probability not assessed: {not_assessed})"]
-        rho = self.noise_model.get("rho_noise", 0.0) if self.noise_model.get("method") == "ar1" else 0.0
+        rho = self.likelihood_rho
         lines += ["", f"model comparison (residuals in {fu}; likelihood of "
                       + (f"AR(1) noise, coefficient {rho:.2f}" if rho else "independent Gaussian noise")
                       + "; ΔAIC relative to the poroviscoelastic fit, negative = better than it):",
@@ -221,13 +230,14 @@ class FitResult:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
+        comparison = self.model_comparison()
         return dict(source=self.recording.source, free=list(self.free), estimates=self.estimates,
                     intervals=self.intervals, dimensional=self.dimensional, regime=self.regime,
                     regime_probability=self.regime_probability, boundaries=self.boundaries,
                     rss=self.rss, noise=self.noise, n=int(self.recording.time.size), k=self.n_parameters,
-                    information_criteria=self.information_criteria, model_comparison=self.model_comparison(),
+                    information_criteria={k: comparison[0][k] for k in ("aic", "bic")}, model_comparison=comparison,
                     lumped=[dict(f.to_dict(), **{k: row[k] for k in ("aic", "bic", "delta_aic")})
-                            for f, row in zip(self.lumped, self.model_comparison()[1:])],
+                            for f, row in zip(self.lumped, comparison[1:])],
                     model_adequate=self.model_adequate, adequacy=self.adequacy,
                     profiles=self.profiles, timings=self.timings, simulations=self.simulations,
                     confidence=self.confidence, geometry_factor=self.geometry_factor, warnings=self.warnings,
