@@ -9,6 +9,8 @@ constant does not change any stress.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import ngsolve as ngs
 
 from .kinematics import isochoric_cauchy_green
@@ -95,6 +97,62 @@ def filament_direction_rule(d: int, degree: int, torsion_free: bool = False) -> 
     return directions, list(3.0 * w / w.sum())
 
 
+def filament_energy(i4: ngs.CoefficientFunction, alpha: float) -> ngs.CoefficientFunction:
+    """The Köry per-filament energy of Eq. 16 as a function of the squared filament stretch I₄ = a0·C̄a0 = λ²:
+    ½(λ − 1/α)² − 1/(2α²) = ½ I₄ − √I₄/α (the constant dropped: no stress depends on it).
+
+    Written with linear terms and a unary square root only, so that it acts componentwise on a vector of
+    stretches (NGSolve's ``sqrt`` is componentwise; a vector minus a scalar is not defined): the isotropic network
+    evaluates all its directions in one expression (:func:`network_energy_of_components`)."""
+    return 0.5 * i4 - ngs.sqrt(i4) / alpha
+
+
+@dataclass(frozen=True)
+class DirectionRule:
+    """A direction-sum network as linear algebra: I₄ of every direction at once is ``matrix · c`` with ``c`` the
+    packed components of C̄ (:func:`packed_components`), and Ψ = Σ_k w_k ψ(I₄_k).
+
+    pairs : the index pairs (i, j), i ≤ j, of C̄ that the stretches read (packed as C̄ᵢᵢ, and C̄ᵢⱼ + C̄ⱼᵢ for
+        i < j: both entries, so that a derivative with respect to a general matrix C stays symmetric).
+    matrix : (directions × pairs) rows a_i a_j of each direction.
+    weights : the quadrature weights (sum d)."""
+
+    pairs: tuple[tuple[int, int], ...]
+    matrix: tuple[tuple[float, ...], ...]
+    weights: tuple[float, ...]
+
+    @property
+    def size(self) -> int:
+        return len(self.weights)
+
+
+def direction_rule(d: int, degree: int, torsion_free: bool = False) -> DirectionRule:
+    """:func:`filament_direction_rule` as a :class:`DirectionRule`.  ``torsion_free`` (3D): C̄₁₃ = C̄₂₃ = 0
+    (axisymmetric kinematics), so those products are left out, and the folded rule is used."""
+    tf = torsion_free and d == 3
+    directions, weights = filament_direction_rule(d, degree, tf)
+    pairs = tuple((i, j) for i in range(d) for j in range(i, d) if not (tf and i != j and j == 2))
+    matrix = tuple(tuple(a[i] * a[j] for (i, j) in pairs) for a in directions)
+    return DirectionRule(pairs, matrix, tuple(weights))
+
+
+def packed_components(Cbar: ngs.CoefficientFunction, pairs) -> ngs.CoefficientFunction:
+    """The vector (C̄ᵢᵢ or C̄ᵢⱼ + C̄ⱼᵢ for (i, j) in ``pairs``) that a :class:`DirectionRule` reads."""
+    return ngs.CF(tuple(Cbar[i, j] if i == j else Cbar[i, j] + Cbar[j, i] for (i, j) in pairs))
+
+
+def network_energy_of_components(c: ngs.CoefficientFunction, rule: DirectionRule,
+                                 alpha: float) -> ngs.CoefficientFunction:
+    """Σ_k w_k [ψ(I₄_k) − ψ(1)] with I₄ = rule.matrix · c (:func:`filament_energy` ψ): every direction's stretch in
+    one matrix–vector product rather than one expression tree per direction (the same numbers to round-off, cheaper
+    to linearize and to compile: docs/performance.md "The isotropic network")."""
+    import numpy as np
+
+    N, w = np.array(rule.matrix), np.array(rule.weights)
+    i4 = ngs.CF(tuple(N.ravel()), dims=N.shape) * c
+    return ngs.InnerProduct(ngs.CF(tuple(w)), filament_energy(i4, alpha)) - float(w.sum()) * filament_energy(1.0, alpha)
+
+
 def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: int = 27,
                              torsion_free: bool = False) -> ngs.CoefficientFunction:
     """The Köry filament energy ½(λ − 1/α)² of Eq. 16 averaged over filament directions distributed uniformly
@@ -103,12 +161,8 @@ def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: i
     ``torsion_free``: C has no meridian–hoop coupling (axisymmetric kinematics), so mirror-image directions are
     merged (the same energy, half the terms)."""
     d = C.dims[0]
-    Cbar = isochoric_cauchy_green(C)
-    directions, weights = filament_direction_rule(d, degree, torsion_free and d == 3)
-    psi = 0
-    for a0, w in zip(directions, weights):
-        psi = psi + (0.5 * w) * (_family_stretch(Cbar, a0, torsion_free and d == 3) - 1.0 / alpha) ** 2
-    return psi - 0.5 * sum(weights) * (1 - 1.0 / alpha) ** 2
+    rule = direction_rule(d, degree, torsion_free)
+    return network_energy_of_components(packed_components(isochoric_cauchy_green(C), rule.pairs), rule, alpha)
 
 
 def scene_network_energy(C: ngs.CoefficientFunction, scene) -> ngs.CoefficientFunction:

@@ -27,13 +27,17 @@ def fresh_stats() -> dict:
     """The counters and timers of a run (copied into ``Result.stats``).
 
     ``newton_iterations`` counts linearized iterations, ``chord_iterations`` those with a reused
-    factorization (``chord_rejections`` of them undone); ``assembly_time`` includes
+    factorization (``chord_rejections`` of them undone); ``linearizations`` every ``AssembleLinearization`` (the
+    Newton iterations' and the predictors' that did not reuse the last step's), ``residual_evaluations`` every
+    residual; ``assembly_time`` includes
     ``linearization_time`` (``AssembleLinearization``) and the residual evaluations; ``solve_time`` is
-    factorization + solve; ``predictor_solves`` counts tangent predictors; ``round_off_stops`` the solves accepted at
+    factorization + solve, ``factorization_time`` its first part; ``predictor_solves`` counts tangent predictors; ``round_off_stops`` the solves accepted at
     the round-off floor (:func:`at_round_off_floor`).
     """
-    return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0, round_off_stops=0,
-                line_search_cuts=0, step_halvings=0, assembly_time=0.0, linearization_time=0.0, solve_time=0.0)
+    return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0, linearizations=0,
+                residual_evaluations=0, round_off_stops=0,
+                line_search_cuts=0, step_halvings=0, assembly_time=0.0, linearization_time=0.0, solve_time=0.0,
+                factorization_time=0.0)
 
 
 class ConvergenceError(RuntimeError):
@@ -118,11 +122,16 @@ def factorize(mat, freedofs, linear_solver: str):
 
 
 class Residual:
-    """r(x) of the form ``a`` at ``gf``: the norm over the free rows, the unmasked vector kept as ``reaction``."""
+    """r(x) of the form ``a`` at ``gf``: the norm over the free rows, the unmasked vector kept as ``reaction``.
+
+    ``before(x)`` runs first (the pressure-level shift); ``refresh(x, hessian)`` brings point-held material data to
+    the state x before every evaluation (:class:`ngcyto.network_points.PointwiseNetwork`: its model is exact only
+    there), the linearization's with ``hessian=True``."""
 
     def __init__(self, a: ngs.BilinearForm, gf: ngs.GridFunction, free: np.ndarray, stats: dict,
-                 before: Callable[[np.ndarray], None] | None = None):
-        self.a, self.gf, self.free, self.stats, self.before = a, gf, free, stats, before
+                 before: Callable[[np.ndarray], None] | None = None,
+                 refresh: Callable[[np.ndarray, bool], None] | None = None):
+        self.a, self.gf, self.free, self.stats, self.before, self.refresh = a, gf, free, stats, before, refresh
         self.vec = gf.vec.CreateVector()
         self.reaction = np.zeros(len(free))
         # the round-off floor met so far in this run (0 until a solve stops there; :data:`FLOOR_MARGIN`)
@@ -132,12 +141,19 @@ class Residual:
         if self.before is not None:
             self.before(self.gf.vec.FV().NumPy())
         t0 = time.perf_counter()
-        self.a.Apply(self.gf.vec, self.vec)
+        self.apply(self.vec)
         self.stats["assembly_time"] += time.perf_counter() - t0
         r = self.vec.FV().NumPy()
         self.reaction = r.copy()
         r[~self.free] = 0.0
         return float(np.linalg.norm(r))
+
+    def apply(self, vec) -> None:
+        """The unmasked residual of the current state into ``vec`` (no ``before`` hook, no timing; counted)."""
+        if self.refresh is not None:
+            self.refresh(self.gf.vec.FV().NumPy(), False)
+        self.a.Apply(self.gf.vec, vec)
+        self.stats["residual_evaluations"] += 1
 
 
 class Jacobian:
@@ -149,19 +165,26 @@ class Jacobian:
     symbolic analysis.
     """
 
-    def __init__(self, a: ngs.BilinearForm, freedofs: ngs.BitArray, linear_solver: str, stats: dict):
-        self.a, self.freedofs, self.linear_solver, self.stats = a, freedofs, linear_solver, stats
+    def __init__(self, a: ngs.BilinearForm, freedofs: ngs.BitArray, linear_solver: str, stats: dict,
+                 refresh: Callable[[np.ndarray, bool], None] | None = None):
+        self.a, self.freedofs, self.linear_solver, self.stats, self.refresh = a, freedofs, linear_solver, stats, refresh
         self.valid = False
+        self.dt: float | None = None  # the Δt of the step the factorization was made in (set by the problem)
         self._inv = self._inv_mat = None
 
     def assemble(self, gf: ngs.GridFunction) -> None:
+        """``AssembleLinearization`` at ``gf`` (after ``refresh(x, hessian=True)``), timed."""
         t0 = time.perf_counter()
+        if self.refresh is not None:
+            self.refresh(gf.vec.FV().NumPy(), True)
         self.a.AssembleLinearization(gf.vec)
         dt = time.perf_counter() - t0
         self.stats["assembly_time"] += dt
         self.stats["linearization_time"] += dt
+        self.stats["linearizations"] += 1
 
     def factor(self):
+        t0 = time.perf_counter()
         mat = self.a.mat
         if self._inv_mat is mat:
             self._inv.Update()
@@ -169,6 +192,7 @@ class Jacobian:
             self._inv = factorize(mat, self.freedofs, self.linear_solver)
             self._inv_mat = mat
         self.valid = True
+        self.stats["factorization_time"] += time.perf_counter() - t0
         return self._inv
 
     @property
@@ -176,7 +200,7 @@ class Jacobian:
         return self._inv
 
 
-def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray) -> float:
+def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray, reuse: bool = False) -> float:
     """Move ``residual.gf`` by the linearized response to the boundary-data increment ``delta`` (nonzero on
     prescribed DOFs only), linearizing at the current (last converged) state.
 
@@ -185,22 +209,26 @@ def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray)
     filaments past their natural length (docs: model choices, "filament compression") and stalls Newton.
     Returns the norm of the predictor's right-hand side (the size of the load increment), the scale of the
     Newton tolerance.
+
+    ``reuse``: take the factorization at hand (the previous step's, same Δt) instead of linearizing at the
+    converged state: a predictor from a tangent one step old, which Newton's chord test then judges.  On the
+    matched bead pull it cut the linearizations from 50 to 13 in 50 steps (docs/performance.md).
     """
     a, gf, stats = residual.a, residual.gf, residual.stats
     x = gf.vec.FV().NumPy()
     old = x.copy()
-    t0 = time.perf_counter()
-    a.AssembleLinearization(gf.vec)
-    stats["linearization_time"] += time.perf_counter() - t0
+    if not reuse or jacobian.inverse is None:
+        jacobian.assemble(gf)  # counts its time as assembly and linearization
     res = residual.vec
-    a.Apply(gf.vec, res)
+    t0 = time.perf_counter()
+    residual.apply(res)
     t1 = time.perf_counter()
     dvec = gf.vec.CreateVector()
     dvec.FV().NumPy()[:] = delta
     rhs = res.CreateVector()
     rhs.data = res + a.mat * dvec
     rhs.FV().NumPy()[~residual.free] = 0.0
-    inv = jacobian.factor()
+    inv = jacobian.inverse if reuse and jacobian.inverse is not None else jacobian.factor()
     du = gf.vec.CreateVector()
     du.data = inv * rhs
     stats["assembly_time"] += t1 - t0

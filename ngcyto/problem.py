@@ -20,7 +20,8 @@ from .coordinates import coordinates
 from .formulations import FORMULATIONS, FormContext
 from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
-from .materials import scene_network_energy
+from .materials import direction_rule, scene_network_energy
+from .network_points import PointwiseNetwork
 from .newton import (ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
                      tangent_predictor)
 from .pressure_level import PressureLevel
@@ -66,9 +67,30 @@ class Problem:
     pressure level, chord steps).  ``extra_residual(trial, test)`` returns a CF added to the residual density
     (body forces, fluid sources: manufactured solutions, user experiments); ``trial`` and ``test`` map unknown
     names (``"u"``, ``"p_pore"``, …) to proxies.
+
+    ``jacobian_across_steps`` (default true): with the scene's ``jacobian_reuse``, a step with the Δt of the last
+    starts from the last factorization (its predictor and chord steps) instead of linearizing at once; false is
+    the policy before issue 40 (one linearization per step at least), kept for benchmarks.
+
+    ``network_evaluation``: ``"auto"`` (default) evaluates an isotropic network once per quadrature point
+    (:class:`~ngcyto.network_points.PointwiseNetwork`) and the coordinate-axis network directly in the forms;
+    ``"points"`` and ``"direct"`` force one way (the same numbers to round-off; ``"points"`` only for the
+    isotropic network).
     """
 
-    def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, extra_residual: Callable | None = None):
+    NETWORK_EVALUATIONS = ("auto", "points", "direct")
+
+    def __init__(self, scene: Scene, mesh: ngs.Mesh, bc: BoundarySpec, extra_residual: Callable | None = None,
+                 network_evaluation: str = "auto", jacobian_across_steps: bool = True):
+        if network_evaluation not in self.NETWORK_EVALUATIONS:
+            raise ValueError(f"network_evaluation={network_evaluation!r}: allowed values {self.NETWORK_EVALUATIONS}")
+        if network_evaluation == "points" and scene.resolved_network != "isotropic":
+            raise ValueError(f"network_evaluation='points' needs the isotropic network (network="
+                             f"{scene.network!r} resolves to {scene.resolved_network!r}: two or three families, "
+                             "cheaper in the forms directly)")
+        self.jacobian_across_steps = jacobian_across_steps
+        self.network_evaluation = ("points" if network_evaluation == "auto" and scene.resolved_network == "isotropic"
+                                   else "direct" if network_evaluation == "auto" else network_evaluation)
         self.scene, self.mesh, self.bc = scene, mesh, bc
         self.linear_solver = resolve_linear_solver(scene.linear_solver)
         self.coords = coordinates(scene.geometry, mesh)
@@ -83,8 +105,9 @@ class Problem:
         self._build_form(extra_residual)
         self._build_dirichlet()
         self.stats = fresh_stats()
-        self.residual = Residual(self.a, self.gf, self.free, self.stats, before=self.level.hook)
-        self.jacobian = Jacobian(self.a, self.freedofs, self.linear_solver, self.stats)
+        refresh = self.network.refresh if self.network is not None else None
+        self.residual = Residual(self.a, self.gf, self.free, self.stats, before=self.level.hook, refresh=refresh)
+        self.jacobian = Jacobian(self.a, self.freedofs, self.linear_solver, self.stats, refresh=refresh)
         self.res = self.residual.vec
         self.reactions = Reactions(mesh, self.unknowns, self.residual)
         self._build_state_cfs()
@@ -114,6 +137,12 @@ class Problem:
         self.p_dt_tau, self.p_dt = ngs.Parameter(0.0), ngs.Parameter(0.0)
         self.theta = 0.5 if s.time_integrator == "midpoint" else 1.0
         self.psi_hyp = lambda Cx: scene_network_energy(Cx, s)
+        self.network = None  # the point-held isotropic network (docs/performance.md "The isotropic network")
+        if self.network_evaluation == "points":
+            C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
+            self.network = PointwiseNetwork(self.mesh, self.irs, direction_rule(self.d, s.network_quadrature,
+                                                                                torsion_free=s.geometry == "axisymmetric"),
+                                            s.alpha, C_now, compile=lambda cf: _compiled(cf, s.compile))
         self.has_history = s.has_history
         self.history = MaxwellHistory(self.irs, self.d) if self.has_history else None
 
@@ -125,7 +154,8 @@ class Problem:
         return FormContext(scene=self.scene, bc=self.bc, unknowns=un, coords=self.coords, F=F, F_theta=F_theta,
                            J_old=jacobian(deformation_gradient(grad_u_old)),
                            history=self.history.tensor if self.has_history else None,
-                           wtheta=self.p_wtheta, dt=self.p_dt, dt_tau=self.p_dt_tau, theta=self.theta)
+                           wtheta=self.p_wtheta, dt=self.p_dt, dt_tau=self.p_dt_tau, theta=self.theta,
+                           network_energy=self.network.energy if self.network is not None else None)
 
     def _build_form(self, extra_residual: Callable | None) -> None:
         """Σ Variation(energy) + residual terms + element-boundary terms + dead loads, on one BilinearForm."""
@@ -177,7 +207,9 @@ class Problem:
         if self.scene.has_flux_unknown:  # Brinkman's w, or Darcy's with darcy_flux = "mixed"
             self.w_cf, self.grad_w_cf = self.coords.vector(cur["w"]), self.coords.grad(cur["w"])
         if self.has_history:
-            self.history.S_hyp_flat = _compiled(self.S_hyp_cf.Reshape((self.d * self.d,)), self.scene.compile)
+            # the history reads S_hyp at converged states, where the point-held network is already refreshed
+            S_hyp = self.network.stress(self.C_cf) if self.network is not None else self.S_hyp_cf
+            self.history.S_hyp_flat = _compiled(S_hyp.Reshape((self.d * self.d,)), self.scene.compile)
             self.Sve_old, self.Shyp_old, self.history_tensor = (self.history.Sve_old, self.history.Shyp_old,
                                                                 self.history.history_tensor)
 
@@ -256,9 +288,14 @@ class Problem:
             self.history.restore(cp[2:], self.p_decay.Get(), self.p_wtheta.Get())
 
     def set_step(self, dt: float) -> None:
-        """Δt into the Parameters of Eq. 40 and of the Darcy term (the Jacobian is then stale)."""
+        """Δt into the Parameters of Eq. 40 and of the Darcy term.  A new Δt makes the Jacobian stale; with the
+        same Δt its factorization may serve the next step's predictor and chord steps (``jacobian_reuse``: the
+        chord test in :func:`~ngcyto.newton.newton` decides whether it still contracts)."""
         s = self.scene
-        self.jacobian.valid = False
+        # steps of one time grid differ in the last bits (t₁ − t₀): the same Δt to 1e-9 is the same Jacobian
+        if self.jacobian.dt is None or abs(dt - self.jacobian.dt) > 1e-9 * dt or not self.jacobian_across_steps:
+            self.jacobian.valid = False
+        self.jacobian.dt = dt
         w = increment_weight(dt, s.tau_ve, s.viscoelastic_weight)
         self.p_decay.Set(decay_factor(dt, s.tau_ve))
         self.p_wtheta.Set(w * s.theta_ve)
@@ -268,9 +305,15 @@ class Problem:
         if self.has_history:
             self.history.update_tensor(self.p_decay.Get(), self.p_wtheta.Get())
 
+    def _refresh_points(self) -> None:
+        """Bring the point-held network to the current state (free after a residual there)."""
+        if self.network is not None:
+            self.network.refresh(self.gf.vec.FV().NumPy(), False)
+
     def commit(self) -> None:
         """Accept the current iterate: update the history (Eq. 40) and the previous state."""
         if self.has_history:
+            self._refresh_points()
             self.history.commit(self.p_decay.Get(), self.p_wtheta.Get())
         self.gf_old.vec.data = self.gf.vec
 
@@ -284,6 +327,7 @@ class Problem:
         self.residual.floor = 0.0  # a run does not inherit the previous run's round-off floor (same numbers each run)
         self.gf_old.vec[:] = 0
         if self.has_history:
+            self._refresh_points()
             self.history.initialize(self.p_decay.Get(), self.p_wtheta.Get())
 
     # ------------------------------------------------------------------ time step
@@ -294,7 +338,8 @@ class Problem:
         self.set_time(t1)
         delta = x - old  # nonzero on prescribed DOFs only
         x[:] = old
-        return tangent_predictor(self.residual, self.jacobian, delta)
+        return tangent_predictor(self.residual, self.jacobian, delta,
+                                 reuse=self.scene.jacobian_reuse and self.jacobian.valid)
 
     def newton(self, reference: float | None = None) -> tuple[bool, list[float]]:
         """:func:`ngcyto.newton.newton` with the scene's controls; returns (converged, residual history)."""

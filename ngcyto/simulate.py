@@ -95,15 +95,21 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
             problem = Problem(scene, mesh, experiment.boundary_spec(scene))
         problem.initialize()
 
+        spent = dict(observe_time=0.0, diagnostics_time=0.0)  # the step's observables and the optional diagnostics
+
         def observe(t: float, its: int) -> dict[str, float]:
+            t_start = _time.perf_counter()
             obs = experiment.observe(problem, scene, t)
             obs["newton_iterations"] = its
+            spent["observe_time"] += _time.perf_counter() - t_start
             return obs
 
         def diagnose(obs: dict[str, float], t: float) -> dict[str, float]:
             # after the step is accepted: a diagnostic never steers the step size, and a rejected step costs none
             if diagnostics:
+                t_start = _time.perf_counter()
                 obs.update(experiment.diagnose(problem, scene, t))
+                spent["diagnostics_time"] += _time.perf_counter() - t_start
             return obs
 
         def record(obs: dict[str, float]) -> None:
@@ -169,7 +175,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
     loaded = times_arr[-1] >= scene.loading_time * (1 - 1e-9) if adaptive else n_load < len(times)
     summary = experiment.summarize(series, n_load, scene) if loaded and len(times) > 1 else {}
     steps = np.diff(times_arr)
-    stats = dict(problem.stats, ndof=problem.ndof, nsteps=len(times) - 1, wall_time=_time.perf_counter() - wall0,
+    stats = dict(problem.stats, **spent, ndof=problem.ndof, nsteps=len(times) - 1, wall_time=_time.perf_counter() - wall0,
                  dt=float(steps[0]) if steps.size else 0.0, dt_min=float(steps.min()) if steps.size else 0.0,
                  dt_max=float(steps.max()) if steps.size else 0.0, nelements=mesh.ne, min_jacobian=jmin)
     if adaptive:

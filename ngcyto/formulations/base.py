@@ -12,16 +12,18 @@ from ..viscoelastic import step_energy
 from .brinkman_flow import BrinkmanFlow
 
 
-def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell: bool = True) -> ngs.CoefficientFunction:
+def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell: bool = True,
+                         network=None) -> ngs.CoefficientFunction:
     """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
 
     Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) and Ψ_fl is Eq. 19 with
     ΔV_f = J − 1 (Eq. 26).  ``pore_shell=False`` leaves Ψ_fl out: the seven- and five-field systems carry
-    ΔV_f as an unknown and p_fl through Eq. 36d instead.
+    ΔV_f as an unknown and p_fl through Eq. 36d instead.  ``network``: Ψ_hyp as a function of C (the
+    problem's :class:`~ngcyto.network_points.PointwiseNetwork` model); default the scene's network energy.
     """
     wtheta = scene.theta_ve if wtheta is None else wtheta
     C = right_cauchy_green(F)
-    psi_hyp = scene_network_energy(C, scene)
+    psi_hyp = scene_network_energy(C, scene) if network is None else network(C)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
     return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r) if pore_shell else psi_skel
 
@@ -53,6 +55,7 @@ class FormContext:
     history : the frozen Maxwell history H of Eq. 40 (a matrix CF) or ``None``.
     wtheta, dt, dt_tau : Parameters wθ (Eq. 40), Δt and Δt/τ_pe, set every step.
     theta : the θ of the time integrator (½ midpoint, 1 backward Euler).
+    network_energy : Ψ_hyp as a function of C for :func:`skeleton_step_energy` (``None``: the scene's energy).
     """
 
     scene: Scene
@@ -67,6 +70,7 @@ class FormContext:
     dt: ngs.Parameter
     dt_tau: ngs.Parameter
     theta: float
+    network_energy: object = None
 
     @property
     def trial(self):

@@ -57,7 +57,8 @@ class FiveField(VolumeChangeFormulation):
         p_pore, dvf = trial["p_pore"], trial["dvf"]
         # Eq. 36a: −p (J − 1) with the skeleton pressure p, no pore shell (Eq. 36d has it); a third energy so the
         # costly ones see few proxy components (Terms)
-        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
+        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False,
+                                           network=ctx.network_energy),
                       constraint_energy(ctx.F, trial["p"]),
                       energies=[(trial["p"] - p_pore) * dvf + pore_fluid_energy(1 + dvf, s.h_over_r)])
         if self.brinkman is not None:  # the same mass balance with the Brinkman flux, and w's momentum equation

@@ -31,7 +31,8 @@ class Reduced(Formulation):
         # impermeable (τ_pe = ∞): ΔV_f ≡ 0, so Ψ_fl(J − 1) is 0 in the continuum; pointwise it only stiffens the
         # part of J − 1 the P1 pressure does not constrain (E_A 2.7 % high at h_bead 0.05; docs/model.md, choice 16)
         shell = s.has_fluid_flow
-        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=shell),
+        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=shell,
+                                           network=ctx.network_energy),
                       constraint_energy(ctx.F, p))
         if not s.has_fluid_flow:
             return terms

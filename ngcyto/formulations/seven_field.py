@@ -33,7 +33,8 @@ class SevenField(VolumeChangeFormulation):
                       grad_p_pore=grad(trial["p_pore"]),
                       w_theta=ctx.theta * vec(trial["w"]) + (1 - ctx.theta) * vec(old["w"]), dvf_old=old["dvf"])
         tests = dict(p=test["p"], dvf=test["dvf"], grad_dvf=grad(test["dvf"]), p_pore=test["p_pore"], w=vec(test["w"]))
-        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False),
+        terms = Terms(skeleton_step_energy(ctx.F, s, ctx.history, ctx.wtheta, pore_shell=False,
+                                           network=ctx.network_energy),
                       constraint_energy(ctx.F, trial["p"]),
                       residuals=[seven_field_residual(ctx.F, ctx.F_theta, fields, tests, s.h_over_r, ctx.dt,
                                                       self.p_inv_tau_pe)])

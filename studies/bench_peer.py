@@ -1,0 +1,116 @@
+"""Benchmark (issue 40): the cost of a time step on the problem matched to the public FEniCS bead model, and on the
+default planar scene, before and after the per-step levers, side by side in one process.
+
+The matched problem (the peer: GuoLab-CellMechanics/Interpenetrating-Network-Cytoplasm, cut down to what ngcyto also
+models; its numbers are the reference in docs/performance.md "Against the FEniCS peer"): an axisymmetric 1 µm bead
+pulled 0.4 µm out and back at 1 µm/s in 50 steps of 0.016 s, isotropic network with one SLS branch (equilibrium
+G 0.8 Pa, θ_ve 3/0.8, t_ve 4 s), impermeable, a 20 µm box, h_bead 0.1, h_far 0.75: 4386 DOFs.
+
+Configurations, each run ``--repeat`` times interleaved (medians reported):
+  * "before"  — the evaluation of issue 35: the network's 71 directions inside NGSolve's dual numbers
+    (``network_evaluation="direct"``) and one linearization per step (``jacobian_across_steps=False``);
+  * "points"  — the network held at the quadrature points (ngcyto.network_points), one linearization per step;
+  * "after"   — points and the factorization kept across steps of equal Δt (today's default);
+  * "after, degree 15" — as "after" with the direction rule of degree 15 (43 → 25 directions folded);
+and the default planar ``Scene()`` (coordinate-axis network: the points do not apply) before and after.
+
+Reported per run: s per step, ms per step per 1000 DOFs, linearizations and residual evaluations per step, and the
+split of a step into linearization, residual evaluation, factorization, solve, observables and the rest, with the
+peak force and its relative change from "before".
+
+Run: python studies/bench_peer.py [--threads 1] [--repeat 3] [--quick]   (--quick: one repeat, no degree-15 run)
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+
+from ngcyto import Scene, simulate
+from ngcyto.experiments import EXPERIMENTS
+from ngcyto.problem import Problem
+
+THREADS = int(sys.argv[sys.argv.index("--threads") + 1]) if "--threads" in sys.argv else 1
+QUICK = "--quick" in sys.argv
+REPEAT = 1 if QUICK else (int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3)
+
+#: the peer's loop wall time for its 50 steps, one thread, measured beside ngcyto on this machine (../shared/peer)
+PEER_STEP_SECONDS = (0.10, 0.12)
+
+
+def matched_scene(**extra) -> Scene:
+    """The matched problem in ngcyto (the driver of ../shared/peer, ``--mode matched --h_far 0.75``)."""
+    g_eq, g_neq, t_ve = 0.8, 3.0, 4.0  # Pa, Pa, s: the peer's Gshear, Gneq_1, tau_1
+    g_per_c = 0.20948616600785755  # small-strain G of the isotropic network over c at alpha = 1.012 (sls, theta 0)
+    trace = [(0.0, 0.0), (0.4, 0.4), (0.8, 0.0)]  # µm against s: 1 µm/s out and back
+    fields = dict(bead_diameter="1 um", speed="1 um/s", stiffness=f"{g_eq / g_per_c} Pa", t_ve=f"{t_ve} s", k=0,
+                  geometry="axisymmetric", network="isotropic", viscoelastic_arrangement="sls",
+                  theta_ve=g_neq / g_eq, domain_size=20.0, outer_shape="box", loading="trace", trace=trace,
+                  output_times=(), h_bead=0.1, h_far=0.75, layer_refinement=0.0, dt=0.016, network_quadrature=27)
+    fields.update(extra)
+    return Scene.from_physical(**fields)
+
+
+def run(scene: Scene, **problem_options) -> dict:
+    exp = EXPERIMENTS[scene.experiment]
+    t0 = time.perf_counter()
+    problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), **problem_options)
+    build = time.perf_counter() - t0
+    r = simulate(scene, problem=problem, threads=THREADS)
+    st = r.stats
+    n = st["nsteps"]
+    lin, res_total = st["linearization_time"], st["assembly_time"] - st["linearization_time"]
+    fact, solve = st["factorization_time"], st["solve_time"] - st["factorization_time"]
+    residuals = st["residual_evaluations"]
+    other = st["wall_time"] - st["assembly_time"] - st["solve_time"] - st["observe_time"]
+    return dict(build_s=build, wall_s=st["wall_time"], s_per_step=st["wall_time"] / n,
+                ms_per_step_per_kdof=1e3 * st["wall_time"] / n / (st["ndof"] / 1000), ndof=st["ndof"], steps=n,
+                linearizations_per_step=st["linearizations"] / n, residuals_per_step=residuals / n,
+                linearization_ms=1e3 * lin / n, residual_ms=1e3 * res_total / n, factorization_ms=1e3 * fact / n,
+                solve_ms=1e3 * solve / n, observe_ms=1e3 * st["observe_time"] / n, other_ms=1e3 * other / n,
+                peak_force=float(np.max(np.abs(r.force))), force=r.force)
+
+
+def main() -> None:
+    configs = {
+        "matched, before": (matched_scene(), dict(network_evaluation="direct", jacobian_across_steps=False)),
+        "matched, points": (matched_scene(), dict(network_evaluation="points", jacobian_across_steps=False)),
+        "matched, after": (matched_scene(), dict()),
+        "planar Scene(), before": (Scene(output_times=()), dict(jacobian_across_steps=False)),
+        "planar Scene(), after": (Scene(output_times=()), dict()),
+    }
+    if not QUICK:
+        configs["matched, after, degree 15"] = (matched_scene(network_quadrature=15), dict())
+    rows: dict[str, list[dict]] = {k: [] for k in configs}
+    for _ in range(REPEAT):
+        for name, (scene, options) in configs.items():
+            rows[name].append(run(scene, **options))
+    keys = [k for k in rows[next(iter(rows))][0] if k != "force"]
+    med = {name: {k: float(np.median([r[k] for r in rs])) for k in keys} for name, rs in rows.items()}
+    reference = {"matched": rows["matched, before"][0], "planar": rows["planar Scene(), before"][0]}
+    print(f"threads {THREADS}, {REPEAT} interleaved repeat(s), medians; peer: {PEER_STEP_SECONDS[0]}–"
+          f"{PEER_STEP_SECONDS[1]} s per step (one thread)\n")
+    print("| run | s/step | ms/step/kDOF | lin/step | res/step | lin ms | res ms | fact ms | solve ms | observe ms | "
+          "other ms | × before | peak force change |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, m in med.items():
+        ref = reference["matched" if name.startswith("matched") else "planar"]
+        base = med["matched, before" if name.startswith("matched") else "planar Scene(), before"]
+        change = rows[name][0]["peak_force"] / ref["peak_force"] - 1
+        print(f"| {name} | {m['s_per_step']:.3f} | {m['ms_per_step_per_kdof']:.1f} | {m['linearizations_per_step']:.2f} | "
+              f"{m['residuals_per_step']:.1f} | {m['linearization_ms']:.0f} | {m['residual_ms']:.0f} | "
+              f"{m['factorization_ms']:.1f} | {m['solve_ms']:.1f} | {m['observe_ms']:.1f} | {m['other_ms']:.1f} | "
+              f"{base['s_per_step'] / m['s_per_step']:.2f} | {change:+.1e} |")
+    for name in rows:
+        ref = reference["matched" if name.startswith("matched") else "planar"]["force"]
+        f = rows[name][0]["force"]
+        print(f"{name}: max |ΔF| / max |F| against before = {np.max(np.abs(f - ref)) / np.max(np.abs(ref)):.1e}, "
+              f"{med[name]['ndof']:.0f} DOFs, {med[name]['steps']:.0f} steps, build {med[name]['build_s']:.2f} s")
+    with open("bench_peer.json", "w") as fh:
+        json.dump(med, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
