@@ -10,9 +10,11 @@ point and Newton iteration: 80 % of the step's cost (docs/performance.md "The is
 (:func:`ngcyto.materials.packed_components`) at the points of the volume rule, in plain numbers, together with its
 gradient g = ∂Ψ/∂c and Hessian H = ∂²Ψ/∂c² at the current state c₀, and gives the forms the second-order model
 
-    Ψ₀(c) = g·(c − c₀) + ½ (c − c₀)·H (c − c₀)        (Ψ(c₀), a constant, left out)
+    Ψ₀(c) = g·(c − c₀) + ½ (c − c₀)·H (c − c₀) = b·c + ½ c·H c + const,   b = g − H c₀,
 
-whose first and second derivatives at c = c₀ are Ψ's own.  So a residual or a linearization evaluated at the state
+whose first and second derivatives at c = c₀ are Ψ's own (the forms read b and H, not c₀: each point-held
+quantity is read once per pair of dual numbers, and fewer components are cheaper).  Its gradient at c₀ is g for
+any H, so a state refresh needs no new Hessian: b is formed with the last one, and a linearization refreshes both.  So a residual or a linearization evaluated at the state
 the points were refreshed at is exact — the same numbers as the direct energy to round-off (tests/
 test_network_points.py) — and only c's dependence on the displacement (C̄ = J^(−2/d) FᵀF, a few operations) goes
 through the dual numbers.  g and H come from the per-filament law :func:`ngcyto.materials.filament_energy` by
@@ -67,43 +69,51 @@ class PointwiseNetwork:
         ones = ngs.CF(tuple([1.0] * rule.size))
         d1 = filament_energy(y, alpha).Diff(y, ones)
         self._c_cf, self._d1_cf, self._d2_cf = compile(c_now), compile(d1), compile(d1.Diff(y, ones))
-        # one vector-valued GridFunction per quantity: the forms read each with one evaluation (components of one
-        # combined GridFunction cost more: one evaluation each, per pair of dual numbers)
-        self.c_points = ngs.GridFunction(ngs.VectorValued(irs, m))
-        self.g_points = ngs.GridFunction(ngs.VectorValued(irs, m))
+        # one vector-valued GridFunction per quantity: the forms read each with one evaluation
+        self.b_points = ngs.GridFunction(ngs.VectorValued(irs, m))
         self.hessian_points = ngs.GridFunction(ngs.VectorValued(irs, m * m))
-        self.c0, self.g = ngs.CF(self.c_points), ngs.CF(self.g_points)
-        self.H = ngs.CF(self.hessian_points).Reshape((m, m))
+        self.b, self.H = ngs.CF(self.b_points), ngs.CF(self.hessian_points).Reshape((m, m))
+        npts = self.b_points.vec.size // m
+        self._c = self._g = np.zeros((m, npts))  # c₀ and g at the points (components × points)
+        self._hess = np.zeros((m, m, npts))
         self._state_at: np.ndarray | None = None
         self._hessian_at: np.ndarray | None = None
         self.refresh_count = self.hessian_count = 0
 
     def energy(self, C: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
         """The second-order model Ψ₀ of Ψ_hyp at the refreshed state, as a function of the trial C (units of c)."""
-        dc = packed_components(isochoric_cauchy_green(C), self.rule.pairs) - self.c0
-        return ngs.InnerProduct(self.g, dc) + 0.5 * ngs.InnerProduct(self.H * dc, dc)
+        c = packed_components(isochoric_cauchy_green(C), self.rule.pairs)
+        return ngs.InnerProduct(self.b, c) + 0.5 * ngs.InnerProduct(self.H * c, c)
 
     def stress(self, C: ngs.CoefficientFunction) -> ngs.CoefficientFunction:
-        """S_hyp = 2 ∂Ψ/∂C at the refreshed state (C the current state's): 2 g·∂c/∂C, by ``Diff``."""
+        """S_hyp = 2 ∂Ψ/∂C at the refreshed state (C the current state's: the model's gradient there is Ψ's),
+        by ``Diff`` of the model."""
         Cv = C.MakeVariable()
-        return 2 * ngs.InnerProduct(self.g, packed_components(isochoric_cauchy_green(Cv), self.rule.pairs)).Diff(Cv)
+        return 2 * self.energy(Cv).Diff(Cv)
 
     @staticmethod
     def _store(gf: ngs.GridFunction, values_t: np.ndarray) -> None:
         """``values_t``: (components × points); a VectorValued vector holds one component after the other."""
         gf.vec.FV().NumPy()[:] = values_t.ravel()
 
+    def _store_b(self) -> None:
+        self._store(self.b_points, self._g - np.einsum("ijp,jp->ip", self._hess, self._c))
+
     def refresh(self, vec: np.ndarray, hessian: bool) -> None:
         """Evaluate c₀ and g (and H if ``hessian``) at the state ``vec`` (the problem's GridFunction values), unless
         they already belong to it."""
         if self._state_at is None or not np.array_equal(vec, self._state_at):
-            self._store(self.c_points, self._c_cf(self._mips).T)  # (points × m) evaluated
-            self._store(self.g_points, self._G @ self._d1_cf(self._mips).T)
+            self._c = self._c_cf(self._mips).T  # (m × points)
+            self._g = self._G @ self._d1_cf(self._mips).T
             self._state_at = vec.copy()
             self._hessian_at = None
             self.refresh_count += 1
+            if not hessian:
+                self._store_b()  # with the last H: the gradient at c₀ is g all the same
         if hessian and self._hessian_at is None:
-            self._store(self.hessian_points, self._K @ self._d2_cf(self._mips).T)
+            self._hess = (self._K @ self._d2_cf(self._mips).T).reshape(self.m, self.m, -1)
+            self._store(self.hessian_points, self._hess.reshape(self.m * self.m, -1))
+            self._store_b()
             self._hessian_at = self._state_at
             self.hessian_count += 1
 

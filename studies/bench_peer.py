@@ -18,7 +18,12 @@ Reported per run: s per step, ms per step per 1000 DOFs, linearizations and resi
 split of a step into linearization, residual evaluation, factorization, solve, observables and the rest, with the
 peak force and its relative change from "before".
 
+``--baselines``: instead, the seven Fig. 5 baselines at ``Scene(geometry="axisymmetric")`` (what ``ngcyto run``
+does with an axisymmetric scene; adaptive steps), before and after, each run once, interleaved point by point; prints
+the wall time of each and the largest relative change of E_A.
+
 Run: python studies/bench_peer.py [--threads 1] [--repeat 3] [--quick]   (--quick: one repeat, no degree-15 run)
+     python studies/bench_peer.py --baselines
 """
 from __future__ import annotations
 
@@ -112,5 +117,32 @@ def main() -> None:
         json.dump(med, fh, indent=1)
 
 
+def baselines() -> None:
+    from ngcyto.analysis import BASELINE_POINTS
+
+    walls = {"before": 0.0, "after": 0.0}
+    worst = 0.0
+    print("| point | τ_ve | τ_pe | before s | after s | × | E_A before | E_A relative change |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for name, (tau_ve, tau_pe) in BASELINE_POINTS.items():
+        scene = Scene(geometry="axisymmetric", tau_ve=tau_ve, tau_pe=tau_pe, output_times=())
+        out = {}
+        for label, options in (("before", dict(network_evaluation="direct", jacobian_across_steps=False)),
+                               ("after", dict())):
+            exp = EXPERIMENTS[scene.experiment]
+            t0 = time.perf_counter()
+            problem = Problem(scene, exp.mesh(scene), exp.boundary_spec(scene), **options)
+            r = simulate(scene, problem=problem, threads=THREADS)
+            out[label] = (time.perf_counter() - t0, r.apparent_modulus)
+            walls[label] += out[label][0]
+        (tb, eb), (ta, ea) = out["before"], out["after"]
+        change = abs(ea / eb - 1) if name != "I" else abs(ea - eb)  # I: E_A ≈ 0, an absolute change
+        worst = max(worst, change if name != "I" else 0.0)
+        print(f"| {name} | {tau_ve:g} | {tau_pe:g} | {tb:.1f} | {ta:.1f} | {tb / ta:.2f} | {eb:.6g} | "
+              f"{change:.1e}{' (absolute)' if name == 'I' else ''} |")
+    print(f"\nseven runs: before {walls['before']:.1f} s, after {walls['after']:.1f} s "
+          f"(× {walls['before'] / walls['after']:.2f}); largest relative E_A change II–VII {worst:.1e}")
+
+
 if __name__ == "__main__":
-    main()
+    baselines() if "--baselines" in sys.argv else main()

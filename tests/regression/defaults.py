@@ -50,4 +50,5 @@ FIT_CASE = dict(tau_ve=1.0, tau_pe=1.0, noise=0.02, seed=35, samples=400)
 FIXTURE_DIGESTS: dict[int, str] = {
     1: "5eeb0a5ea6dc94aeeabf9f98b46f37e07625ed94bc6c8537f4f3f98cf67b9ad4",
     2: "d0884ad0abee0a23a217a301a492c36bdb7cf4480336c7802e84d9de92a331e4",  # the adaptive step size judges the force only (issue 35 item 3; CHANGELOG)
+    3: "9188644d328e0bcabcc76d10ea1bb81106f7f6a7c48db357598bf989063c0522",  # the factorization kept across steps of equal Δt (issue 40; CHANGELOG)
 }
