@@ -79,6 +79,8 @@ def _run(args: argparse.Namespace) -> int:
           f"{'total force on the bead' if scene.resolved_bead_force == 'total' else 'F_sk + F_pore (Eqs. 42-43)'}")
     form = scene.resolved_formulation + (" (auto)" if scene.formulation == "auto" else "")
     print(f"discretization : {scene.discretization}, {form} formulation, {st['nelements']} elements, {st['ndof']} DOFs")
+    if scene.preset_note:
+        print(f"preset         : {scene.preset_note}")
     print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']} "
           f"(+ {st.get('chord_iterations', 0)} with a reused Jacobian), step halvings {st['step_halvings']}")
     physical = scene.physical()

@@ -96,7 +96,7 @@ class Result:
         self.to_xarray().to_netcdf(out / "timeseries.nc")
         summary = dict(apparent_modulus=self.apparent_modulus, loading_end=self.loading_end,
                        interrupted=self.interrupted, stats=self.stats, field_files=self.field_files,
-                       physical=self.scene.physical())
+                       physical=self.scene.physical(), preset=self.scene.preset_note)
         (out / "summary.json").write_text(dumps(summary, indent=2))
         return out
 

@@ -389,12 +389,24 @@ class Scene:
                 base["h_far"] = min(base["h_far"], size / 4)
             return cls(**{**base, **fields_})
 
-        scene = at(QUALITY_PRESETS[quality])
+        scene, table, which = at(QUALITY_PRESETS[quality]), QUALITY_PRESETS[quality], "the five-field preset"
         if scene.geometry == "axisymmetric":
-            scene = at(AXISYMMETRIC_QUALITY_PRESETS[quality])
+            scene, table, which = (at(AXISYMMETRIC_QUALITY_PRESETS[quality]), AXISYMMETRIC_QUALITY_PRESETS[quality],
+                                   "the axisymmetric preset")
         if scene.resolved_formulation == "reduced":
-            scene = at(REDUCED_QUALITY_PRESETS[quality])
+            scene, table = at(REDUCED_QUALITY_PRESETS[quality]), REDUCED_QUALITY_PRESETS[quality]
+            which = f"the reduced form's preset, not the five-field one ({_why_reduced(scene)})"
+        # a preset that switched table or capped h_far because of the scene says so (issue 40 item 5): ngcyto run
+        # prints it and summary.json carries it; not a field (a scene's identity is its fields)
+        taken = ", ".join(f"{k} {getattr(scene, k)}" for k in ("h_bead", "h_far", "network_quadrature")
+                          if k in table and k not in fields_)
+        capped = " (h_far capped at domain_size/4)" if "h_far" in table and scene.h_far < table["h_far"] \
+            and "h_far" not in fields_ else ""
+        object.__setattr__(scene, "preset_note", f"{quality}: {which}: {taken}{capped}")
         return scene
+
+    #: what :meth:`preset` chose for this scene (``None`` for a scene not made by a preset)
+    preset_note = None
 
     @classmethod
     def from_physical(cls, *, quality: str | None = None, **values: Any) -> "Scene":
@@ -533,6 +545,17 @@ def toml_tables(data: dict[str, Any]) -> dict[str, Any]:
     versions merged with the group tables."""
     data = dict(data)
     return {**data.pop("scene", {}), **data}
+
+
+def _why_reduced(scene: Scene) -> str:
+    """Why a scene resolves to the reduced form (:attr:`Scene.resolved_formulation`), for a preset's note."""
+    if scene.formulation == "reduced":
+        return "formulation='reduced' given"
+    if not scene.has_fluid_flow:
+        return "an impermeable scene, tau_pe = inf, has no pore flow for the five-field system"
+    if scene.discretization != "taylor-hood":
+        return f"discretization={scene.discretization!r}: the five-field system is Taylor-Hood"
+    return "alpha = 1: the five-field Jacobian is singular without pre-stretch"
 
 
 def structure_key(scene: Scene) -> tuple:

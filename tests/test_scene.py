@@ -126,6 +126,20 @@ def test_presets_pick_the_five_field_mesh_only_where_auto_resolves_to_it(quality
     assert Scene.preset(quality, formulation="seven-field").h_bead == five["h_bead"]
 
 
+def test_a_preset_says_which_table_it_took_and_what_it_capped():
+    """Issue 40 item 5: a preset that switches table because of the scene says so (ngcyto run prints the note)."""
+    assert Scene.preset("standard").preset_note == "standard: the five-field preset: h_bead 0.05, h_far 10.0"
+    note = Scene.preset("standard", tau_pe=math.inf).preset_note
+    assert "the reduced form's preset" in note and "impermeable" in note and "h_bead 0.015" in note
+    note = Scene.preset("standard", geometry="axisymmetric", domain_size=20.0).preset_note
+    assert "axisymmetric preset" in note and "h_far 5.0" in note and "capped at domain_size/4" in note
+    assert "P1" in Scene.preset("draft", discretization="p1-stabilized").preset_note or \
+        "Taylor-Hood" in Scene.preset("draft", discretization="p1-stabilized").preset_note
+    assert "h_bead" not in Scene.preset("draft", h_bead=0.3).preset_note  # an explicit field is not the preset's
+    assert Scene().preset_note is None and Scene.preset("standard").replace(tau_ve=2.0).preset_note is None
+    assert Scene.from_dict({"quality": "draft", "tau_pe": "inf"}).preset_note.startswith("draft: the reduced")
+
+
 def test_auto_formulation_follows_the_scene():
     s = Scene(formulation="auto")
     assert s.resolved_formulation == "five-field"
