@@ -22,8 +22,13 @@ peak force and its relative change from "before".
 does with an axisymmetric scene; adaptive steps), before and after, each run once, interleaved point by point; prints
 the wall time of each and the largest relative change of E_A.
 
+``--forms``: one linearization and one residual evaluation of the matched problem at a loaded state (a random
+displacement of 1e-2, a random history), direct against points, interleaved, medians of 7; the points' refresh
+split into the packed C̄, ψ′ and ψ″ evaluations; and the largest difference of residual and Jacobian.
+
 Run: python studies/bench_peer.py [--threads 1] [--repeat 3] [--quick]   (--quick: one repeat, no degree-15 run)
      python studies/bench_peer.py --baselines
+     python studies/bench_peer.py --forms
 """
 from __future__ import annotations
 
@@ -144,5 +149,59 @@ def baselines() -> None:
           f"(× {walls['before'] / walls['after']:.2f}); largest relative E_A change II–VII {worst:.1e}")
 
 
+def forms() -> None:
+    import ngsolve as ngs
+
+    ngs.SetNumThreads(THREADS)
+    scene = matched_scene()
+    exp = EXPERIMENTS[scene.experiment]
+    mesh = exp.mesh(scene)
+    rng = np.random.default_rng(0)
+    problems = {}
+    for evaluation in ("direct", "points"):
+        pb = Problem(scene, mesh, exp.boundary_spec(scene), network_evaluation=evaluation)
+        x = pb.gf.vec.FV().NumPy()
+        n = pb.unknowns.range("u").stop
+        x[:n] = 0.01 * np.random.default_rng(0).standard_normal(n)
+        h = pb.history.history_tensor.vec.FV().NumPy()
+        h[:] = 0.01 * np.random.default_rng(1).standard_normal(h.size)
+        problems[evaluation] = pb
+    times = {k: ([], []) for k in problems}
+    with ngs.TaskManager():
+        for _ in range(7):
+            for name, pb in problems.items():
+                if pb.network is not None:
+                    pb.network.forget()  # every evaluation pays its refresh
+                t0 = time.perf_counter()
+                pb.jacobian.assemble(pb.gf)
+                t1 = time.perf_counter()
+                if pb.network is not None:
+                    pb.network.forget()
+                pb.residual.apply(pb.res)
+                times[name][0].append(t1 - t0)
+                times[name][1].append(time.perf_counter() - t1)
+        out = {}
+        for name, pb in problems.items():
+            pb.jacobian.assemble(pb.gf)
+            pb.residual.apply(pb.res)
+            out[name] = pb.a.mat.ToDense().NumPy().copy(), pb.res.FV().NumPy().copy()
+        nw = problems["points"].network
+        split = {}
+        for label, cf in (("packed C̄", nw._c_cf), ("ψ′", nw._d1_cf), ("ψ″", nw._d2_cf)):
+            ts = []
+            for _ in range(7):
+                t0 = time.perf_counter()
+                cf(nw._mips)
+                ts.append(time.perf_counter() - t0)
+            split[label] = 1e3 * float(np.median(ts))
+    for name, (lin, res) in times.items():
+        print(f"{name}: linearization {1e3 * np.median(lin):.1f} ms, residual {1e3 * np.median(res):.1f} ms")
+    print("points refresh: " + ", ".join(f"{k} {v:.1f} ms" for k, v in split.items())
+          + f" ({nw.rule.size} directions, {nw._mips.size} points)")
+    (m0, r0), (m1, r1) = out["direct"], out["points"]
+    print(f"points against direct: residual {np.max(np.abs(r1 - r0)) / np.max(np.abs(r0)):.1e}, "
+          f"Jacobian {np.max(np.abs(m1 - m0)) / np.max(np.abs(m0)):.1e} of their largest entries")
+
+
 if __name__ == "__main__":
-    baselines() if "--baselines" in sys.argv else main()
+    baselines() if "--baselines" in sys.argv else forms() if "--forms" in sys.argv else main()

@@ -41,7 +41,7 @@ LAYERS = [
     {"settings", "loading", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
      "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates"},
     # 1: laws, the scene, recordings, solver helpers
-    {"materials", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
+    {"materials", "network_points", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
      "terzaghi", "moduli", "physical", "instruments"},
     {"formulations"},  # 2
     {"problem"},  # 3: the composer
