@@ -35,8 +35,9 @@ from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff
 __all__ = ["Problem", "BoundarySpec", "Prescribed", "Traction", "ConvergenceError", "structure_key"]
 
 
-def _compiled(cf, mode: str):
-    """``cf`` compiled as ``mode`` asks; a C++ build that cannot run (NGSolve calls ``ngscxx`` through the shell, so
+def _compiled(cf, mode: str, maxderiv: int = 2):
+    """``cf`` compiled as ``mode`` asks (``maxderiv``: the derivative order the C++ build generates code for — 2 for a
+    ``Variation`` energy, 0 for an expression only ever evaluated, such as the point-held network's); a C++ build that cannot run (NGSolve calls ``ngscxx`` through the shell, so
     a virtual environment's python that was not activated finds none) falls back to NGSolve's fast compile with
     one warning per process (issue 39 item 5): the numbers are the same, only slower — never a failed run."""
     if cf is None or mode == "none":
@@ -45,7 +46,7 @@ def _compiled(cf, mode: str):
         global _REAL_COMPILE_FAILED
         if not _REAL_COMPILE_FAILED:
             try:
-                return cf.Compile(realcompile=True, wait=True)
+                return cf.Compile(realcompile=True, maxderiv=maxderiv, wait=True)
             except Exception as exc:  # NGSolve's NgException: "problem calling compiler"
                 _REAL_COMPILE_FAILED = True
                 import warnings
@@ -142,7 +143,7 @@ class Problem:
             C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
             self.network = PointwiseNetwork(self.mesh, self.irs, direction_rule(self.d, s.network_quadrature,
                                                                                 torsion_free=s.geometry == "axisymmetric"),
-                                            s.alpha, C_now, compile=lambda cf: _compiled(cf, s.compile))
+                                            s.alpha, C_now, compile=lambda cf: _compiled(cf, s.compile, maxderiv=0))
         self.has_history = s.has_history
         self.history = MaxwellHistory(self.irs, self.d) if self.has_history else None
 
@@ -209,7 +210,7 @@ class Problem:
         if self.has_history:
             # the history reads S_hyp at converged states, where the point-held network is already refreshed
             S_hyp = self.network.stress(self.C_cf) if self.network is not None else self.S_hyp_cf
-            self.history.S_hyp_flat = _compiled(S_hyp.Reshape((self.d * self.d,)), self.scene.compile)
+            self.history.S_hyp_flat = _compiled(S_hyp.Reshape((self.d * self.d,)), self.scene.compile, maxderiv=0)
             self.Sve_old, self.Shyp_old, self.history_tensor = (self.history.Sve_old, self.history.Shyp_old,
                                                                 self.history.history_tensor)
 

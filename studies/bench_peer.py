@@ -26,9 +26,14 @@ the wall time of each and the largest relative change of E_A.
 displacement of 1e-2, a random history), direct against points, interleaved, medians of 7; the points' refresh
 split into the packed C̄, ψ′ and ψ″ evaluations; and the largest difference of residual and Jacobian.
 
+``--real``: the matched run with ``compile="real"`` (the forms built as C++ by ``ngscxx``), once, in this process:
+the build time (the Problem's construction: what a single run pays), s per step and the peak force against a
+fast-compiled run; run it with ``CCACHE_DISABLE=1`` for a cold build, twice without for a warm compiler cache.
+
 Run: python studies/bench_peer.py [--threads 1] [--repeat 3] [--quick]   (--quick: one repeat, no degree-15 run)
      python studies/bench_peer.py --baselines
      python studies/bench_peer.py --forms
+     CCACHE_DISABLE=1 python studies/bench_peer.py --real
 """
 from __future__ import annotations
 
@@ -203,5 +208,21 @@ def forms() -> None:
           f"Jacobian {np.max(np.abs(m1 - m0)) / np.max(np.abs(m0)):.1e} of their largest entries")
 
 
+def real() -> None:
+    fast, compiled = run(matched_scene(compile="fast")), run(matched_scene(compile="real"))
+    for name, r in (("fast", fast), ("real", compiled)):
+        print(f"{name}: build {r['build_s']:.1f} s, {r['s_per_step']:.3f} s per step "
+              f"({r['linearization_ms']:.0f} ms linearizing, {r['residual_ms']:.0f} ms residuals), "
+              f"50 steps + build {r['wall_s'] + r['build_s']:.1f} s")
+    print(f"peak force real / fast − 1 = {compiled['peak_force'] / fast['peak_force'] - 1:+.1e}")
+
+
 if __name__ == "__main__":
-    baselines() if "--baselines" in sys.argv else forms() if "--forms" in sys.argv else main()
+    if "--baselines" in sys.argv:
+        baselines()
+    elif "--forms" in sys.argv:
+        forms()
+    elif "--real" in sys.argv:
+        real()
+    else:
+        main()
