@@ -145,7 +145,7 @@ def network_energy_of_components(c: ngs.CoefficientFunction, rule: DirectionRule
                                  alpha: float) -> ngs.CoefficientFunction:
     """Σ_k w_k [ψ(I₄_k) − ψ(1)] with I₄ = rule.matrix · c (:func:`filament_energy` ψ): every direction's stretch in
     one matrix–vector product rather than one expression tree per direction (the same numbers to round-off, cheaper
-    to linearize and to compile: docs/performance.md "The isotropic network")."""
+    to linearize and to compile: docs/performance.md "Against the FEniCS peer")."""
     import numpy as np
 
     N, w = np.array(rule.matrix), np.array(rule.weights)

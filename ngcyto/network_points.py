@@ -4,7 +4,7 @@ NGSolve linearizes a ``Variation`` energy by evaluating it with second-order dua
 proxy components it depends on (21 pairs for the axisymmetric displacement), and its residual with first-order
 ones once per component.  For the isotropic network (:func:`ngcyto.materials.isotropic_network_energy`, 71
 directions at degree 27 in an axisymmetric scene) that repeats every direction's square root about 30 times per
-point and Newton iteration: 80 % of the step's cost (docs/performance.md "The isotropic network").
+point and Newton iteration: 80 % of the step's cost (docs/performance.md "Against the FEniCS peer").
 
 :class:`PointwiseNetwork` evaluates the same energy Ψ(c) of the packed isochoric components c of C̄
 (:func:`ngcyto.materials.packed_components`) at the points of the volume rule, in plain numbers, together with its
@@ -14,10 +14,10 @@ gradient g = ∂Ψ/∂c and Hessian H = ∂²Ψ/∂c² at the current state c₀
 
 whose first and second derivatives at c = c₀ are Ψ's own (the forms read b and H, not c₀: each point-held
 quantity is read once per pair of dual numbers, and fewer components are cheaper).  Its gradient at c₀ is g for
-any H, so a state refresh needs no new Hessian: b is formed with the last one, and a linearization refreshes both.  So a residual or a linearization evaluated at the state
-the points were refreshed at is exact — the same numbers as the direct energy to round-off (tests/
-test_network_points.py) — and only c's dependence on the displacement (C̄ = J^(−2/d) FᵀF, a few operations) goes
-through the dual numbers.  g and H come from the per-filament law :func:`ngcyto.materials.filament_energy` by
+any H, so a state refresh needs no new Hessian: b is formed with the last one, and a linearization refreshes
+both.  So a residual or a linearization evaluated at the state the points were refreshed at is exact — the same
+numbers as the direct energy to round-off (tests/test_network_points.py) — and only c's dependence on the
+displacement (C̄ = J^(−2/d) FᵀF, a few operations) goes through the dual numbers.  g and H come from the per-filament law :func:`ngcyto.materials.filament_energy` by
 NGSolve's symbolic ``Diff`` (ψ′, ψ″ of every direction's I₄ at once) and the chain rule of the linear map
 I₄ = N c (g = Nᵀ diag(w) ψ′, H = Nᵀ diag(w ψ″) N): no stress is written by hand.
 
@@ -44,7 +44,7 @@ class PointwiseNetwork:
     applied to the point expressions (the problem's ``scene.compile``).  ``refresh_count`` and
     ``hessian_count`` count the evaluations that did work.
 
-    How the points are evaluated (docs/performance.md "The isotropic network"): NGSolve evaluates the packed C̄
+    How the points are evaluated (docs/performance.md "Against the FEniCS peer"): NGSolve evaluates the packed C̄
     and ψ′, ψ″ of every direction's I₄ at all points at once (``cf(mesh.MapToAllElements(...))``); the linear maps
     g = Nᵀ diag(w) ψ′ and H = Σ_k w_k ψ″_k N_k ⊗ N_k are numpy products.  Interpolating the same expressions into
     the GridFunctions cost 3–8× more (an ``Interpolate`` into many components projects each one element by

@@ -138,7 +138,7 @@ class Problem:
         self.p_dt_tau, self.p_dt = ngs.Parameter(0.0), ngs.Parameter(0.0)
         self.theta = 0.5 if s.time_integrator == "midpoint" else 1.0
         self.psi_hyp = lambda Cx: scene_network_energy(Cx, s)
-        self.network = None  # the point-held isotropic network (docs/performance.md "The isotropic network")
+        self.network = None  # the point-held isotropic network (docs/performance.md "Against the FEniCS peer")
         if self.network_evaluation == "points":
             C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
             self.network = PointwiseNetwork(self.mesh, self.irs, direction_rule(self.d, s.network_quadrature,
