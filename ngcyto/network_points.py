@@ -12,14 +12,14 @@ gradient g = ∂Ψ/∂c and Hessian H = ∂²Ψ/∂c² at the current state c₀
 
     Ψ₀(c) = g·(c − c₀) + ½ (c − c₀)·H (c − c₀) = b·c + ½ c·H c + const,   b = g − H c₀,
 
-whose first and second derivatives at c = c₀ are Ψ's own (the forms read b and H, not c₀: each point-held
-quantity is read once per pair of dual numbers, and fewer components are cheaper).  Its gradient at c₀ is g for
-any H, so a state refresh needs no new Hessian: b is formed with the last one, and a linearization refreshes
-both.  So a residual or a linearization evaluated at the state the points were refreshed at is exact — the same
-numbers as the direct energy to round-off (tests/test_network_points.py) — and only c's dependence on the
-displacement (C̄ = J^(−2/d) FᵀF, a few operations) goes through the dual numbers.  g and H come from the per-filament law :func:`ngcyto.materials.filament_energy` by
-NGSolve's symbolic ``Diff`` (ψ′, ψ″ of every direction's I₄ at once) and the chain rule of the linear map
-I₄ = N c (g = Nᵀ diag(w) ψ′, H = Nᵀ diag(w ψ″) N): no stress is written by hand.
+whose first and second derivatives at c = c₀ are Ψ's own (the forms read b and H, not c₀: each point-held quantity
+is read once per pair of dual numbers, and fewer components are cheaper).  Its gradient at c₀ is g for any H, so a
+state refresh needs no new Hessian: b is formed with the last one, and a linearization refreshes both.  So a
+residual or a linearization evaluated at the state the points were refreshed at is exact — the same numbers as the
+direct energy to round-off (tests/test_network_points.py) — and only c's dependence on the displacement (C̄ =
+J^(−2/d) FᵀF, a few operations) goes through the dual numbers.  g and H come from the per-filament law
+:func:`ngcyto.materials.filament_energy` by NGSolve's symbolic ``Diff`` (ψ′, ψ″ of every direction's I₄ at once) and
+the chain rule of the linear map I₄ = N c (g = Nᵀ diag(w) ψ′, H = Nᵀ diag(w ψ″) N): no stress is written by hand.
 
 The model is only right at the state it was refreshed at: :meth:`PointwiseNetwork.refresh` is called by the
 residual and the Jacobian before every evaluation (:class:`ngcyto.newton.Residual`, :class:`ngcyto.newton.Jacobian`)
@@ -75,7 +75,7 @@ class PointwiseNetwork:
         self.b, self.H = ngs.CF(self.b_points), ngs.CF(self.hessian_points).Reshape((m, m))
         npts = self.b_points.vec.size // m
         self._c = self._g = np.zeros((m, npts))  # c₀ and g at the points (components × points)
-        self._hess = np.zeros((m, m, npts))
+        self._hess = np.zeros((m, m, npts))  # always what hessian_points holds (b = g − H c₀ with the forms' H)
         self._state_at: np.ndarray | None = None
         self._hessian_at: np.ndarray | None = None
         self.refresh_count = self.hessian_count = 0
@@ -120,3 +120,10 @@ class PointwiseNetwork:
     def forget(self) -> None:
         """Drop the cached state (the next :meth:`refresh` evaluates)."""
         self._state_at = self._hessian_at = None
+
+    def reset(self) -> None:
+        """As built: no cached state and no last Hessian (b is then formed with H = 0, as in the first run), so a
+        run of a reused problem repeats a fresh one's numbers and iterations."""
+        self.forget()
+        self._hess = np.zeros_like(self._hess)
+        self.hessian_points.vec[:] = 0.0  # b's H and the forms' H must be the same: the gradient is b + H c₀

@@ -26,13 +26,12 @@ CHORD_CONTRACTION = 10.0
 def fresh_stats() -> dict:
     """The counters and timers of a run (copied into ``Result.stats``).
 
-    ``newton_iterations`` counts linearized iterations, ``chord_iterations`` those with a reused
-    factorization (``chord_rejections`` of them undone); ``linearizations`` every ``AssembleLinearization`` (the
-    Newton iterations' and the predictors' that did not reuse the last step's), ``residual_evaluations`` every
-    residual; ``assembly_time`` includes
-    ``linearization_time`` (``AssembleLinearization``) and the residual evaluations; ``solve_time`` is
-    factorization + solve, ``factorization_time`` its first part; ``predictor_solves`` counts tangent predictors; ``round_off_stops`` the solves accepted at
-    the round-off floor (:func:`at_round_off_floor`).
+    ``newton_iterations`` counts linearized iterations, ``chord_iterations`` those with a reused factorization
+    (``chord_rejections`` of them undone); ``linearizations`` every ``AssembleLinearization`` (the Newton
+    iterations' and the predictors' that did not reuse the last step's), ``residual_evaluations`` every residual;
+    ``assembly_time`` includes ``linearization_time`` (``AssembleLinearization``) and the residual evaluations;
+    ``solve_time`` is factorization + solve, ``factorization_time`` its first part; ``predictor_solves`` counts
+    tangent predictors; ``round_off_stops`` the solves accepted at the round-off floor (:func:`at_round_off_floor`).
     """
     return dict(newton_iterations=0, chord_iterations=0, chord_rejections=0, predictor_solves=0, linearizations=0,
                 residual_evaluations=0, round_off_stops=0,

@@ -37,9 +37,10 @@ __all__ = ["Problem", "BoundarySpec", "Prescribed", "Traction", "ConvergenceErro
 
 def _compiled(cf, mode: str, maxderiv: int = 2):
     """``cf`` compiled as ``mode`` asks (``maxderiv``: the derivative order the C++ build generates code for — 2 for a
-    ``Variation`` energy, 0 for an expression only ever evaluated, such as the point-held network's); a C++ build that cannot run (NGSolve calls ``ngscxx`` through the shell, so
-    a virtual environment's python that was not activated finds none) falls back to NGSolve's fast compile with
-    one warning per process (issue 39 item 5): the numbers are the same, only slower — never a failed run."""
+    ``Variation`` energy, 0 for an expression only ever evaluated, such as the point-held network's); a C++ build
+    that cannot run (NGSolve calls ``ngscxx`` through the shell, so a virtual environment's python that was not
+    activated finds none) falls back to NGSolve's fast compile with one warning per process (issue 39 item 5): the
+    numbers are the same, only slower — never a failed run."""
     if cf is None or mode == "none":
         return cf
     if mode == "real":
@@ -141,9 +142,9 @@ class Problem:
         self.network = None  # the point-held isotropic network (docs/performance.md "Against the FEniCS peer")
         if self.network_evaluation == "points":
             C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
-            self.network = PointwiseNetwork(self.mesh, self.irs, direction_rule(self.d, s.network_quadrature,
-                                                                                torsion_free=s.geometry == "axisymmetric"),
-                                            s.alpha, C_now, compile=lambda cf: _compiled(cf, s.compile, maxderiv=0))
+            rule = direction_rule(self.d, s.network_quadrature, torsion_free=s.geometry == "axisymmetric")
+            self.network = PointwiseNetwork(self.mesh, self.irs, rule, s.alpha, C_now,
+                                            compile=lambda cf: _compiled(cf, s.compile, maxderiv=0))
         self.has_history = s.has_history
         self.history = MaxwellHistory(self.irs, self.d) if self.has_history else None
 
@@ -323,6 +324,9 @@ class Problem:
         self.stats.clear()
         self.stats.update(fresh_stats())
         self.jacobian.valid = False
+        self.jacobian.dt = None
+        if self.network is not None:
+            self.network.reset()
         self.gf.vec[:] = 0
         self.residual.reaction = np.zeros(self.ndof)  # reactions of the unloaded reference state
         self.residual.floor = 0.0  # a run does not inherit the previous run's round-off floor (same numbers each run)

@@ -112,7 +112,8 @@ def test_the_vectorized_isotropic_energy_is_the_sum_over_directions(point_mesh):
         dirs, w = filament_direction_rule(3, 15, torsion_free)
         expected = sum(0.5 * wi * (math.sqrt(np.dot(a, Cb @ a)) - 1 / alpha) ** 2 for a, wi in zip(dirs, w))
         expected -= 0.5 * sum(w) * (1 - 1 / alpha) ** 2
-        got = isotropic_network_energy(ngs.CF(tuple(C.ravel()), dims=(3, 3)), alpha, 15, torsion_free)(point_mesh(0.3, 0.3))
+        energy = isotropic_network_energy(ngs.CF(tuple(C.ravel()), dims=(3, 3)), alpha, 15, torsion_free)
+        got = energy(point_mesh(0.3, 0.3))
         assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
     rule = direction_rule(3, 15, torsion_free=True)
     assert rule.pairs == ((0, 0), (0, 1), (1, 1), (2, 2)) and abs(sum(rule.weights) - 3) < 1e-12
@@ -125,7 +126,8 @@ def test_a_run_with_the_point_held_network_equals_the_direct_run(fields):
     for evaluation in ("direct", "points"):
         pb = _problem(scene, evaluation)
         forces[evaluation] = simulate(scene, problem=pb).force
-    np.testing.assert_allclose(forces["points"], forces["direct"], rtol=1e-9, atol=1e-12 * np.max(np.abs(forces["direct"])))
+    np.testing.assert_allclose(forces["points"], forces["direct"], rtol=1e-9,
+                               atol=1e-12 * np.max(np.abs(forces["direct"])))
 
 
 def test_the_jacobian_serves_several_steps_and_the_answer_stays_within_the_newton_tolerance():
@@ -137,6 +139,17 @@ def test_the_jacobian_serves_several_steps_and_the_answer_stays_within_the_newto
     assert plain.stats["linearizations"] >= steps
     assert kept.stats["linearizations"] < steps / 2
     np.testing.assert_allclose(kept.force, plain.force, rtol=1e-6, atol=1e-9 * np.max(np.abs(plain.force)))
+
+
+def test_a_reused_problem_repeats_its_first_run():
+    """Problem.initialize resets the point-held network (no cached state, no last Hessian): a second run of the same
+    Problem is the first one again, iterations included."""
+    scene = Scene(**AXI)
+    pb = _problem(scene, "points")
+    first, second = simulate(scene, problem=pb), simulate(scene, problem=pb)
+    np.testing.assert_allclose(second.force, first.force, rtol=1e-11, atol=1e-14)
+    keys = ("newton_iterations", "chord_iterations", "linearizations", "residual_evaluations")
+    assert {k: second.stats[k] for k in keys} == {k: first.stats[k] for k in keys}
 
 
 @pytest.mark.parametrize("kw, match", [

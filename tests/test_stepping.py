@@ -68,15 +68,30 @@ def test_bad_dt_is_rejected():
 
 
 def test_tangent_predictor_same_answer_fewer_iterations(monkeypatch):
+    from ngcyto.experiments import EXPERIMENTS
     from ngcyto.problem import Problem
 
     sc = Scene(tau_ve=1.0, tau_pe=1.0, dt=0.01, **dict(TINY, hold_time=0.1))
-    with_pred = simulate(sc, compile="fast")
+
+    def run(across_steps: bool):
+        exp = EXPERIMENTS[sc.experiment]
+        return simulate(sc, compile="fast", problem=Problem(sc, exp.mesh(sc), exp.boundary_spec(sc),
+                                                             jacobian_across_steps=across_steps))
+
+    def iterations(r):
+        return r.stats["newton_iterations"] + r.stats["chord_iterations"]
+
+    # one linearization a step (the policy this was measured with): the predictor's saves linearized iterations
+    # (measured 10 against 30); with the factorization kept across steps (the default) both runs linearize alike and the
+    # predictor saves iterations overall (measured 89 against 119, 0.75×)
+    with_pred, with_pred_kept = run(False), run(True)
     with monkeypatch.context() as m:  # the plain start, built here: the old state with the boundary values moved
         m.setattr(Problem, "predict", lambda self, t1: self.set_time(t1))
-        without = simulate(sc, compile="fast")
+        without, without_kept = run(False), run(True)
     np.testing.assert_allclose(with_pred.force, without.force, rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(with_pred_kept.force, without_kept.force, rtol=1e-6, atol=1e-12)
     assert with_pred.stats["newton_iterations"] < 0.7 * without.stats["newton_iterations"]
+    assert iterations(with_pred_kept) < 0.8 * iterations(without_kept)
     # near tau_ve -> 0 with dt >> tau_ve the plain start stalls; the predictor converges without halving
     fast = simulate(sc.replace(tau_ve=1e-4, viscoelastic_weight="exact-linear"), compile="fast")
     assert fast.stats["step_halvings"] == 0 and fast.stats["newton_iterations"] <= 2 * fast.stats["nsteps"]
