@@ -36,6 +36,8 @@ def _output_directory(path: str, option: str = "--out", create: bool = True) -> 
     parent = out
     while not parent.exists():
         parent = parent.parent
+    if not parent.is_dir():  # "afile/sub": the file in the way, not a permission
+        raise UsageError(f"{option} {path}: {parent} is a file, not a directory; give a directory name")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise UsageError(f"{option} {path}: cannot write into {parent} (permission denied)")
     try:
@@ -84,6 +86,9 @@ def _run(args: argparse.Namespace) -> int:
     print(f"steps          : {st['nsteps']} (dt={st['dt']:.3g}), Newton iterations {st['newton_iterations']} "
           f"(+ {st.get('chord_iterations', 0)} with a reused Jacobian), step halvings {st['step_halvings']}")
     physical = scene.physical()
+    if not physical:  # a nondimensional scene: say what its numbers are in
+        print("units          : nondimensional — lengths on the bead diameter a, time on a/V, stresses on c, forces "
+              "on pi a^2 c (give bead_diameter, speed and stiffness, or a [physical] table, for SI)")
     if physical:
         print(f"physical       : a = {physical['bead_diameter'] * 1e6:.4g} um, V = {physical['speed'] * 1e6:.4g} um/s, "
               f"c = {physical['stiffness']:.4g} Pa, t_ve = {physical['t_ve']:.4g} s, k = {physical['k'] * 1e12:.4g} "
@@ -98,9 +103,14 @@ def _run(args: argparse.Namespace) -> int:
         if result.apparent_modulus is not None:
             E = result.apparent_modulus
             print(f"E_A (Eq. 45)   : {E:.6g}" + (f" = {E * physical['stiffness']:.4g} Pa" if physical else ""))
-        print(f"F end loading  : {force(result.force[result.loading_end])} "
-              f"(reaction {result.force_reaction[result.loading_end]:.6g})")
-        print(f"F end hold     : {force(result.force[-1])}")
+        loaded = result.time[-1] >= scene.loading_time * (1 - 1e-9)
+        if loaded:
+            print(f"F end loading  : {force(result.force[result.loading_end])} "
+                  f"(reaction {result.force_reaction[result.loading_end]:.6g})")
+        if not result.interrupted:
+            print(f"F end hold     : {force(result.force[-1])}")
+        else:  # a run stopped early has no end of hold (nor of loading, if it stopped within it)
+            print(f"F last step    : {force(result.force[-1])} at t* = {result.time[-1]:.4g}")
     if "settlement" in result.series:
         print(f"settlement end : {result.settlement[-1]:.6g}")
     print(f"wall time      : {st['wall_time']:.1f} s (assembly {st['assembly_time']:.1f} s, solve {st['solve_time']:.1f} s)")
@@ -152,7 +162,7 @@ def _plot(args: argparse.Namespace) -> int:
         print(f"ngcyto: {directory} is not a sweep directory (no sweep.toml)", file=sys.stderr)
         return 2
     if args.out:
-        _output_directory(args.out)
+        _output_directory(args.out, create=False)  # created with the first figure: a refused sweep leaves none
     try:
         files = plot_sweep(directory, out=args.out, darcy=args.darcy, log_base=args.log_base)
     except ValueError as exc:

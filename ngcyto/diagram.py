@@ -20,7 +20,9 @@ REGIME_COLOURS = dict(zip(REGIMES, ("#7f7f7f", "#1f77b4", "#2ca02c", "#ff7f0e", 
 
 
 def _finish(fig, files: list, path: Path) -> None:
-    """Lay out, save (130 dpi) and close a figure; remember its path."""
+    """Lay out, save (130 dpi) and close a figure; remember its path (its directory made with the first figure, so
+    that a sweep refused before any figure leaves no empty directory)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     files.append(path)
@@ -108,7 +110,6 @@ def plot_sweep(directory: str | Path, out: str | Path | None = None, darcy: str 
 
     ds = load_sweep(directory)
     out = Path(out) if out else Path(directory) / "figures"
-    out.mkdir(parents=True, exist_ok=True)
     dims = set(ds["apparent_modulus"].dims)
     files: list[Path] = []
     if dims != {"tau_ve", "tau_pe"}:

@@ -8,6 +8,7 @@ confined compression: the settlement).
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -95,7 +96,9 @@ class Result:
                    comments="")
         self.to_xarray().to_netcdf(out / "timeseries.nc")
         summary = dict(apparent_modulus=self.apparent_modulus, loading_end=self.loading_end,
-                       interrupted=self.interrupted, stats=self.stats, field_files=self.field_files,
+                       interrupted=self.interrupted, stats=self.stats,
+                       # relative to the directory written (the --out of ngcyto run), not to the working directory
+                       field_files=[os.path.relpath(f, out) for f in self.field_files],
                        physical=self.scene.physical(), preset=self.scene.preset_note)
         (out / "summary.json").write_text(dumps(summary, indent=2))
         return out
@@ -114,5 +117,5 @@ class Result:
         summary = json.loads((d / "summary.json").read_text())
         return cls(scene=scene, series=series, apparent_modulus=summary["apparent_modulus"],
                    loading_end=summary["loading_end"], stats=summary["stats"],
-                   field_files=summary.get("field_files", []))
+                   field_files=[str(d / f) for f in summary.get("field_files", [])])
 

@@ -4,6 +4,7 @@ import json
 import math
 import warnings
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -101,7 +102,7 @@ def test_cli_run_reports_piconewtons_for_a_physical_scene(tmp_path, capsys):
         '[protocol]\ndomain_size = 10.0\nhold_time = 0.1\noutput_times = []\n\n[time]\ndt = 0.02\n')
     assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "o"), "--quiet", "--compile", "none"]) == 0
     out = capsys.readouterr().out
-    assert " pN" in out and "D_p" in out and " Pa" in out
+    assert " pN" in out and "D_p" in out and " Pa" in out and "nondimensional" not in out
     refit = Scene.from_toml(tmp_path / "o" / "scene.toml")  # the scene as run keeps its scales
     assert refit.stiffness == 100.0 and refit.bead_diameter == 1e-6
 
@@ -121,6 +122,17 @@ def test_fields_are_a_time_series_with_a_pvd(tmp_path):
     steps = [(float(d.get("timestep")), d.get("file")) for d in pvd.iter("DataSet")]
     assert [t for t, _ in steps] == pytest.approx([0.04, 0.1])
     assert all((tmp_path / f).exists() for _, f in steps) and len(r.field_files) == 2
+
+
+def test_summary_names_the_field_files_relative_to_its_directory(tmp_path, monkeypatch):
+    """summary.json's field_files open from the output directory (they were relative to the working directory);
+    Result.load gives paths that open from where it was called."""
+    monkeypatch.chdir(tmp_path)
+    r = simulate(Scene(**{**TINY, "output_times": (0.04,)}), vtk_dir="run/fields")
+    r.save("run")
+    listed = json.loads((tmp_path / "run" / "summary.json").read_text())["field_files"]
+    assert listed and all(not f.startswith("run") and (tmp_path / "run" / f).exists() for f in listed)
+    assert all(Path(f).exists() for f in Result.load("run").field_files)
 
 
 def test_numpy_numbers_are_stored_and_shown_plain():
@@ -180,6 +192,8 @@ def test_plot_refuses_a_sweep_too_small_for_the_diagram(tmp_path, monkeypatch, c
     assert main(["plot", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "at least 3 values" in err and "2 on tau_ve" in err
+    assert not (tmp_path / "figures").exists()  # a refused sweep leaves no empty figures/
+    assert main(["plot", str(tmp_path), "--out", str(tmp_path / "figs")]) == 2 and not (tmp_path / "figs").exists()
 
 
 def test_force_plots_label_every_axis():
@@ -187,6 +201,10 @@ def test_force_plots_label_every_axis():
 
     fig = plot_forces(simulate(Scene(**TINY)))
     assert all(ax.get_xlabel() and ax.get_ylabel() for ax in fig.axes)
+    # the unit the NetCDF names, and the reaction curve (2-5x F) said to be the mixture's total force
+    assert all(ax.get_ylabel() == "force (π a² c)" for ax in fig.axes)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("total force" in t and "0.2–0.6" in t for t in labels) and any("F_sk + F_pore" in t for t in labels)
 
 
 # ---------------------------------------------------------------------------------------- CLI
@@ -210,6 +228,10 @@ def test_out_naming_a_file_is_refused_before_any_work(tmp_path, capsys, command)
     assert main(argv + ["--out", str(tmp_path / "taken")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out" in err and "not a directory" in err
+    # a directory below a file: the file is named, not a permission
+    assert main(argv + ["--out", str(tmp_path / "taken" / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a file, not a directory" in err and "permission" not in err
 
 
 def test_recording_messages_count_from_one_and_do_not_dump_columns(tmp_path):
@@ -267,6 +289,9 @@ def test_cli_run_on_ctrl_c_saves_what_it_has(tmp_path, monkeypatch, capsys):
     assert code == 130
     out = capsys.readouterr().out
     assert "interrupted" in out and "2 finished steps are saved" in out
+    assert "units          : nondimensional" in out and "pi a^2 c" in out  # the default output says its units
+    # stopped inside the loading: neither an end of loading nor an end of hold is reported, the last step is
+    assert "F end loading" not in out and "F end hold" not in out and "F last step" in out
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["interrupted"] is True
     assert Result.load(tmp_path / "o").time.size == 3
 

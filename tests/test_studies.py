@@ -187,6 +187,33 @@ def test_study_runs_quick_as_a_notebook_and_states_its_headline(script, tmp_path
     globals()[f"check_{name}"](json.loads(path.read_text()))
 
 
+def _readme_block(heading: str) -> list[str]:
+    """The shell lines of the first ```bash block under ``heading`` in README.md, comments dropped."""
+    text = (STUDIES.parent / "README.md").read_text()
+    section = text.split(f"## {heading}\n", 1)[1]
+    block = section.split("```bash\n", 1)[1].split("```", 1)[0]
+    return [line.split("#", 1)[0].strip() for line in block.splitlines() if line.split("#", 1)[0].strip()]
+
+
+@pytest.mark.slow
+def test_the_readme_notebook_commands_run_as_written(tmp_path):
+    """Issue 35 item 8: the README's Notebooks block, verbatim (the install line aside: the suite runs installed), in
+    a fresh directory holding a copy of the studies — papermill used to stop with "No kernel name found in
+    notebook", which the injected kernelspec of the notebook test above could not see."""
+    pytest.importorskip("papermill")
+    import shutil
+
+    commands = _readme_block("Notebooks")
+    assert commands[0].startswith("python3 -m pip install") and len(commands) == 3, commands
+    (tmp_path / "studies").mkdir()
+    for script in STUDIES.glob("*.py"):
+        shutil.copy(script, tmp_path / "studies" / script.name)
+    for command in commands[1:]:
+        proc = subprocess.run(command, shell=True, cwd=tmp_path, capture_output=True, text=True, timeout=900)
+        assert proc.returncode == 0, f"{command}\n{proc.stderr[-3000:]}"
+    assert (tmp_path / "run.ipynb").exists()
+
+
 def test_a_study_runs_as_a_script_too():
     """The command line of the docs: ``python studies/NAME.py --quick`` writes into studies/out."""
     path = STUDIES / "out" / "quick-headlines" / "custom_experiment.json"
