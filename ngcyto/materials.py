@@ -21,16 +21,15 @@ def filament_directions(d: int) -> list[tuple[float, ...]]:
     return [tuple(1.0 if i == j else 0.0 for j in range(d)) for i in range(d)]
 
 
-def _family_stretch(Cbar: ngs.CoefficientFunction, a0: tuple[float, ...],
-                    torsion_free: bool = False) -> ngs.CoefficientFunction:
+def _family_stretch(Cbar: ngs.CoefficientFunction, a0: tuple[float, ...]) -> ngs.CoefficientFunction:
     # a0·C̄a0 written out over the non-zero products only, one per pair {i, j} (C̄ᵢⱼ + C̄ⱼᵢ: both entries, so that a
     # derivative with respect to a general matrix C stays symmetric): for the coordinate-axis families it is a
     # diagonal entry, where a matrix–vector product with a constant CF would carry the zeros through every
-    # dual-number evaluation of the linearization.  ``torsion_free``: C̄₁₃ = C̄₂₃ = 0 (axisymmetric kinematics), so
-    # those products are left out as well.
+    # dual-number evaluation of the linearization.  (The isotropic network's many directions are one product
+    # instead: :func:`network_energy_of_components`.)
     d = len(a0)
     i4 = sum(a0[i] * a0[j] * (Cbar[i, j] if i == j else Cbar[i, j] + Cbar[j, i])
-             for i in range(d) for j in range(i, d) if a0[i] * a0[j] != 0 and not (torsion_free and i != j and j == 2))
+             for i in range(d) for j in range(i, d) if a0[i] * a0[j] != 0)
     return ngs.sqrt(i4)
 
 

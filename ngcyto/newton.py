@@ -211,12 +211,13 @@ def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray,
 
     ``reuse``: take the factorization at hand (the previous step's, same Δt) instead of linearizing at the
     converged state: a predictor from a tangent one step old, which Newton's chord test then judges.  On the
-    matched bead pull it cut the linearizations from 50 to 13 in 50 steps (docs/performance.md).
+    matched bead pull it cut the linearizations from 50 to 14 in 50 steps (docs/performance.md).
     """
     a, gf, stats = residual.a, residual.gf, residual.stats
     x = gf.vec.FV().NumPy()
     old = x.copy()
-    if not reuse or jacobian.inverse is None:
+    fresh = not reuse or jacobian.inverse is None
+    if fresh:
         jacobian.assemble(gf)  # counts its time as assembly and linearization
     res = residual.vec
     t0 = time.perf_counter()
@@ -227,7 +228,7 @@ def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray,
     rhs = res.CreateVector()
     rhs.data = res + a.mat * dvec
     rhs.FV().NumPy()[~residual.free] = 0.0
-    inv = jacobian.inverse if reuse and jacobian.inverse is not None else jacobian.factor()
+    inv = jacobian.factor() if fresh else jacobian.inverse
     du = gf.vec.CreateVector()
     du.data = inv * rhs
     stats["assembly_time"] += t1 - t0
