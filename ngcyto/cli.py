@@ -75,8 +75,11 @@ def _run(args: argparse.Namespace) -> int:
         print(f"interrupted    : stopped at t* = {result.time[-1]:.4g} of "
               f"{scene.total_time:.4g}; the {st['nsteps']} finished steps are saved")
     name = args.scene if args.scene in builtin_scenes() else args.scene or "default (regime V)"
-    print(f"scene          : {name}  experiment={scene.experiment} "
-          f"tau_ve={scene.tau_ve:g} tau_pe={scene.tau_pe:g}")
+    relax = f"tau_ve={scene.tau_ve:g}" if not scene.maxwell_branches and scene.relaxation == "exponential" \
+        else f"{len(scene.viscoelasticity.branches)} Maxwell branches"
+    print(f"scene          : {name}  experiment={scene.experiment} {relax} tau_pe={scene.tau_pe:g}")
+    if scene.maxwell_branches or scene.relaxation != "exponential":
+        print(f"relaxation     : {scene.viscoelasticity.describe()}")
     print(f"geometry       : {scene.geometry}, {scene.resolved_network} network, force = "
           f"{'total force on the bead' if scene.resolved_bead_force == 'total' else 'F_sk + F_pore (Eqs. 42-43)'}")
     form = scene.resolved_formulation + (" (auto)" if scene.formulation == "auto" else "")

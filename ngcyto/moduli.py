@@ -3,8 +3,9 @@
 G is ∂²Ψ/∂γ² at γ = 0 for the simple shear F = I + γ e_1⊗e_2 (for the coordinate-axis network: shear along
 the filament axes; an isotropic network has the same G in every plane), K the drained bulk modulus
 ∂²Ψ/∂ε² for the dilation F = (1 + ε)^(1/d) I, per unit reference volume.  The skeleton's elastic stiffness
-is that of k Ψ_hyp + Ψ_fl with k = θ_ve (Maxwell arrangement: the branch alone, unrelaxed) or 1 + θ_ve
-(standard linear solid); the network is isochoric, so K comes from the pore shell alone (4H/3R).
+is that of k Ψ_hyp + Ψ_fl with k = Σ θ_i (Maxwell arrangement: the branches alone, unrelaxed; θ_ve for the
+paper's one branch) or 1 + Σ θ_i (standard linear solid), as :class:`ngcyto.relaxation.Viscoelasticity` gives
+it (``unrelaxed_factor``); the network is isochoric, so K comes from the pore shell alone (4H/3R).
 
 These calibrate the bead force: a rigid sphere of radius R moved by U in an infinite incompressible elastic
 medium of shear modulus G feels 6πGRU (Stokes–Kelvin), so with F = force / (π a²) and a = 2R the apparent
@@ -30,7 +31,7 @@ def small_strain_moduli(scene, dim: int | None = None) -> dict[str, float]:
     skeleton at rest, in units of c.  ``dim``: the
     dimension of F (default 3 for an axisymmetric scene, 2 planar)."""
     d = dim or (3 if scene.geometry == "axisymmetric" else 2)
-    k = scene.theta_ve if scene.viscoelastic_arrangement == "maxwell" else 1 + scene.theta_ve
+    k = scene.viscoelasticity.unrelaxed_factor
 
     def energy(F):
         return k * scene_network_energy(right_cauchy_green(F), scene) + pore_fluid_energy(jacobian(F), scene.h_over_r)

@@ -18,6 +18,7 @@ import math
 from typing import Any
 
 from .recording import force_scale, length_scale, quantity, units
+from .relaxation import MAX_MAXWELL_BRANCHES
 
 #: the keys of a ``[physical]`` table / ``Scene.from_physical``: name → (dimension, meaning)
 PHYSICAL_INPUTS: dict[str, tuple[str, str]] = {
@@ -138,8 +139,12 @@ def physical_values(scene) -> dict[str, float]:
     a, V, c = scene.bead_diameter, scene.bead_speed, scene.stiffness
     out = dict(bead_diameter=a, speed=V, stiffness=c, time_unit=a / V,
                force_unit=force_scale(a, c, scene.geometry_factor),
-               travel=scene.displacement * a, hold_time=scene.hold_time * a / V, t_ve=scene.tau_ve * a / V,
+               travel=scene.displacement * a, hold_time=scene.hold_time * a / V,
                k=V * a / (c * scene.tau_pe) if math.isfinite(scene.tau_pe) else 0.0)
+    if scene.maxwell_branches:  # each branch's time; tau_ve is not the scene's then
+        out.update({f"t_ve_{i}": b.tau * a / V for i, b in enumerate(scene.maxwell_branches, start=1)})
+    else:
+        out["t_ve"] = scene.tau_ve * a / V
     if scene.tau_vis is not None:
         out["mu"] = scene.tau_vis * c * a / V
     out["drained_modulus"] = small_strain_moduli(scene)["M"] * c
@@ -152,10 +157,11 @@ PHYSICAL_UNITS: dict[str, tuple[str, str]] = {
     "bead_diameter": ("m", "bead diameter a"), "speed": ("m/s", "pulling speed V"),
     "stiffness": ("Pa", "filament stiffness c"), "time_unit": ("s", "unit of time a/V"),
     "force_unit": ("N", "unit of force pi a^2 c g"), "travel": ("m", "ramp travel"),
-    "hold_time": ("s", "hold duration"), "t_ve": ("s", "Maxwell relaxation time t_ve"),
+    "hold_time": ("s", "hold duration"), "t_ve": ("s", "Maxwell relaxation time t_ve (the power law's crossover)"),
     "k": ("m^4/(N s)", "permeability k"), "mu": ("Pa s", "pore-fluid viscosity"),
     "drained_modulus": ("Pa", "drained constrained modulus M at rest"),
     "D_p": ("m^2/s", "poroelastic diffusivity k M"),
+    **{f"t_ve_{i}": ("s", f"relaxation time of Maxwell branch {i}") for i in range(1, MAX_MAXWELL_BRANCHES + 1)},
 }
 
 

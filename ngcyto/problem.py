@@ -30,7 +30,7 @@ from .scene import Scene, structure_key
 from .solvers import resolve_linear_solver
 from .stabilization import stabilization_modulus, stabilization_residual
 from .unknowns import Unknowns
-from .viscoelastic import decay_factor, increment_weight, second_piola_kirchhoff
+from .viscoelastic import second_piola_kirchhoff
 
 __all__ = ["Problem", "BoundarySpec", "Prescribed", "Traction", "ConvergenceError", "structure_key"]
 
@@ -135,7 +135,11 @@ class Problem:
 
     def _build_parameters(self) -> None:
         s = self.scene
-        self.p_decay, self.p_wtheta = ngs.Parameter(1.0), ngs.Parameter(s.theta_ve)
+        # the Maxwell branches as one component (ngcyto.relaxation): the forms see only Σ w_i θ_i (p_wtheta) and the
+        # history tensor, so any number of branches shares one set of forms
+        self.viscoelasticity = s.viscoelasticity
+        self.p_wtheta = ngs.Parameter(self.viscoelasticity.step_weight(0.0))
+        self.decays, self.wthetas = self.viscoelasticity.step_coefficients(0.0)
         self.p_dt_tau, self.p_dt = ngs.Parameter(0.0), ngs.Parameter(0.0)
         self.theta = 0.5 if s.time_integrator == "midpoint" else 1.0
         self.psi_hyp = lambda Cx: scene_network_energy(Cx, s)
@@ -223,6 +227,8 @@ class Problem:
         if differ:
             raise ValueError(f"retarget: scene differs from the built problem in {differ}; build a new Problem")
         self.scene = scene
+        self.viscoelasticity = scene.viscoelasticity
+        self.decays, self.wthetas = self.viscoelasticity.step_coefficients(0.0)
         self.formulation.retarget(scene)
 
     @property
@@ -232,10 +238,13 @@ class Problem:
     # ------------------------------------------------------------------ stresses of the current state
     def maxwell_stress(self) -> ngs.CoefficientFunction:
         """S_ve of the current (committed) state as a CF usable anywhere (volume or boundary): the history's
-        projection, or θ S_hyp without relaxation (docs/model.md, note 2: S_hyp(I) = 0)."""
+        projection (the relaxing branches), plus θ S_hyp of the branches that do not relax (all of them without
+        relaxation; docs/model.md, note 2: S_hyp(I) = 0)."""
+        elastic = self.viscoelasticity.total_theta - sum(b.theta for b in self.viscoelasticity.relaxing)
         if self.has_history:
-            return self.history.projected_stress(self.mesh, self.order_u, self.dxq)
-        return self.scene.theta_ve * self.S_hyp_cf
+            Sve = self.history.projected_stress(self.mesh, self.order_u, self.dxq)
+            return Sve + elastic * self.S_hyp_cf if elastic > 0 else Sve
+        return self.viscoelasticity.total_theta * self.S_hyp_cf
 
     def effective_stress(self) -> ngs.CoefficientFunction:
         """Skeleton 2nd Piola–Kirchhoff stress without the pressure: S_hyp + S_ve (sls) or S_ve (maxwell)."""
@@ -287,7 +296,7 @@ class Problem:
         self.restore(cp[0])
         self.gf_old.vec.FV().NumPy()[:] = cp[1]
         if self.has_history:
-            self.history.restore(cp[2:], self.p_decay.Get(), self.p_wtheta.Get())
+            self.history.restore(cp[2:], self.decays, self.wthetas)
 
     def set_step(self, dt: float) -> None:
         """Δt into the Parameters of Eq. 40 and of the Darcy term.  A new Δt makes the Jacobian stale; with the
@@ -298,14 +307,13 @@ class Problem:
         if self.jacobian.dt is None or abs(dt - self.jacobian.dt) > 1e-9 * dt or not self.jacobian_across_steps:
             self.jacobian.valid = False
         self.jacobian.dt = dt
-        w = increment_weight(dt, s.tau_ve, s.viscoelastic_weight)
-        self.p_decay.Set(decay_factor(dt, s.tau_ve))
-        self.p_wtheta.Set(w * s.theta_ve)
+        self.decays, self.wthetas = self.viscoelasticity.step_coefficients(dt)
+        self.p_wtheta.Set(self.viscoelasticity.step_weight(dt))
         self.p_dt_tau.Set(dt / s.tau_pe if s.has_fluid_flow else 0.0)
         self.p_dt.Set(dt)
         self.formulation.set_step(dt)
         if self.has_history:
-            self.history.update_tensor(self.p_decay.Get(), self.p_wtheta.Get())
+            self.history.update_tensor(self.decays, self.wthetas)
 
     def _refresh_points(self) -> None:
         """Bring the point-held network to the current state (free after a residual there)."""
@@ -316,7 +324,7 @@ class Problem:
         """Accept the current iterate: update the history (Eq. 40) and the previous state."""
         if self.has_history:
             self._refresh_points()
-            self.history.commit(self.p_decay.Get(), self.p_wtheta.Get())
+            self.history.commit(self.decays, self.wthetas)
         self.gf_old.vec.data = self.gf.vec
 
     def initialize(self) -> None:
@@ -333,7 +341,7 @@ class Problem:
         self.gf_old.vec[:] = 0
         if self.has_history:
             self._refresh_points()
-            self.history.initialize(self.p_decay.Get(), self.p_wtheta.Get())
+            self.history.initialize(self.decays, self.wthetas)
 
     # ------------------------------------------------------------------ time step
     def predict(self, t1: float) -> float:

@@ -24,6 +24,7 @@ from typing import Any
 from .settings import (EXPERIMENTS, FIELDS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings, Numerics,
                        Protocol, Scales, Solver, TimeStepping, far_size_following_domain, field_names,
                        meaningless_options, meta)
+from .relaxation import Viscoelasticity
 from .presets import (AXISYMMETRIC_QUALITY_PRESETS, LEGACY_DEFAULTS, PAPER_SETTING, QUALITY_PRESETS,
                       REDUCED_QUALITY_PRESETS)
 
@@ -175,6 +176,19 @@ class Scene:
             raise ValueError(f"h_bead={self.h_bead!r}: must not exceed h_far={self.h_far!r}")
         if self.h_far > self.domain_size / 4:
             raise ValueError(f"h_far={self.h_far!r}: allowed range (0, domain_size/4 = {self.domain_size / 4}]")
+        if self.relaxation == "power-law":
+            if self.power_law_exponent is None:
+                raise ValueError("relaxation='power-law': needs power_law_exponent, the beta of "
+                                 "(1 + t/tau_ve)^(-beta), in (0, 1) (cytoplasm: 0.1-0.5)")
+            if not math.isfinite(self.tau_ve) or self.theta_ve == 0:
+                raise ValueError(f"relaxation='power-law': needs a finite tau_ve (the crossover time) and theta_ve > 0, "
+                                 f"got tau_ve={self.tau_ve!r}, theta_ve={self.theta_ve!r}")
+            if self.experiment != "bead-pull":
+                raise ValueError(f"relaxation='power-law': built for the bead pull; experiment={self.experiment!r} "
+                                 "compares with Terzaghi's solution, which has no relaxation")
+        if self.maxwell_branches and self.experiment != "bead-pull":
+            raise ValueError(f"maxwell_branches: built for the bead pull; experiment={self.experiment!r} compares "
+                             "with Terzaghi's solution, which has no relaxation")
         if self.viscoelastic_arrangement == "maxwell" and self.theta_ve == 0:
             raise ValueError(
                 "theta_ve=0.0: allowed range (0, 1000] with viscoelastic_arrangement='maxwell' "
@@ -274,10 +288,16 @@ class Scene:
         the seven- and five-field systems are built for."""
         return self.has_fluid_flow and not self.has_brinkman
 
+    @cached_property  # a power law's Prony series is fitted once per scene
+    def viscoelasticity(self) -> Viscoelasticity:
+        """The scene's Maxwell branches as one component (:class:`ngcyto.relaxation.Viscoelasticity`): the single
+        branch of ``tau_ve``, ``theta_ve``, the list ``maxwell_branches``, or the Prony series of a power law."""
+        return Viscoelasticity.from_scene(self)
+
     @property
     def has_history(self) -> bool:
-        """True when the Maxwell branch relaxes (finite τ_ve and θ_ve > 0): history at integration points."""
-        return math.isfinite(self.tau_ve) and self.theta_ve > 0
+        """True when a Maxwell branch relaxes (finite τ and θ > 0): history at integration points."""
+        return self.viscoelasticity.has_history
 
     @property
     def initial_adaptive_step(self) -> float:
@@ -523,7 +543,7 @@ def structure_key(scene: Scene) -> tuple:
              ("resolved_formulation", scene.resolved_formulation),
              ("wall_layer_thicknesses", scene.wall_layer_thicknesses))  # the mesh follows δ(τ_vis, τ_pe)
     if not scene.has_history:
-        extra += (("theta_ve", scene.theta_ve),)
+        extra += (("theta_ve", scene.theta_ve), ("maxwell_branches", scene.maxwell_branches))
     return fixed + extra
 
 
@@ -538,6 +558,8 @@ def _toml_value(v: Any) -> str:
         return repr(v)
     if isinstance(v, int):
         return str(v)
+    if hasattr(v, "_asdict"):  # a named tuple (a Maxwell branch) as an inline table: {theta = 0.5, tau = 0.001}
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v._asdict().items()) + "}"
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} to TOML")

@@ -20,9 +20,10 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from .loading import check_trace
+from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 
 # choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
-# trace check of ngcyto.loading, which imports nothing of ngcyto)
+# checks of ngcyto.loading and ngcyto.relaxation, which import nothing of ngcyto)
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")
@@ -34,6 +35,7 @@ NETWORKS = ("auto", "axes", "isotropic")
 LEBEDEV_DEGREES = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31, 35, 41, 47, 53, 59, 65, 71, 77, 83, 89,
                    95, 101, 107, 113, 119, 125, 131)
 FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
+RELAXATIONS = ("exponential", "power-law")
 
 
 @dataclass(frozen=True)
@@ -117,6 +119,19 @@ def optional_positive(omitted: str, allowed: str) -> Callable[[str, Any], float 
     return check
 
 
+def optional_exponent(name: str, v: Any) -> float | None:
+    """A power law's exponent β in the open interval POWER_LAW_RANGE, or None (no power law)."""
+    if v is None:
+        return None
+    lo, hi = POWER_LAW_RANGE
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v < hi:
+        raise ValueError(f"{name}={v!r}: allowed range ({lo:g}, {hi:g}) (open), or omit it without a power law")
+    return float(v)
+
+
+optional_exponent.allowed = "(0, 1), or omitted"
+
+
 def step_rule(name: str, v: Any) -> float | str:
     """Δt: ``"paper"``, ``"adaptive"`` or a positive number (≤ 10)."""
     if isinstance(v, str):
@@ -187,6 +202,18 @@ class Material(Group):
                           check=number(0, inf, lo_open=True, allow_inf=True), unit="a/V", runtime=True, sweepable=True)
     theta_ve: float = param(0.835, "Maxwell-to-hyperelastic stress ratio θ_ve (Eq. 17); 0 = no Maxwell branch",
                             check=number(0, 1e3), runtime=True, sweepable=True)
+    maxwell_branches: tuple = param(
+        (), "several Maxwell branches instead of the one of tau_ve, theta_ve: a list of {theta, tau} tables (theta "
+        "like theta_ve, tau like tau_ve, nondimensional), each with its own history, all driven by the network stress "
+        "(docs/model.md, \"Relaxation spectra\"); omitted = the single branch", check=check_maxwell_branches,
+        unit="-, a/V", runtime=True)
+    relaxation: str = param(
+        "exponential", "the single branch's relaxation function: 'exponential' e^(-t/tau_ve) (Eq. 23) or "
+        "'power-law' (1 + t/tau_ve)^(-power_law_exponent), carried by a Prony series of Maxwell branches fitted to "
+        "1 % over the run's times", check=choice(*RELAXATIONS), runtime=True)
+    power_law_exponent: float | None = param(
+        None, "relaxation = 'power-law': the exponent beta of (1 + t/tau_ve)^(-beta) (cytoplasm: 0.1-0.5)",
+        check=optional_exponent, runtime=True, sweepable=True)
     alpha: float = param(1.012, "filament pre-stretch α ≥ 1 (Eq. 16)", check=number(1.0, 2.0), sweepable=True)
     phi0: float = param(0.8, "initial porosity φ0 (Eq. 4a); enters only the force split of Eqs. 42–43",
                         check=number(0, 1, lo_open=True, hi_open=True))
@@ -431,6 +458,17 @@ def meaningless_options(scene) -> list[tuple[str, str]]:
          "or leave it"),
         ("symmetric", scene.geometry == "axisymmetric",
          "halves the planar disc by its symmetry line; an axisymmetric scene is a meridian half-plane already"),
+        ("tau_ve", bool(scene.maxwell_branches),
+         "is the single Maxwell branch's time; the scene gives its branches as maxwell_branches — give them one way, "
+         "not both (each branch has its own tau)"),
+        ("theta_ve", bool(scene.maxwell_branches),
+         "is the single Maxwell branch's ratio; the scene gives its branches as maxwell_branches — give them one way, "
+         "not both (each branch has its own theta)"),
+        ("relaxation", bool(scene.maxwell_branches),
+         "shapes the single branch of tau_ve, theta_ve; maxwell_branches are exponential branches already — give "
+         "the spectrum one way"),
+        ("power_law_exponent", scene.relaxation != "power-law",
+         "is the exponent of relaxation='power-law'; set relaxation='power-law' or leave it out"),
         ("network_quadrature", scene.resolved_network == "axes",
          "is the isotropic network's direction quadrature; the coordinate-axis network has three fixed families "
          "— use network='isotropic' or leave it"),

@@ -24,9 +24,9 @@ from .scene import Scene
 
 def constrained_modulus(scene: Scene) -> float:
     """Drained constrained modulus M of the mixture (units of c) for τ_ve = ∞."""
-    if math.isfinite(scene.tau_ve) and scene.theta_ve > 0:
+    if scene.has_history:
         raise ValueError("constrained_modulus: tau_ve must be inf (no relaxation) for Terzaghi's solution")
-    k = scene.theta_ve if scene.viscoelastic_arrangement == "maxwell" else 1 + scene.theta_ve
+    k = scene.viscoelasticity.unrelaxed_factor
     return k * (2 - 1 / scene.alpha) / 2 + 4 * scene.h_over_r / 3
 
 

@@ -8,35 +8,13 @@ advanced by the exponential update Eq. 40,
 Because S_hyp^{n+1} = 2 ∂Ψ_hyp/∂C, the stress of one step derives from the
 step energy  w θ Ψ_hyp(C) + ½ H : C  with the history tensor
 H = e^{−Δt/τ} S_ve^n − w θ S_hyp^n frozen during the step, so the Maxwell
-branch enters the momentum balance through ``Variation`` with an exact tangent.
+branch enters the momentum balance through ``Variation`` with an exact tangent.  With several branches
+(:mod:`ngcyto.relaxation`) wθ is Σ w_i θ_i and H the branches' sum; the weights w and decays are
+:func:`ngcyto.relaxation.increment_weight` and :func:`~ngcyto.relaxation.decay_factor`.
 """
 from __future__ import annotations
 
-import math
-
 import ngsolve as ngs
-
-
-def increment_weight(dt: float, tau: float, kind: str = "paper") -> float:
-    """Weight w(Δt) of the hyperelastic increment in Eq. 40.
-
-    ``"paper"``: w = exp(−Δt/2τ), second order while Δt ≲ τ (Eq. 40).
-    ``"exact-linear"``: w = (τ/Δt)(1 − exp(−Δt/τ)), exact when S_hyp varies linearly
-    within the step and accurate for Δt ≫ τ (docs/model.md, note 8).
-    """
-    if not math.isfinite(tau):
-        return 1.0
-    x = dt / tau
-    if kind == "paper":
-        return math.exp(-0.5 * x)
-    if kind == "exact-linear":
-        return -math.expm1(-x) / x if x > 1e-12 else 1.0 - 0.5 * x
-    raise ValueError(f"viscoelastic_weight={kind!r}; allowed: 'paper', 'exact-linear'")
-
-
-def decay_factor(dt: float, tau: float) -> float:
-    """exp(−Δt/τ_ve) of Eq. 40 (1 for τ_ve = ∞)."""
-    return math.exp(-dt / tau) if math.isfinite(tau) else 1.0
 
 
 def second_piola_kirchhoff(psi, C: ngs.CoefficientFunction) -> ngs.CoefficientFunction:

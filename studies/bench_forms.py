@@ -74,7 +74,7 @@ if __name__ == "__main__":
     pb = rows["pressure level: multiplier"]
     trial = pb.unknowns.trial
     F = deformation_gradient(ngs.grad(trial["u"]))
-    H = pb.p_decay * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
+    H = float(pb.decays[0]) * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
     whole_cf = mixture_step_energy(F, trial["p_pore"], pb.scene, H, pb.p_wtheta) + trial["level"] * trial["p_pore"]
     whole = ngs.BilinearForm(pb.fes, symmetric=False)
     whole += ngs.Variation(whole_cf.Compile(realcompile=True, wait=True) * pb.dxq)
@@ -90,7 +90,7 @@ if __name__ == "__main__":
     # p_decay·S_ve − p_wtheta·S_hyp, until 2026-12-16) against the one GridFunction the Problem keeps
     pb = rows["quadrature degree 4 (6 points, default)"]
     F = deformation_gradient(ngs.grad(pb.unknowns.trial["u"]))
-    H_two = pb.p_decay * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
+    H_two = float(pb.decays[0]) * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
     hist = {}
     for name, H in (("history from two GridFunctions", H_two), ("history from one GridFunction (default)",
                                                                  as_matrix(pb.history_tensor, pb.d))):

@@ -29,7 +29,7 @@ def test_split_energy_has_the_jacobian_and_residual_of_the_whole(level):
     assert pb.has_history and pb.bc.mean_zero_pressure
     trial = pb.unknowns.trial
     F = deformation_gradient(ngs.grad(trial["u"]))
-    H = pb.p_decay * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
+    H = float(pb.decays[0]) * as_matrix(pb.Sve_old, pb.d) - pb.p_wtheta * as_matrix(pb.Shyp_old, pb.d)
     whole = ngs.BilinearForm(pb.fes, symmetric=False)
     multiplier = trial["level"] * trial["p_pore"] if level == "multiplier" else 0
     whole += ngs.Variation((mixture_step_energy(F, trial["p_pore"], pb.scene, H, pb.p_wtheta) + multiplier) * pb.dxq)

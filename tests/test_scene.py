@@ -207,7 +207,7 @@ def test_field_metadata_drives_runtime_identity_and_axes():
     from ngcyto.settings import field_names, meta
     from ngcyto.surrogate import AXIS_FIELDS, LOG_AXES
 
-    assert set(AXIS_FIELDS) == {"tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve"}
+    assert set(AXIS_FIELDS) == {"tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve", "power_law_exponent"}
     assert set(LOG_AXES) == {"tau_ve", "tau_pe", "tau_vis"}
     assert meta("tau_pe").unit == "a/V" and meta("domain_size").unit == "a"
     # runtime fields do not change the structure; structural ones do
@@ -266,3 +266,84 @@ def test_far_size_follows_a_small_container():
     assert Scene.preset("standard", tau_pe=math.inf, domain_size=100.0).h_far == 5.0  # the reduced preset's own
     with pytest.raises(ValueError, match=r"h_far=5\.0: allowed range \(0, domain_size/4 = 2\.5\]"):
         Scene(domain_size=10.0, h_far=5.0)
+
+
+def test_the_user_guide_field_table_states_the_code_defaults():
+    """docs/user-guide.md "Scene fields": every default the table states is the field's default (issue 35 item 7:
+    the table had drifted on layer_refinement, dt and viscoelastic_weight)."""
+    import re
+    from pathlib import Path
+
+    from ngcyto.settings import FIELDS
+
+    def normal(text: str):
+        text = text.strip().strip("`")
+        if text == "omitted":
+            return None
+        if text in ("true", "false"):
+            return text == "true"
+        if text.startswith('"'):
+            return text.strip('"')
+        if text.startswith("["):
+            return tuple(float(x) for x in text.strip("[]").split(","))
+        return float(text)
+
+    def code(v):
+        if v == ():
+            return None
+        if isinstance(v, tuple):
+            return tuple(float(x) for x in v)
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+
+    guide = (Path(__file__).parent.parent / "docs" / "user-guide.md").read_text()
+    table = guide[guide.index("## Scene fields"):]
+    checked = 0
+    for line in table.splitlines():
+        m = re.match(r"\| (\w+) \| (.+?) \| (.+?) \| ", line)
+        if not m or m.group(1) == "group":
+            continue
+        names = re.findall(r"`(\w+)`", m.group(2))
+        values = [m.group(3)] if len(names) == 1 else re.split(r",\s*(?![^\[]*\])", m.group(3))
+        if m.group(3).startswith("2 ×"):  # quadrature_degree: a rule, not a number
+            assert FIELDS[names[0]][1].default is None
+            continue
+        assert len(values) == len(names), line
+        for name, value in zip(names, values):
+            assert name in FIELDS, f"the table lists {name!r}, not a scene field"
+            assert normal(value) == code(FIELDS[name][1].default), (name, value, FIELDS[name][1].default)
+            checked += 1
+    assert checked >= 40
+
+
+def test_maxwell_branches_and_power_law_fields():
+    """Issue 36: the branches round-trip through TOML (an array of tables or inline tables), are one component,
+    and every way of giving the spectrum twice or half is a named error."""
+    branches = [{"theta": 0.5, "tau": 1e-3}, {"theta": 0.3, "tau": 1.0}]
+    s = Scene(maxwell_branches=branches)
+    assert Scene.from_toml_text(s.to_toml()) == s
+    tables = Scene.from_toml_text("[material]\n[[material.maxwell_branches]]\ntheta = 0.5\ntau = 1e-3\n"
+                                  "[[material.maxwell_branches]]\ntheta = 0.3\ntau = 1.0\n")
+    assert tables == s and tables.viscoelasticity.total_theta == pytest.approx(0.8)
+    assert [b.tau for b in s.viscoelasticity.branches] == [1e-3, 1.0] and s.has_history
+    assert not Scene(maxwell_branches=[{"theta": 0.5, "tau": "inf"}]).has_history
+    one = Scene(maxwell_branches=[{"theta": 0.835, "tau": 1.0}])
+    assert one.viscoelasticity.branches == Scene().viscoelasticity.branches
+    for bad, match in ((dict(maxwell_branches=branches, tau_ve=2.0), "tau_ve=2.0: is the single Maxwell branch"),
+                       (dict(maxwell_branches=branches, theta_ve=0.5), "theta_ve=0.5: is the single"),
+                       (dict(maxwell_branches=branches, relaxation="power-law", power_law_exponent=0.3),
+                        "relaxation='power-law': shapes the single branch"),
+                       (dict(maxwell_branches=[{"theta": 0.5}]), "branch 1 has keys"),
+                       (dict(maxwell_branches=[{"theta": 0.5, "tau": 0.0}]), r"branch 1 tau=0.0: allowed range"),
+                       (dict(maxwell_branches=[{"theta": 0.5, "tau": 1.0}] * 65), "at most 64"),
+                       (dict(relaxation="power-law"), "needs power_law_exponent"),
+                       (dict(relaxation="power-law", power_law_exponent=1.0), r"allowed range \(0, 1\)"),
+                       (dict(relaxation="power-law", power_law_exponent=0.3, tau_ve=math.inf), "finite tau_ve"),
+                       (dict(power_law_exponent=0.3), "power_law_exponent=0.3: is the exponent"),
+                       (dict(maxwell_branches=branches, experiment="confined-compression"), "Terzaghi")):
+        with pytest.raises(ValueError, match=match):
+            Scene(**bad)
+    p = Scene(relaxation="power-law", power_law_exponent=0.3, tau_ve=1e-2)
+    series = p.viscoelasticity.prony
+    assert series.max_relative_error <= 0.01 and series.t_end == p.total_time
+    assert p.viscoelasticity.total_theta == pytest.approx(p.theta_ve, rel=0.01)
+    assert Scene.from_toml_text(p.to_toml()) == p

@@ -331,3 +331,16 @@ def test_an_unguarded_script_can_sweep_with_worker_processes(tmp_path):
     proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.count("MAIN RUN") == 1 and "DONE 2" in proc.stdout
+
+
+def test_a_sweep_over_the_power_law_exponent(tmp_path):
+    """Sweeps can vary β (issue 36 item 3): one structure for every β (the series' length changes with it, the forms
+    do not); more relaxation with a larger β, and each point is a direct simulation of its scene."""
+    base = Scene(**TINY, relaxation="power-law", power_law_exponent=0.3, tau_ve=0.01)
+    sw = Sweep(base=base, axes=(Axis.parse("power_law_exponent", [0.1, 0.3, 0.6]),), compile="fast")
+    ds = sweep(sw, tmp_path, workers=1, progress=False)
+    assert (ds["status"] == "done").all()
+    ea = ds["apparent_modulus"].values
+    assert ea[0] > ea[1] > ea[2] > 0, ea
+    r = simulate(base.replace(power_law_exponent=0.6), compile="fast")
+    assert float(ea[2]) == pytest.approx(r.apparent_modulus, rel=1e-6)

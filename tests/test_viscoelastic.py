@@ -16,7 +16,8 @@ from netgen.geom2d import unit_square
 from conftest import fitted_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene
 from ngcyto.materials import network_energy
-from ngcyto.viscoelastic import increment_weight, second_piola_kirchhoff
+from ngcyto.relaxation import increment_weight
+from ngcyto.viscoelastic import second_piola_kirchhoff
 
 WALLS = "bottom|right|top|left"
 RATE, T_LOAD, T_END, TAU, THETA, ALPHA = 1.0, 0.1, 0.6, 0.2, 0.835, 1.05
@@ -26,8 +27,10 @@ def gamma(t):
     return RATE * min(t, T_LOAD)
 
 
-def reference(times, arrangement, mesh):
-    """Exact Eq. 24 by quadrature on a fine grid, P_xy at ``times``."""
+def reference(times, arrangement, mesh, kernel=None):
+    """Exact Eq. 24 by quadrature on a fine grid, P_xy at ``times``; ``kernel(s)`` is θ × the relaxation function at
+    lag s (default θ e^(−s/τ), the one branch)."""
+    kernel = kernel or (lambda lag: THETA * np.exp(-lag / TAU))
     g = ngs.Parameter(0.0)
     F = ngs.CF((1, g, 0, 1), dims=(2, 2))
     S = second_piola_kirchhoff(lambda C: network_energy(C, ALPHA), F.trans * F)
@@ -45,18 +48,22 @@ def reference(times, arrangement, mesh):
     out = []
     for T in times:
         m = tf <= T + 1e-14
-        w = np.exp(-(T - tf[m]) / TAU)[:, None, None]
-        Sve = THETA * np.trapezoid(w * dSh[m], tf[m], axis=0)
+        w = kernel(T - tf[m])[:, None, None]
+        Sve = np.trapezoid(w * dSh[m], tf[m], axis=0)
         Stot = S_hyp(gamma(T)) + Sve if arrangement == "sls" else Sve
         Fm = np.array([[1, gamma(T)], [0, 1]])
         out.append((Fm @ Stot)[0, 1])
     return np.array(out)
 
 
-def run(arrangement, dt, weight="paper"):
+def run(arrangement, dt, weight="paper", **relaxation):
+    """P_xy(t) of the FE solution; ``relaxation``: scene fields that replace the single branch (τ_ve = TAU, θ_ve =
+    THETA), e.g. ``maxwell_branches=[...]``."""
     mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=0.5))
-    scene = Scene(tau_ve=TAU, tau_pe=math.inf, theta_ve=THETA, alpha=ALPHA, viscoelastic_arrangement=arrangement,
-                  viscoelastic_weight=weight, discretization="taylor-hood", h_bead=0.1, h_far=1.0)
+    branch = {} if "maxwell_branches" in relaxation else dict(tau_ve=TAU, theta_ve=THETA)
+    scene = Scene(**branch, tau_pe=math.inf, alpha=ALPHA, viscoelastic_arrangement=arrangement,
+                  viscoelastic_weight=weight, discretization="taylor-hood", h_bead=0.1, h_far=1.0,
+                  hold_time=T_END - T_LOAD, **relaxation)
     bc = BoundarySpec(displacement_dirichlet=(WALLS, WALLS), mean_zero_pressure=True,
                       prescribed=[Prescribed(0, WALLS, gamma, ngs.y)])
     pb = Problem(scene, mesh, bc)
@@ -99,3 +106,74 @@ def test_exact_linear_weight_is_robust_for_large_steps():
     assert abs(increment_weight(1.0, 0.2, "exact-linear") - 0.2 * (1 - math.exp(-5))) < 1e-15
     assert increment_weight(1.0, 0.2, "paper") < 0.5 * increment_weight(1.0, 0.2, "exact-linear")
     assert increment_weight(1e-9, 1.0, "exact-linear") == pytest.approx(1.0)
+
+
+# ---------------------------------------------------------------- several branches and power-law relaxation (issue 36)
+BRANCHES = [{"theta": 0.5, "tau": 0.02}, {"theta": 0.3, "tau": 0.5}]
+
+
+def two_branch_kernel(lag):
+    return sum(b["theta"] * np.exp(-lag / b["tau"]) for b in BRANCHES)
+
+
+@pytest.mark.parametrize("arrangement", ["sls", "maxwell"])
+def test_two_branches_match_the_sum_of_their_convolutions(arrangement):
+    """Eq. 24 for each branch, summed: the two histories are carried separately (a shared one could not relax
+    with two times)."""
+    times, pxy, mesh = run(arrangement, 0.005, "exact-linear", maxwell_branches=BRANCHES)
+    ref = reference(times, arrangement, mesh, kernel=two_branch_kernel)
+    err = np.abs(pxy - ref).max() / np.abs(ref).max()
+    assert err < 5e-3, err
+    # the wrong model (one branch of the summed θ at either time) is far off: the test can tell them apart
+    for tau in (0.02, 0.5):
+        one = reference(times, arrangement, mesh, kernel=lambda lag, tau=tau: 0.8 * np.exp(-lag / tau))
+        assert np.abs(one - ref).max() / np.abs(ref).max() > 10 * err
+
+
+def test_two_branches_are_second_order_in_dt():
+    errs, dts = [], (0.02, 0.01, 0.005)
+    for dt in dts:
+        times, pxy, mesh = run("maxwell", dt, "exact-linear", maxwell_branches=BRANCHES)
+        errs.append(np.abs(pxy - reference(times, "maxwell", mesh, kernel=two_branch_kernel)).max())
+    order = fitted_order(dts, errs)
+    assert order > 1.8, (order, errs)
+
+
+def test_one_entry_list_is_the_scalar_branch():
+    """maxwell_branches = [{theta_ve, tau_ve}] runs exactly the scalar scene's numbers."""
+    _, scalar, _ = run("maxwell", 0.01)
+    _, listed, _ = run("maxwell", 0.01, maxwell_branches=[{"theta": THETA, "tau": TAU}])
+    np.testing.assert_array_equal(listed, scalar)
+
+
+@pytest.mark.parametrize("beta", [0.2, 0.5])
+def test_power_law_relaxation_follows_its_convolution(beta):
+    """relaxation='power-law': S_ve = θ ∫ φ(T − t) dS_hyp, φ = (1 + s/τ_ve)^(−β) exactly (the Prony series that
+    carries it is within 1 % of φ); an exponential of the same τ_ve is far off."""
+    from ngcyto.relaxation import power_law
+
+    times, pxy, mesh = run("maxwell", 0.005, "exact-linear", relaxation="power-law", power_law_exponent=beta)
+    ref = reference(times, "maxwell", mesh, kernel=lambda lag: THETA * power_law(lag, beta, TAU))
+    err = np.abs(pxy - ref).max() / np.abs(ref).max()
+    assert err < 0.01, err
+    expo = reference(times, "maxwell", mesh)
+    assert np.abs(expo - ref).max() / np.abs(ref).max() > 5 * err
+
+
+def test_a_problem_retargeted_to_another_number_of_branches_runs_the_new_scene():
+    from ngcyto.simulate import simulate
+
+    base = dict(tau_pe=math.inf, h_bead=0.1, h_far=2.0, domain_size=10.0, hold_time=0.2, dt=0.02,
+                geometry="planar", output_times=())
+    one = Scene(**base)
+    two = Scene(**base, maxwell_branches=BRANCHES)
+    from ngcyto.experiments import EXPERIMENTS
+
+    exp = EXPERIMENTS[one.experiment]
+    pb = Problem(one, exp.mesh(one), exp.boundary_spec(one))
+    first = simulate(one, problem=pb).force
+    pb.retarget(two)
+    reused = simulate(two, problem=pb).force
+    fresh = simulate(two).force
+    np.testing.assert_allclose(reused, fresh, rtol=1e-10, atol=1e-14)
+    assert np.abs(reused - first).max() > 1e-2 * np.abs(first).max()

@@ -21,7 +21,7 @@ def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell:
     ΔV_f as an unknown and p_fl through Eq. 36d instead.  ``network``: Ψ_hyp as a function of C (the
     problem's :class:`~ngcyto.network_points.PointwiseNetwork` model); default the scene's network energy.
     """
-    wtheta = scene.theta_ve if wtheta is None else wtheta
+    wtheta = scene.viscoelasticity.step_weight(0.0) if wtheta is None else wtheta  # unrelaxed: Σ θ_i
     C = right_cauchy_green(F)
     psi_hyp = scene_network_energy(C, scene) if network is None else network(C)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
