@@ -4,7 +4,9 @@ Every branch shares the network stress, so the forms see Σ w_i θ_i and one his
 branches (ngcyto.relaxation): one Problem is built and compiled once and retargeted to scenes with 1, 2, 4, 8, 16
 and 32 branches (log-spaced times from 1e-3 to 10, θ summing to the default θ_ve), and a power-law scene; runs are
 interleaved over --repeat rounds at a fixed Δt (equal step counts).  Reported: s per step (best round), the ratio
-to one branch, and the marginal cost of a branch in ms per step and in % of the one-branch step.
+to one branch and the linearizations (the physics differs between the scenes, so Newton's work does too); and,
+isolated from Newton, the history's own work per step (Problem.commit and the history tensor's update, timed over
+200 calls at the run's last state): what grows with the number of branches.
 
 Run: python studies/bench_branches.py [--repeat 3] [--geometry planar|axisymmetric]
 """
@@ -37,6 +39,7 @@ def main() -> None:
     pb = Problem(first, exp.mesh(first), exp.boundary_spec(first))
     simulate(first, problem=pb)  # build and compile once: the rounds time the runs
     times = {k: [] for k in scenes}
+    hist = {k: [] for k in scenes}
     steps = {}
     for _ in range(REPEAT):
         for name, sc in scenes.items():
@@ -44,15 +47,32 @@ def main() -> None:
             t0 = time.perf_counter()
             r = simulate(sc, problem=pb)
             times[name].append(time.perf_counter() - t0)
-            steps[name] = r.stats["nsteps"]
-    per_step = {k: min(v) / steps[k] for k, v in times.items()}
+            steps[name] = r.stats["nsteps"], r.stats["linearizations"]
+            hist[name].append(history_work(pb))
+    per_step = {k: min(v) / steps[k][0] for k, v in times.items()}
     ref = per_step[next(iter(scenes))]
-    print(f"{GEOMETRY} default scene, dt 0.01, {pb.ndof} DOFs, {REPEAT} interleaved rounds (best):")
+    href = min(hist[next(iter(scenes))])
+    print(f"{GEOMETRY} default scene, dt 0.01, {pb.ndof} DOFs, {pb.irs.ndof} quadrature points, {REPEAT} interleaved "
+          "rounds (best):")
     for name, s in per_step.items():
         n = len(scenes[name].viscoelasticity.branches)
-        marginal = (s - ref) / (n - 1) if n > 1 else 0.0
-        print(f"  {name:<38} {steps[name]:>3} steps  {s * 1e3:8.2f} ms/step  x{s / ref:.3f}  "
-              f"per further branch {marginal * 1e3:+.3f} ms ({100 * marginal / ref:+.2f} %)")
+        h = min(hist[name])
+        marginal = (h - href) / (n - 1) if n > 1 else 0.0
+        print(f"  {name:<38} {steps[name][0]:>3} steps {steps[name][1]:>3} linearizations {s * 1e3:8.2f} ms/step "
+              f"(x{s / ref:.3f}) | history {h * 1e3:6.3f} ms/step, per further branch {marginal * 1e3:.3f} ms "
+              f"({100 * marginal / ref:.2f} % of a one-branch step)")
+
+
+def history_work(pb, calls: int = 200) -> float:
+    """Seconds per step of the history's own work: commit (S_hyp at the points, each branch's update, the sum, the
+    tensor) at the current state, repeated; the state is restored after."""
+    saved = pb.history.checkpoint()
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        pb.history.commit(pb.decays, pb.wthetas)
+    dt = (time.perf_counter() - t0) / calls
+    pb.history.restore(saved, pb.decays, pb.wthetas)
+    return dt
 
 
 if __name__ == "__main__":
