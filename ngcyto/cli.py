@@ -218,6 +218,14 @@ def _fit(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     try:
+        if args.compare_relaxation:
+            from .fitting import compare_relaxation
+
+            models = [m.strip() for m in args.compare_relaxation.split(",") if m.strip()]
+            comparison = compare_relaxation(data, models=models, workers=args.workers, progress=not args.quiet,
+                                            **options)
+            print(comparison.best.table() + "\n")
+            return _report(comparison, args.out)
         result = fit(data, workers=args.workers, progress=not args.quiet, **options)
     except ValueError as exc:  # bad input: nothing has been written
         print(f"ngcyto: {exc}", file=sys.stderr)
@@ -395,8 +403,14 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--force-unit", help="unit of the force column if the header has none")
     ft.add_argument("--displacement-unit", help="unit of the displacement column if the header has none")
     ft.add_argument("--free", default="tau_ve,tau_pe,scale",
-                    help="comma-separated free parameters among tau_ve,tau_pe,tau_vis,alpha,scale "
-                         "(default tau_ve,tau_pe,scale)")
+                    help="comma-separated free parameters among tau_ve,tau_pe,tau_vis,alpha,scale and the "
+                         "relaxation models' power_law_exponent (power-law relaxation) or tau_ve_2,theta_ve_2 (a second "
+                         "Maxwell branch) (default tau_ve,tau_pe,scale)")
+    ft.add_argument("--compare-relaxation", nargs="?", const="single,two-branch,power-law", default=None,
+                    metavar="MODELS",
+                    help="fit each relaxation model (default all: single,two-branch,power-law) and report which the "
+                         "data support (AIC, BIC, residual whiteness on one likelihood); each model's fit is written "
+                         "to OUT/<model>/")
     ft.add_argument("--fix", action="append", metavar="NAME=VALUE",
                     help="fix a scene field (nondimensional), e.g. --fix alpha=1.05 --fix tau_pe=inf")
     ft.add_argument("--stiffness", help="filament stiffness c when scale is not free, e.g. 100Pa")

@@ -41,13 +41,17 @@ SERIES = ("force", "force_skeleton", "force_pore")
 DARCY_BOUNDARIES = dict(ve_low=2.2e-3, ve_high=6.8, pe_low=5.1e-3, pe_high=379.0)
 
 
+#: fit parameters that are timescales but not scene fields (a second Maxwell branch's time, ngcyto.fitting)
+LOG_PARAMETERS = LOG_AXES + ("tau_ve_2",)
+
+
 def to_coordinate(name: str, value):
     """Interpolation coordinate of a parameter value: log10 for timescales, the value otherwise."""
-    return np.log10(value) if name in LOG_AXES else np.asarray(value, float)
+    return np.log10(value) if name in LOG_PARAMETERS else np.asarray(value, float)
 
 
 def from_coordinate(name: str, coord):
-    return 10.0 ** np.asarray(coord, float) if name in LOG_AXES else np.asarray(coord, float)
+    return 10.0 ** np.asarray(coord, float) if name in LOG_PARAMETERS else np.asarray(coord, float)
 
 
 @dataclass

@@ -880,3 +880,111 @@ def test_a_fits_own_simulations_run_on_one_ngsolve_thread(monkeypatch):
     finally:
         ngs.SetNumThreads(saved)
     assert seen and set(seen) == {1}, seen
+
+
+# ---------------------------------------------------------------------------- relaxation models (issue 36 item 4)
+def test_relaxation_model_parameters_map_onto_the_scene():
+    from ngcyto.fitting.objective import parameter_of, single_branch_scene, two_branch_scene, with_parameters
+
+    base = Scene(**TINY, tau_ve=0.3)
+    two = two_branch_scene(base, {"tau_ve_2": 0.01})
+    assert [tuple(b) for b in two.maxwell_branches] == [(0.835, 0.3), (0.5 * 0.835, 0.01)]
+    assert parameter_of(two, "tau_ve") == 0.3 and parameter_of(two, "tau_ve_2") == 0.01
+    moved = with_parameters(two, {"tau_ve_2": 0.05, "tau_ve": 2.0, "tau_pe": 3.0})
+    assert [b.tau for b in moved.maxwell_branches] == [2.0, 0.05] and moved.tau_pe == 3.0
+    assert single_branch_scene(moved) == base.replace(tau_ve=2.0, tau_pe=3.0)
+    power = base.replace(relaxation="power-law", power_law_exponent=0.4)
+    assert single_branch_scene(power) == base
+    with pytest.raises(FitError, match="no second Maxwell branch"):
+        with_parameters(base, {"tau_ve_2": 1.0})
+
+
+def test_relaxation_model_requests_are_checked_before_any_simulation():
+    from ngcyto.fitting import compare_relaxation
+
+    rec = Recording(time=np.linspace(0, 1, 50), force=np.linspace(0, 1, 50) * 1e-12, diameter=D, speed=V,
+                    distance=0.1 * D)
+    with pytest.raises(FitError, match="two relaxation models"):
+        fit(rec, free=("tau_ve", "scale", "power_law_exponent", "tau_ve_2"), surrogate=None)
+    with pytest.raises(FitError, match="belong to a relaxation model"):
+        compare_relaxation(rec, free=("tau_ve", "power_law_exponent", "scale"))
+    with pytest.raises(FitError, match="choose among"):
+        compare_relaxation(rec, models=("single", "stretched"))
+
+
+class _FakeFit:
+    """What :func:`ngcyto.fitting.relaxation_models.judge` reads of a FitResult: residuals, k, noise model."""
+
+    def __init__(self, residuals, k, rho=0.0):
+        self._res, self._k, self.likelihood_rho = np.asarray(residuals), k, rho
+        self.recording = Recording(time=np.linspace(0.0, 2.0, len(residuals)), force=np.zeros(len(residuals)),
+                                   diameter=D, speed=V, distance=0.1 * D)
+        self.warnings, self.model_adequate, self.regime_probability = [], True, {"V": 1.0}
+        self.estimates, self.intervals, self.free = {"tau_ve": 1.0}, {}, ("tau_ve", "scale")
+
+    def residuals(self):
+        return [("poroviscoelastic", self._k, self._res)]
+
+
+def test_the_judge_picks_least_aic_and_names_the_misfits():
+    from ngcyto.fitting.relaxation_models import judge
+
+    rng = np.random.default_rng(3)
+    n = 800
+    noise = rng.normal(0, 1.0, n)
+    structure = 0.6 * np.sin(np.linspace(0, 6 * np.pi, n))
+    fits = {"single": _FakeFit(noise + structure, 4), "power-law": _FakeFit(noise, 5),
+            "two-branch": _FakeFit(noise * 0.999, 6)}
+    cmp = judge(fits)
+    assert cmp.chosen == "power-law" and cmp.adequate  # one parameter more buys less than 2 units of AIC
+    single = next(r for r in cmp.rows if r["model"] == "single")
+    assert single["delta_aic"] > 10 and not single["white"]
+    assert fits["single"].model_adequate is False and fits["single"].regime_probability == {}
+    assert "does not describe the data as well as the power-law model" in fits["single"].warnings[0]
+    assert fits["two-branch"].model_adequate is True  # within ΔAIC 10 of the chosen one: not called a misfit
+    assert "power-law" in cmp.table() and cmp.to_dict()["chosen"] == "power-law"
+    # when every model leaves structure, the comparison says none describes the data
+    none = judge({"single": _FakeFit(noise + structure, 4), "power-law": _FakeFit(noise + 0.9 * structure, 5)})
+    assert not none.adequate and any("none of the models" in s for s in none.notes)
+
+
+def test_a_power_law_recording_is_fitted_with_its_model_and_chosen_over_one_time(tiny_surrogate):
+    """Issue 36 item 4: power-law data (β = 0.3, simulated at h_bead 0.1, finer than the fit's 0.15; 2000 samples,
+    1 % noise): the power-law model recovers β within 0.03 and its interval covers it; the comparison chooses it
+    over one time by ΔAIC > 10, and the single-time fit is then not adequate."""
+    from ngcyto.fitting import compare_relaxation
+
+    fit_base = Scene(**{**TINY, "h_bead": 0.15})
+    truth = fit_base.replace(h_bead=0.1, tau_ve=0.03, tau_pe=3.0, relaxation="power-law", power_law_exponent=0.3)
+    rec = synthetic(truth, noise=0.01, seed=2, n=2000)
+    cmp = compare_relaxation(rec, models=("single", "power-law"), surrogate=tiny_surrogate, base=fit_base,
+                             workers=2, compile="fast")
+    print(cmp.table())
+    power = cmp.fits["power-law"]
+    assert abs(power.estimates["power_law_exponent"] - 0.3) <= 0.03, power.estimates
+    assert within(power.intervals["power_law_exponent"], 0.3), power.intervals["power_law_exponent"]
+    assert cmp.chosen == "power-law" and power.model_adequate
+    single = next(r for r in cmp.rows if r["model"] == "single")
+    assert single["delta_aic"] > 10 and cmp.fits["single"].model_adequate is False
+    assert power.regime_probability == {}  # the diagram's regions are of one exponential branch
+
+
+def test_cli_compares_relaxation_models_and_writes_each_fit(tiny_surrogate, tmp_path, capsys):
+    truth = Scene(**TINY).replace(tau_ve=0.03, tau_pe=3.0, relaxation="power-law", power_law_exponent=0.3, h_bead=0.2)
+    rec = synthetic(truth, noise=0.01, seed=4, n=400)
+    csv = write_recording(tmp_path / "rec.csv", rec.time, rec.force * 1e12, "pN")
+    out = tmp_path / "cmp"
+    args = ["fit", str(csv), "--diameter", "1um", "--speed", "1um/s", "--distance", "100nm",
+            "--no-geometry-comparison", "--surrogate", tiny_surrogate.source, "--out", str(out), "--quiet"]
+    assert main(args + ["--no-local", "--free", "tau_ve,tau_pe,scale,power_law_exponent"]) == 2
+    assert "drop --no-local" in capsys.readouterr().err and not out.exists()
+    assert main(args + ["--compare-relaxation", "single,power-law"]) == 0
+    printed = capsys.readouterr().out
+    assert "relaxation models compared on one likelihood" in printed and "chosen: power-law" in printed
+    report = json.loads((out / "comparison.json").read_text())
+    assert report["chosen"] == "power-law" and {r["model"] for r in report["rows"]} == {"single", "power-law"}
+    for model in ("single", "power-law"):
+        assert (out / model / "fit.json").exists() and (out / model / "scene.toml").exists()
+    fitted = Scene.from_toml(out / "power-law" / "scene.toml")
+    assert fitted.relaxation == "power-law"
+    assert fitted.power_law_exponent == pytest.approx(report["estimates"]["power-law"]["power_law_exponent"])

@@ -27,9 +27,15 @@ Stages
    exp(−ΔRSS / 2σ̂²) integrated over each region with a flat prior in log τ.
 5. **Lumped models** — standard linear solid, Jeffreys and power law (:mod:`ngcyto.lumped`) fitted
    to the same curve, compared by AIC/BIC with the poroviscoelastic fit.
+
+Relaxation models: ``free`` may add a power law's ``power_law_exponent`` or a second Maxwell branch's
+``tau_ve_2``, ``theta_ve_2``; :func:`compare_relaxation` fits each model and says which the data support
+(:mod:`ngcyto.fitting.relaxation_models`).
 """
 from .api import fit
 from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError
+from .relaxation_models import RELAXATION_MODELS, RelaxationComparison, compare_relaxation
 from .result import FitResult
 
-__all__ = ["fit", "FitResult", "FitError", "FREE_CHOICES", "DEFAULT_BOUNDS"]
+__all__ = ["fit", "FitResult", "FitError", "FREE_CHOICES", "DEFAULT_BOUNDS", "compare_relaxation",
+           "RelaxationComparison", "RELAXATION_MODELS"]

@@ -21,9 +21,10 @@ from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_co
 from .guardrails import (NOISE_MODELS, adequacy, correlated_noise, correlation_warnings, detect_ramp, oriented,
                          plausibility_warnings, protocol_mismatch)
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
-from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError, Objective
+from .objective import (DEFAULT_BOUNDS, FREE_CHOICES, SECOND_BRANCH, FitError, Objective, parameter_of,
+                        single_branch_scene, two_branch_scene, with_parameters)
 from .result import FitResult
-from .stages import anchored_stage, global_start, local_stage
+from .stages import anchored_stage, global_start, local_stage, relaxation_start
 
 MAX_RESTARTS = 2  # local-stage restarts from a better point found by the profiles
 
@@ -48,7 +49,10 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         recording is checked against the ramp it implies (start, duration against the force's onset, peak and
         relaxation); a mismatch stops the fit with the detected values and the option that fixes it.
     free : parameters to fit, among ``tau_ve, tau_pe, tau_vis, alpha, scale`` (``scale`` = the force
-        scale, i.e. the stiffness c); the others are fixed at ``fixed`` / ``base``.
+        scale, i.e. the stiffness c) and a relaxation model's: ``power_law_exponent`` (the fitted scene relaxes as
+        the power law (1 + t/τ_ve)^(−β), starting at β = 0.3 unless ``initial``), or ``tau_ve_2``, ``theta_ve_2``
+        (a second Maxwell branch beside tau_ve, theta_ve; starting at a tenth of τ_ve and half θ_ve); the others are
+        fixed at ``fixed`` / ``base``.
     fixed : scene fields to fix (nondimensional, e.g. ``{"alpha": 1.05, "theta_ve": 0.5}``).
     stiffness : c (a quantity such as ``"100 Pa"``), required when ``scale`` is not free.
     base : the scene supplying mesh, steps and fixed physics (default: the surrogate's base).
@@ -110,6 +114,10 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     geometry = _resolve_geometry(geometry, base, surrogate, geometry_factor)
     free, fixed, fixed_scale, area = _check_request(rec, free, fixed, stiffness, confidence, geometry_factor,
                                                     max_simulations)
+    if not local and _relaxation_model(free):
+        raise FitError(f"free={list(free)!r} with local=False (--no-local): a relaxation model's parameters are not on "
+                       "the surrogate (one exponential branch), so only direct simulations can fit them; drop "
+                       "--no-local")
     rec, checks = _checked_protocol(rec, auto_start)  # the sign, the ramp start and duration, before any simulation
     warnings: list[str] = list(checks)
     if not local and surrogate is not None:
@@ -141,7 +149,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     if local and names:
         obj.start_workers()
     try:
-        x0 = np.array([float(to_coordinate(k, dict(initial or {}).get(k, getattr(fit_base, k)))) for k in names])
+        x0 = np.array([float(to_coordinate(k, dict(initial or {}).get(k, parameter_of(fit_base, k)))) for k in names])
         x0 = np.clip(x0, obj.lo, obj.hi)
         clock.mark("start")
         sur_idx = [i for i, k in enumerate(names) if sur is not None and k in sur.axes]
@@ -150,10 +158,20 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
             per_axis = int(np.clip(4 * max(len(sur.axes[names[i]]) for i in sur_idx), 5,
                                    61 if len(sur_idx) <= 2 else 15))
             x_glob = global_start(obj, names, sur_idx, x0, per_axis, local, n_params=len(names) + 2)
+        if local and ("power_law_exponent" in names or "tau_ve_2" in names):
+            from ..lumped import fit_lumped
+
+            beta = fit_lumped("power-law", rec.time - rec.ramp_start, rec.force, rec.speed,
+                              rec.loading_duration).parameters["beta"]
+            x_glob = relaxation_start(obj, names, x_glob, rec.nondimensional_displacement, rec.nondimensional_hold,
+                                      lumped_beta=beta)
         clock.mark("global")
         clock.say(f"global stage done: {', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_glob))}")
-        est = _estimate(obj, rec, names, sur, sur_idx, x_glob, fixed_scale, local, max_simulations, confidence,
-                        warnings, clock, noise, intervals)
+        # a relaxation model's surrogate is of another model (one exponential branch): it gave the start only, and the
+        # intervals come from direct simulations (Wald), not from profiles of the wrong model
+        richer = _relaxation_model(names)
+        est = _estimate(obj, rec, names, None if richer else sur, [] if richer else sur_idx, x_glob, fixed_scale,
+                        local, max_simulations, confidence, warnings, clock, noise, intervals)
         clock.mark("local_and_uncertainty")
         wald_names = [k for k in free if k not in est.intervals] if intervals else []
         if wald_names and est.sigma2 > 0:
@@ -267,6 +285,11 @@ class _Clock:
         self.marks[name] = _time.perf_counter()
 
 
+def _relaxation_model(names) -> bool:
+    """Whether the fit frees a relaxation model's own parameter (a power law's exponent, a second branch)."""
+    return "power_law_exponent" in names or any(k in names for k in SECOND_BRANCH)
+
+
 def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max_simulations):
     """Validate what to fit; returns (free, fixed, fixed force scale or None, force scale per unit c)."""
     free = tuple(dict.fromkeys(free))
@@ -279,6 +302,10 @@ def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max
         raise FitError(f"geometry_factor={geometry_factor!r}: must be positive and finite")
     if isinstance(max_simulations, bool) or not isinstance(max_simulations, int) or max_simulations < 1:
         raise FitError(f"max_simulations={max_simulations!r}: expected an integer ≥ 1")
+    if "power_law_exponent" in free and any(k in free for k in SECOND_BRANCH):
+        raise FitError(f"free={list(free)!r}: power_law_exponent (a power law) and {list(SECOND_BRANCH)} (a second "
+                       "branch) are two relaxation models; free one of them (ngcyto.fitting.compare_relaxation fits "
+                       "each)")
     fixed = dict(fixed or {})
     clash = sorted(set(fixed) & set(free))
     if clash:
@@ -344,8 +371,16 @@ def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress, ge
     if "tau_vis" in free and proto_base.tau_vis is None:
         # a free τ_vis means Brinkman flow (Section 5.2): start from ``initial`` or 1e-6
         proto_base = proto_base.replace(tau_vis=float((initial or {}).get("tau_vis", 1e-6)))
+    if "power_law_exponent" in free and proto_base.relaxation != "power-law":
+        # a free β means power-law relaxation (issue 36 item 4): start from ``initial`` or 0.3
+        proto_base = proto_base.replace(relaxation="power-law",
+                                        power_law_exponent=float((initial or {}).get("power_law_exponent", 0.3)))
+    if any(k in free for k in SECOND_BRANCH) and len(proto_base.maxwell_branches) != 2:
+        proto_base = two_branch_scene(proto_base, initial)  # a second Maxwell branch beside tau_ve, theta_ve
     if surrogate == "auto":
-        sur_base = proto_base.replace(hold_time=_nice_ceiling(hold), tau_vis=None)
+        # the surrogate's (tau_ve, tau_pe) grid is of one exponential branch: it locates the first branch's time and
+        # the poroelastic time approximately for the richer relaxation models (their global stage is approximate)
+        sur_base = single_branch_scene(proto_base.replace(hold_time=_nice_ceiling(hold), tau_vis=None))
         sur = surrogate_for(sur_base, progress=progress, default=shipped)
     if sur is not None and not sur.covers(dx, hold):
         raise FitError(f"surrogate {sur.source!r} was built for displacement {sur.base.displacement:g} and hold "
@@ -358,11 +393,16 @@ def _bounds(sur, names, fit_base, warnings) -> dict[str, tuple[float, float]]:
     """Search bounds of the free parameters (the surrogate's range where it has the axis)."""
     bounds = {k: sur.bounds(k) if (sur is not None and k in sur.axes) else DEFAULT_BOUNDS[k] for k in names}
     if sur is not None:
-        if not same_model(sur.base, fit_base.replace(**{k: getattr(sur.base, k) for k in names})):
+        if not same_model(sur.base, with_parameters(fit_base, {k: getattr(sur.base, k) for k in names
+                                                                if k in sur.axes})):
             warnings.append("the surrogate's fixed physics or numerics differ from the fitted scene: the global stage "
                             "and the profiles are approximate away from the optimum")
         missing = [k for k in names if k not in sur.axes]
-        if missing:
+        if _relaxation_model(names):
+            warnings.append(f"{missing} (a relaxation model) are not on the surrogate, which is of one exponential "
+                            "branch: it gives the global stage's start only, a screen of direct simulations places "
+                            "the model's own parameters, and every interval is a Wald interval")
+        elif missing:
             warnings.append(f"{missing} are not surrogate axes: held at their initial values in the global stage; "
                             "their intervals are Wald intervals")
     return bounds
@@ -457,13 +497,13 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
     from ..analysis import boundary_label
 
     fitted = {k: float(from_coordinate(k, v)) for k, v in zip(names, est.x_hat)}
-    scene = fit_base.replace(**fitted)
+    scene = with_parameters(fit_base, fitted)
     boundaries = sur.boundaries if sur is not None else DARCY_BOUNDARIES
-    regime = boundary_label(scene.tau_ve, scene.tau_pe, boundaries)
+    regime = boundary_label(parameter_of(scene, "tau_ve"), scene.tau_pe, boundaries)
     regime_probability_, regime_grid = {regime: 1.0}, {}
-    if not intervals:
+    if not intervals or _relaxation_model(names):  # the diagram's regions are of one exponential branch
         regime_probability_ = {}
-    elif sur is not None and est.sigma2 > 0:
+    elif sur is not None and est.sigma2 > 0 and not _relaxation_model(names):
         regime_probability_, regime_grid = regime_probability(obj, est.x_hat, names, est.sigma2, boundaries, scene,
                                                               est.intervals)
     lumped_fits = []
@@ -475,7 +515,7 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
     clock.mark("regime_and_lumped")
     estimates = dict(fitted)
     for k in ("tau_ve", "tau_pe", "alpha") + (("tau_vis",) if scene.tau_vis is not None else ()):
-        estimates.setdefault(k, getattr(scene, k))
+        estimates.setdefault(k, parameter_of(scene, k))
     estimates["scale"] = fixed_scale if fixed_scale is not None else est.S_hat * obj.y_unit
     estimates["offset"] = est.b_hat * obj.y_unit
     if obj.drift:  # per t* → per second: t* = t V / a
@@ -483,8 +523,10 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
     estimates["apparent_modulus"] = E_star = fitted_apparent_modulus(obj, est.x_hat)
     c = estimates["scale"] / area
     dimensional = dict(c=c, E_A=c * E_star, **dimensional_parameters(
-        diameter=rec.diameter, speed=rec.speed, stiffness=c, tau_ve=scene.tau_ve, tau_pe=scene.tau_pe,
-        tau_vis=scene.tau_vis))
+        diameter=rec.diameter, speed=rec.speed, stiffness=c, tau_ve=parameter_of(scene, "tau_ve"),
+        tau_pe=scene.tau_pe, tau_vis=scene.tau_vis))
+    if "tau_ve_2" in estimates:  # the second branch's time in seconds (t = τ a / V)
+        dimensional["t_ve_2"] = estimates["tau_ve_2"] * rec.time_scale
     # the fitted scene keeps its physical scales: `ngcyto run FIT/scene.toml` reports SI forces and D_p
     scene = scene.replace(bead_diameter=rec.diameter, bead_speed=rec.speed, stiffness=c,
                           geometry_factor=geometry_factor)

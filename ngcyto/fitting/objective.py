@@ -10,8 +10,60 @@ from ..scene import Scene
 from ..surrogate import Surrogate, from_coordinate, to_coordinate
 from ..workers import cached_problem, die_with_parent, spawning
 
-FREE_CHOICES = ("tau_ve", "tau_pe", "tau_vis", "alpha", "scale")
-DEFAULT_BOUNDS = {"tau_ve": (1e-4, 5e3), "tau_pe": (1e-4, 5e3), "tau_vis": (1e-8, 1e-2), "alpha": (1.0, 1.1)}
+FREE_CHOICES = ("tau_ve", "tau_pe", "tau_vis", "alpha", "scale", "power_law_exponent", "tau_ve_2", "theta_ve_2")
+DEFAULT_BOUNDS = {"tau_ve": (1e-4, 5e3), "tau_pe": (1e-4, 5e3), "tau_vis": (1e-8, 1e-2), "alpha": (1.0, 1.1),
+                  "power_law_exponent": (0.02, 0.95), "tau_ve_2": (1e-4, 5e3), "theta_ve_2": (0.01, 10.0)}
+#: the fit's names for a second Maxwell branch (issue 36 item 4): its time and ratio beside the first branch's
+#: tau_ve, theta_ve; the scene carries both as ``maxwell_branches``
+SECOND_BRANCH = ("tau_ve_2", "theta_ve_2")
+#: where a free second branch starts unless ``initial`` says: ten times faster than the first, half its ratio
+SECOND_BRANCH_START = {"tau_ve_2": 0.1, "theta_ve_2": 0.5}  # tau relative to the first branch's tau_ve
+
+
+def parameter_of(scene: Scene, name: str) -> float:
+    """A fit parameter's value in ``scene``: a field, or with two ``maxwell_branches`` the first branch's
+    ``tau_ve``/``theta_ve`` and the second's ``tau_ve_2``/``theta_ve_2``."""
+    branches = scene.maxwell_branches
+    if name in SECOND_BRANCH:
+        if len(branches) != 2:
+            raise FitError(f"{name}: the scene has no second Maxwell branch")
+        return branches[1].tau if name == "tau_ve_2" else branches[1].theta
+    if name in ("tau_ve", "theta_ve") and branches:
+        return branches[0].tau if name == "tau_ve" else branches[0].theta
+    return getattr(scene, name)
+
+
+def with_parameters(scene: Scene, values: dict[str, float]) -> Scene:
+    """``scene`` with fit parameters set (:func:`parameter_of`'s names): a two-branch scene's branches rebuilt from
+    the first branch's (tau_ve, theta_ve) and the second's (tau_ve_2, theta_ve_2)."""
+    values = dict(values)
+    if len(scene.maxwell_branches) == 2:
+        get = {k: values.pop(k, parameter_of(scene, k)) for k in ("tau_ve", "theta_ve") + SECOND_BRANCH}
+        values["maxwell_branches"] = [{"theta": get["theta_ve"], "tau": get["tau_ve"]},
+                                      {"theta": get["theta_ve_2"], "tau": get["tau_ve_2"]}]
+    elif any(k in values for k in SECOND_BRANCH):
+        raise FitError(f"{sorted(set(values) & set(SECOND_BRANCH))}: the scene has no second Maxwell branch")
+    return scene.replace(**values)
+
+
+def two_branch_scene(scene: Scene, start: dict[str, float] | None = None) -> Scene:
+    """A single-branch scene with a second Maxwell branch added (its time and ratio from ``start`` or
+    :data:`SECOND_BRANCH_START`); ``tau_ve``, ``theta_ve`` become the first branch."""
+    from ..settings import FIELDS
+
+    start = dict(start or {})
+    tau2 = float(start.get("tau_ve_2", SECOND_BRANCH_START["tau_ve_2"] * scene.tau_ve))
+    theta2 = float(start.get("theta_ve_2", SECOND_BRANCH_START["theta_ve_2"] * scene.theta_ve))
+    return scene.replace(maxwell_branches=[{"theta": scene.theta_ve, "tau": scene.tau_ve},
+                                           {"theta": theta2, "tau": tau2}],
+                         tau_ve=FIELDS["tau_ve"][1].default, theta_ve=FIELDS["theta_ve"][1].default)
+
+
+def single_branch_scene(scene: Scene) -> Scene:
+    """The scene's first branch alone, exponential: what a surrogate of (tau_ve, tau_pe) can stand in for."""
+    tau, theta = parameter_of(scene, "tau_ve"), parameter_of(scene, "theta_ve")
+    return scene.replace(maxwell_branches=(), relaxation="exponential", power_law_exponent=None, tau_ve=tau,
+                         theta_ve=theta)
 FD_STEP = 0.01  # forward-difference step of the local Jacobian (fit coordinates)
 
 
@@ -70,7 +122,7 @@ class Objective:
             if k in self.names:
                 cols.append(X[:, self.names.index(k)])
             else:
-                cols.append(np.full(X.shape[0], float(to_coordinate(k, getattr(self.base, k)))))
+                cols.append(np.full(X.shape[0], float(to_coordinate(k, parameter_of(self.base, k)))))
         return np.column_stack(cols)
 
     def surrogate_curves(self, X: np.ndarray, corrected: bool = True) -> np.ndarray:
@@ -130,7 +182,7 @@ class Objective:
 
     def scene_at(self, x: np.ndarray) -> Scene:
         changes = {k: float(from_coordinate(k, v)) for k, v in zip(self.names, x)}
-        return self.base.replace(**changes)
+        return with_parameters(self.base, changes)
 
     def start_workers(self) -> None:
         """Start the worker processes (one NGSolve/BLAS thread each) and let them build the Problem
@@ -318,7 +370,7 @@ def regime_labels(obj: Objective, names: list[str], X: np.ndarray, boundaries: d
     """Regime I–VII of every row of X (fit coordinates; a τ that is not fitted is the base's)."""
     from ..analysis import boundary_label
 
-    cols = {k: from_coordinate(k, X[:, names.index(k)]) if k in names else np.full(len(X), getattr(obj.base, k))
+    cols = {k: from_coordinate(k, X[:, names.index(k)]) if k in names else np.full(len(X), parameter_of(obj.base, k))
             for k in ("tau_ve", "tau_pe")}
     return np.array([boundary_label(a, b, boundaries) for a, b in zip(cols["tau_ve"], cols["tau_pe"])])
 

@@ -129,13 +129,17 @@ class FitResult:
                  f"model: {self.model_description} poroviscoelastic bead pull, free {', '.join(self.free)}; "
                  f"{self.simulations} direct simulations; RSS-based noise σ = "
                  f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}",
+                 *([f"relaxation: {self.scene.viscoelasticity.describe()} (tau_ve: the first branch's time, or the "
+                    "power law's crossover)"] if self.scene.maxwell_branches or self.scene.relaxation != "exponential"
+                   else []),
                  f"units: lengths on the bead diameter a = {ureg.Quantity(self.recording.diameter, 'm').to_compact():~.4g}, "
                  f"times on a/V = {self.recording.time_scale:.4g} s, stresses on c", ""]
         lines.append(f"{'parameter':<11}{'estimate':>12}  {int(round(self.confidence * 100))} % interval"
                      f"{'':<14}{'dimensional':<}")
         dims = self.dimensional
         rows = [("tau_ve", "t_ve", "s"), ("tau_pe", "k", "m^2/(Pa s)"), ("tau_vis", "mu", "Pa s"),
-                ("alpha", None, None), ("scale", "c", "Pa")]
+                ("alpha", None, None), ("power_law_exponent", None, None), ("tau_ve_2", "t_ve_2", "s"),
+                ("theta_ve_2", None, None), ("scale", "c", "Pa")]
         for name, dname, dunit in rows:
             if name not in self.estimates:
                 continue

@@ -154,3 +154,48 @@ def anchored_stage(obj: Objective, x0: np.ndarray, max_simulations: int, axes: l
         return x, False
     except BudgetExhausted:
         return x, False
+
+
+def relaxation_start(obj: Objective, names: list[str], x: np.ndarray, ramp: float, hold: float,
+                     lumped_beta: float | None = None) -> np.ndarray:
+    """A start for a relaxation model's own parameters (issue 36 item 4), screened by one direct simulation each.
+
+    The global stage's surrogate is of one exponential branch, so it cannot place a power law's exponent or a second
+    branch, and the τ_pe it finds is biased by the wrong relaxation.  A power law with its crossover τ_ve far beyond
+    the run hardly relaxes (φ ≈ 1 − β t/τ_ve), so β has no gradient there and the local stage stays put.  The screen
+    is the product of: τ_ve at the global stage's value and at a third to a hundredth of the ramp in half decades
+    (``ramp``, ``hold`` in units of a/V), with β at the lumped power law's exponent (``lumped_beta``, else 0.3) — for a power law; a second
+    branch's time at a tenth of the ramp, the ramp, ten ramps and half the hold — for two branches; and τ_pe at the
+    global value, ten times and a tenth of it.  The candidates are simulated side by side; the one of least RSS
+    (scale and offset projected) starts the local stage.  Without a relaxation model's parameter free, ``x`` is
+    returned unchanged."""
+    from itertools import product
+
+    from ..surrogate import to_coordinate
+
+    options: dict[str, list[float]] = {}
+    if "power_law_exponent" in names:
+        options["power_law_exponent"] = [float(np.clip(lumped_beta if lumped_beta is not None else 0.3, 0.05, 0.9))]
+        if "tau_ve" in names:
+            options["tau_ve"] = [None, ramp / 3, ramp / 10, ramp / 30, ramp / 100]  # None: the global stage's
+    if "tau_ve_2" in names:
+        options["tau_ve_2"] = [ramp / 10, ramp, 10 * ramp, hold / 2]
+    if not options:
+        return np.array(x, float)
+    if "tau_pe" in names:
+        options["tau_pe"] = [None, 10.0, 0.1]  # factors of the global value
+    cands = []
+    for combo in product(*options.values()):
+        c = np.array(x, float)
+        for name, value in zip(options, combo):
+            i = names.index(name)
+            if value is None:
+                continue
+            if name == "tau_pe":
+                c[i] = x[i] + np.log10(value)  # a factor of the global stage's τ_pe (log coordinate)
+            else:
+                c[i] = float(to_coordinate(name, value))
+        cands.append(np.clip(c, obj.lo, obj.hi))
+    curves = obj.direct_curves(cands)
+    _, _, rss = obj.project(np.array(curves))
+    return cands[int(np.argmin(rss))]
