@@ -177,3 +177,46 @@ def test_a_problem_retargeted_to_another_number_of_branches_runs_the_new_scene()
     fresh = simulate(two).force
     np.testing.assert_allclose(reused, fresh, rtol=1e-10, atol=1e-14)
     assert np.abs(reused - first).max() > 1e-2 * np.abs(first).max()
+
+
+# ---------------------------------------------------------------- the bead: correspondence principle (issue 36)
+def _convolved(t, F_elastic, branches):
+    """Σ_i θ_i ∫ e^(−(t − s)/τ_i) dF_el(s) for the piecewise-linear F_el of the elastic run (exact per step)."""
+    out = np.zeros_like(F_elastic)
+    dF, dt = np.diff(F_elastic), np.diff(t)
+    for n in range(1, len(t)):
+        for theta, tau in branches:
+            w = tau / dt[:n] * (np.exp(-(t[n] - t[1:n + 1]) / tau) - np.exp(-(t[n] - t[:n]) / tau))
+            out[n] += theta * np.sum(w * dF[:n])
+    return out
+
+
+@pytest.mark.parametrize("geometry", ["planar", "axisymmetric"])
+def test_bead_pull_obeys_the_correspondence_principle(geometry):
+    """In the linear, impermeable regime (travel 0.002, τ_pe = ∞, a negligible pore shell) every stiffness is a Maxwell
+    branch's, so the bead force is the elastic run's force convolved with the relaxation function: for two branches,
+    and for the power law (with the Prony series the scene carries, and within its 1 % of the exact φ)."""
+    from ngcyto import simulate
+    from ngcyto.relaxation import power_law
+
+    base = dict(geometry=geometry, tau_pe=math.inf, displacement=0.002, hold_time=0.03, dt=0.001, output_times=(),
+                h_over_r=1e-6, viscoelastic_weight="exact-linear", domain_size=10.0, h_bead=0.1, h_far=2.5)
+    elastic = simulate(Scene(**base, tau_ve=math.inf, theta_ve=1.0))
+    t, F = np.asarray(elastic.time), np.asarray(elastic.force)
+    two = simulate(Scene(**base, maxwell_branches=BRANCHES))
+    expected = _convolved(t, F, [(b["theta"], b["tau"]) for b in BRANCHES])
+    np.testing.assert_allclose(two.time, t)
+    assert np.abs(two.force - expected).max() < 1e-4 * np.abs(expected).max()
+    # the wrong spectrum (one branch of the summed θ) is far off: the comparison can fail
+    assert np.abs(_convolved(t, F, [(0.8, 0.02)]) - expected).max() > 0.05 * np.abs(expected).max()
+    power_scene = Scene(**base, relaxation="power-law", power_law_exponent=0.4, tau_ve=0.002)
+    power = simulate(power_scene)
+    series = [(b.theta, b.tau) for b in power_scene.viscoelasticity.branches]
+    expected = _convolved(t, F, series)
+    assert np.abs(power.force - expected).max() < 1e-4 * np.abs(expected).max()
+    # with the exact φ (fine quadrature of θ ∫ φ(t − s) dF_el; dF_el/dt is constant in the ramp, 0 in the hold)
+    rate = F[np.argmax(t >= 0.002)] / 0.002
+    s = np.linspace(0, 0.002, 4001)
+    exact = np.array([0.835 * rate * np.trapezoid(power_law(tn - s[s <= tn], 0.4, 0.002), s[s <= tn])
+                      if tn > 0 else 0.0 for tn in t])
+    assert np.abs(power.force - exact).max() < 0.02 * np.abs(exact).max()
