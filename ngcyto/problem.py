@@ -240,7 +240,7 @@ class Problem:
         """S_ve of the current (committed) state as a CF usable anywhere (volume or boundary): the history's
         projection (the relaxing branches), plus θ S_hyp of the branches that do not relax (all of them without
         relaxation; docs/model.md, note 2: S_hyp(I) = 0)."""
-        elastic = self.viscoelasticity.total_theta - sum(b.theta for b in self.viscoelasticity.relaxing)
+        elastic = self.viscoelasticity.elastic_theta
         if self.has_history:
             Sve = self.history.projected_stress(self.mesh, self.order_u, self.dxq)
             return Sve + elastic * self.S_hyp_cf if elastic > 0 else Sve

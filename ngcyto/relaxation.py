@@ -231,6 +231,11 @@ class Viscoelasticity:
         return float(sum(b.theta for b in self.branches))
 
     @property
+    def elastic_theta(self) -> float:
+        """Σ θ_i of the branches that do not relax (τ = ∞): elastic, θ_i S_hyp at all times."""
+        return float(sum(b.theta for b in self.branches if not math.isfinite(b.tau)))
+
+    @property
     def unrelaxed_factor(self) -> float:
         """k of the instantaneous small-strain skeleton k Ψ_hyp: Σ θ_i (maxwell) or 1 + Σ θ_i (sls)."""
         return self.total_theta + (1.0 if self.arrangement == "sls" else 0.0)
@@ -238,8 +243,7 @@ class Viscoelasticity:
     @property
     def relaxed_factor(self) -> float:
         """k after every relaxing branch has relaxed: the non-relaxing branches' θ (+ 1 under sls)."""
-        frozen = sum(b.theta for b in self.branches if not math.isfinite(b.tau))
-        return float(frozen) + (1.0 if self.arrangement == "sls" else 0.0)
+        return self.elastic_theta + (1.0 if self.arrangement == "sls" else 0.0)
 
     def modulus_factor(self, t) -> np.ndarray:
         """k(t) = Σ θ_i e^(−t/τ_i) (+ 1 under sls): the skeleton's small-strain relaxation modulus on the
@@ -261,8 +265,7 @@ class Viscoelasticity:
         """Σ w_i θ_i over every branch (non-relaxing ones with w = 1): the weight of Ψ_hyp's increment in the
         step energy (:func:`ngcyto.viscoelastic.step_energy`)."""
         _, wthetas = self.step_coefficients(dt)
-        frozen = sum(b.theta for b in self.branches if not math.isfinite(b.tau))
-        return float(wthetas.sum()) + frozen if wthetas.size else float(frozen)
+        return float(wthetas.sum()) + self.elastic_theta if wthetas.size else self.elastic_theta
 
     def describe(self) -> str:
         """One line for a run's header."""

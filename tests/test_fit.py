@@ -988,3 +988,27 @@ def test_cli_compares_relaxation_models_and_writes_each_fit(tiny_surrogate, tmp_
     fitted = Scene.from_toml(out / "power-law" / "scene.toml")
     assert fitted.relaxation == "power-law"
     assert fitted.power_law_exponent == pytest.approx(report["estimates"]["power-law"]["power_law_exponent"])
+
+
+@pytest.mark.slow
+def test_two_branch_and_single_time_recordings_choose_their_models(tiny_surrogate):
+    """Two exponentials (θ 0.6 at τ 0.02, 0.4 at 0.5) choose the two-branch model, and its branch ratio θ_2/θ_1 is
+    recovered within 10 %; a single-time recording chooses one time (the richer models buy no ΔAIC > 10)."""
+    from ngcyto.fitting import compare_relaxation
+
+    fit_base = Scene(**{**TINY, "h_bead": 0.15})
+    two = fit_base.replace(h_bead=0.1, tau_pe=3.0, maxwell_branches=[{"theta": 0.6, "tau": 0.02},
+                                                                    {"theta": 0.4, "tau": 0.5}])
+    cmp = compare_relaxation(synthetic(two, noise=0.01, seed=2, n=2000), models=("single", "two-branch"),
+                             surrogate=tiny_surrogate, base=fit_base, workers=2, compile="fast")
+    print(cmp.table())
+    est = cmp.fits["two-branch"].estimates
+    assert cmp.chosen == "two-branch" and cmp.adequate and not cmp.fits["single"].model_adequate
+    fast, slow = sorted([(est["tau_ve"], 0.835), (est["tau_ve_2"], est["theta_ve_2"])])
+    assert fast[0] == pytest.approx(0.02, rel=0.15) and slow[0] == pytest.approx(0.5, rel=0.15)
+    assert fast[1] / slow[1] == pytest.approx(1.5, rel=0.10)
+    one = fit_base.replace(h_bead=0.1, tau_ve=0.3, tau_pe=3.0)
+    cmp = compare_relaxation(synthetic(one, noise=0.01, seed=2, n=2000), models=("single", "two-branch"),
+                             surrogate=tiny_surrogate, base=fit_base, workers=2, compile="fast")
+    assert cmp.chosen == "single" or next(r for r in cmp.rows if r["model"] == "single")["delta_aic"] < 10
+    assert cmp.fits["single"].model_adequate

@@ -393,8 +393,9 @@ def _bounds(sur, names, fit_base, warnings) -> dict[str, tuple[float, float]]:
     """Search bounds of the free parameters (the surrogate's range where it has the axis)."""
     bounds = {k: sur.bounds(k) if (sur is not None and k in sur.axes) else DEFAULT_BOUNDS[k] for k in names}
     if sur is not None:
-        if not same_model(sur.base, with_parameters(fit_base, {k: getattr(sur.base, k) for k in names
-                                                                if k in sur.axes})):
+        # the surrogate's values of the free fields (a relaxation model's own parameters are not the surrogate's)
+        theirs = {k: getattr(sur.base, k) for k in names if k != "power_law_exponent" and k not in SECOND_BRANCH}
+        if not same_model(sur.base, with_parameters(fit_base, theirs)):
             warnings.append("the surrogate's fixed physics or numerics differ from the fitted scene: the global stage "
                             "and the profiles are approximate away from the optimum")
         missing = [k for k in names if k not in sur.axes]
