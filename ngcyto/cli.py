@@ -93,8 +93,9 @@ def _run(args: argparse.Namespace) -> int:
         print("units          : nondimensional — lengths on the bead diameter a, time on a/V, stresses on c, forces "
               "on pi a^2 c (give bead_diameter, speed and stiffness, or a [physical] table, for SI)")
     if physical:
+        times = ", ".join(f"{k} = {v:.4g} s" for k, v in physical.items() if k.startswith("t_ve"))
         print(f"physical       : a = {physical['bead_diameter'] * 1e6:.4g} um, V = {physical['speed'] * 1e6:.4g} um/s, "
-              f"c = {physical['stiffness']:.4g} Pa, t_ve = {physical['t_ve']:.4g} s, k = {physical['k'] * 1e12:.4g} "
+              f"c = {physical['stiffness']:.4g} Pa, {times}, k = {physical['k'] * 1e12:.4g} "
               f"um^2/(Pa s), D_p = {physical['D_p'] * 1e12:.4g} um^2/s")
     if "force" in result.series:
         plot_forces(result, out / "forces.png")
@@ -111,9 +112,19 @@ def _run(args: argparse.Namespace) -> int:
             print(f"F end loading  : {force(result.force[result.loading_end])} "
                   f"(reaction {result.force_reaction[result.loading_end]:.6g})")
         if not result.interrupted:
-            print(f"F end hold     : {force(result.force[-1])}")
+            end = "F end hold     " if scene.loading in ("ramp-hold", "trace") else "F end run      "
+            print(f"{end}: {force(result.force[-1])}")
         else:  # a run stopped early has no end of hold (nor of loading, if it stopped within it)
             print(f"F last step    : {force(result.force[-1])} at t* = {result.time[-1]:.4g}")
+        ps = result.protocol_summary
+        if result.storage_modulus is not None:
+            print(f"G', G'' (f={scene.frequency:g}): {result.storage_modulus:.6g}, {result.loss_modulus:.6g} (units of c; "
+                  f"tan delta {result.loss_tangent:.4g}; {ps['transient_periods']} transient period(s) skipped"
+                  + ("" if ps.get("oscillation_converged") else ", NOT converged: run more periods")
+                  + f"; calibration E_A/G {ps['calibration']:.4g})")
+        if ps.get("cycle_dissipated_energy"):
+            print("per cycle      : dissipated " + ", ".join(f"{w:.4g}" for w in ps["cycle_dissipated_energy"])
+                  + "; peak force " + ", ".join(f"{f:.4g}" for f in ps["cycle_peak_force"]))
     if "settlement" in result.series:
         print(f"settlement end : {result.settlement[-1]:.6g}")
     print(f"wall time      : {st['wall_time']:.1f} s (assembly {st['assembly_time']:.1f} s, solve {st['solve_time']:.1f} s)")

@@ -53,6 +53,19 @@ def uniform_grid(t_load: float, t_hold: float, dt: float, growth: float = 1.0) -
     return t, n_load
 
 
+def segment_grid(marks, dt: float, loading_end: float) -> tuple[np.ndarray, int]:
+    """Uniform steps of at most ``dt`` between consecutive ``marks`` (sorted times from 0), each mark a grid time;
+    returns the times and the index of ``loading_end``."""
+    t = [0.0]
+    for a, b in zip(marks[:-1], marks[1:]):
+        if b - a <= 1e-12 * max(1.0, b):
+            continue
+        n = max(1, math.ceil((b - a) / dt - 1e-9))
+        t.extend(np.linspace(a, b, n + 1)[1:].tolist())
+    grid = np.asarray(t)
+    return grid, int(np.argmin(np.abs(grid - loading_end)))
+
+
 class Experiment:
     """Base class: override ``mesh``, ``boundary_spec`` and ``observe``; the rest has defaults."""
 
@@ -65,10 +78,15 @@ class Experiment:
         raise NotImplementedError
 
     def time_grid(self, scene: Scene) -> tuple[np.ndarray, int]:
-        """Times (starting at 0) and the index of the end of loading."""
+        """Times (starting at 0) and the index of the end of loading: the ramp-and-hold's loading and hold grid
+        (:func:`uniform_grid`), or for a protocol with more kinks or a largest step (cycles, oscillation) uniform
+        steps of at most Δt and its ``max_step`` between its must-hit times."""
         path = scene.bead_path
-        return uniform_grid(path.loading_end, path.duration - path.loading_end, scene.time_step(scene.h_bead),
-                            scene.hold_dt_growth)
+        dt = scene.time_step(scene.h_bead)
+        if path.max_step is None and tuple(path.kinks) == (path.loading_end,):
+            return uniform_grid(path.loading_end, path.duration - path.loading_end, dt, scene.hold_dt_growth)
+        return segment_grid(sorted({0.0, path.loading_end, *path.must_hit, path.duration}),
+                            min(dt, path.max_step or dt), path.loading_end)
 
     #: the observables the adaptive step size judges (docs/user-guide.md "Time steps"); None: every scalar that
     #: :meth:`observe` returns (the default of an experiment that declares nothing)
@@ -133,7 +151,11 @@ class BeadPull(Experiment):
         return out
 
     def summarize(self, series, loading_end, scene):
-        return {"apparent_modulus": apparent_modulus(series["bead_displacement"], series["force"], loading_end)}
+        """E_A (Eq. 45) over the loading phase, and what the protocol derives from the force it drove (per-cycle
+        energies and peaks, an oscillation's dynamic stiffness: :mod:`ngcyto.loading`)."""
+        out = {"apparent_modulus": apparent_modulus(series["bead_displacement"], series["force"], loading_end)}
+        out.update(scene.bead_path.summarize(series["time"], series["bead_displacement"], series["force"]))
+        return out
 
 
 class ConfinedCompression(Experiment):

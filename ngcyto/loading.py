@@ -11,8 +11,16 @@ oscillating protocol plugs in by writing one more class.
   samples, a monotone record stays monotone, and a piecewise-linear path such as the ramp-and-hold is reproduced
   exactly, kink included — a cubic such as PCHIP rounds the kink), ``loading = "trace"`` with the scene's
   ``trace`` table.
+* :class:`Cycles` — triangular cycles at unit speed, out to ``amplitude`` and back to 0 (``loading = "cycles"``).
+* :class:`Oscillation` — x(t) = A sin(2π f t) for a number of periods (``loading = "oscillation"``).
+
+Besides the path, a protocol names its ``kinks`` (where the velocity jumps: the adaptive stepper lands on them and
+restarts its error estimate there), its ``max_step`` (the largest step its path allows, or ``None``) and what it
+derives from the force it drove (``summarize``: per-cycle energies and peaks, the fundamental of an oscillation).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -27,12 +35,18 @@ class RampHold:
         self.loading_end = self.travel
         self.duration = self.travel + self.hold
         self.must_hit = (self.loading_end, self.duration)
+        self.kinks = (self.loading_end,)
+
+    max_step = None
 
     def position(self, t: float) -> float:
         return min(t, self.travel)
 
     def velocity(self, t: float) -> float:
         return 1.0 if t < self.travel else 0.0
+
+    def summarize(self, time, displacement, force) -> dict:
+        return {}
 
 
 class Trace:
@@ -50,6 +64,12 @@ class Trace:
         self.duration = float(t[-1])
         self.travel = float(x.max())
         self.must_hit = (self.loading_end, self.duration)
+        self.kinks = (self.loading_end,)  # the loading phase's end, as the ramp's (a measured path is not smoothed)
+
+    max_step = None
+
+    def summarize(self, time, displacement, force) -> dict:
+        return {}
 
     def position(self, t: float) -> float:
         return float(np.interp(t, *self.table))
@@ -91,11 +111,121 @@ def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
 check_trace.allowed = "[[0, 0], [t, Δx], …] (t increasing)"
 
 
-def loading_protocol(scene) -> RampHold | Trace:
+#: the fewest steps per half cycle (cycles) and per period (oscillation): a protocol's ``max_step``
+STEPS_PER_HALF_CYCLE = 10
+STEPS_PER_PERIOD = 40
+#: the oscillation's transient is skipped until G′ and G″ change by less than this fraction of |G*| from one more
+#: skipped period to the next
+OSCILLATION_CONVERGENCE = 1e-3
+
+
+class Cycles:
+    """Triangular cycles at unit speed: out to ``amplitude`` in a time A, back to 0 in A, ``cycles`` times (period
+    2A).  The loading phase of Eq. 45 is the first out-stroke (a ramp at unit speed)."""
+
+    name = "cycles"
+
+    def __init__(self, amplitude: float, cycles: int):
+        self.amplitude, self.cycles = float(amplitude), int(cycles)
+        self.travel = self.amplitude
+        self.loading_end = self.amplitude
+        self.duration = 2 * self.amplitude * self.cycles
+        self.kinks = tuple(self.amplitude * k for k in range(1, 2 * self.cycles + 1))
+        self.must_hit = self.kinks
+        self.max_step = self.amplitude / STEPS_PER_HALF_CYCLE
+
+    def position(self, t: float) -> float:
+        s = float(np.clip(t, 0.0, self.duration)) % (2 * self.amplitude)
+        if t >= self.duration:
+            return 0.0
+        return s if s <= self.amplitude else 2 * self.amplitude - s
+
+    def velocity(self, t: float) -> float:
+        if not 0 <= t < self.duration:
+            return 0.0
+        return 1.0 if (t % (2 * self.amplitude)) < self.amplitude else -1.0
+
+    def summarize(self, time, displacement, force) -> dict:
+        """Per cycle: the work ∮ F dx done on the bead over the cycle (dissipated: the bead returns to 0; in the
+        force's normalization × a) and the peak force."""
+        t, x, f = (np.asarray(v, float) for v in (time, displacement, force))
+        period = 2 * self.amplitude
+        work, peak = [], []
+        for c in range(self.cycles):
+            m = (t >= c * period - 1e-9 * period) & (t <= (c + 1) * period + 1e-9 * period)
+            if m.sum() < 3 or t[m][-1] < (c + 1) * period * (1 - 1e-9):
+                break
+            work.append(float(np.trapezoid(f[m], x[m])))
+            peak.append(float(np.max(f[m])))
+        return {"cycle_dissipated_energy": work, "cycle_peak_force": peak}
+
+
+class Oscillation:
+    """x(t) = A sin(2π f t) for ``periods`` periods from rest at x = 0; the loading phase of Eq. 45 is the first
+    quarter period (out to the first peak).  Its ``summarize`` fits the force's fundamental over the steady periods."""
+
+    name = "oscillation"
+
+    def __init__(self, amplitude: float, frequency: float, periods: int):
+        self.amplitude, self.frequency, self.periods = float(amplitude), float(frequency), int(periods)
+        self.travel = self.amplitude
+        quarter = 0.25 / self.frequency
+        self.loading_end = quarter
+        self.duration = self.periods / self.frequency
+        self.kinks = ()  # smooth; the quarter periods are hit so that every period is sampled alike
+        self.must_hit = tuple(quarter * k for k in range(1, 4 * self.periods + 1))
+        self.max_step = 1.0 / (self.frequency * STEPS_PER_PERIOD)
+
+    def position(self, t: float) -> float:
+        return self.amplitude * math.sin(2 * math.pi * self.frequency * min(t, self.duration))
+
+    def velocity(self, t: float) -> float:
+        if not 0 <= t < self.duration:
+            return 0.0
+        return 2 * math.pi * self.frequency * self.amplitude * math.cos(2 * math.pi * self.frequency * t)
+
+    def fundamental(self, time, force, skip: int) -> tuple[float, float, float]:
+        """(in-phase, quadrature, mean) amplitudes of F = a sin ωt + b cos ωt + c fitted by least squares over the
+        periods after the first ``skip``."""
+        t, f = np.asarray(time, float), np.asarray(force, float)
+        period = 1.0 / self.frequency
+        m = t >= skip * period * (1 - 1e-9)
+        w = 2 * math.pi * self.frequency
+        A = np.column_stack([np.sin(w * t[m]), np.cos(w * t[m]), np.ones(int(m.sum()))])
+        (a, b, c), *_ = np.linalg.lstsq(A, f[m], rcond=None)
+        return float(a), float(b), float(c)
+
+    def summarize(self, time, displacement, force) -> dict:
+        """The dynamic stiffness F̂/A (in-phase: storage, quadrature: loss; the force's normalization per a) from the
+        fundamental over the steady periods: the transient periods skipped are the fewest after which one more
+        skipped period changes it by less than OSCILLATION_CONVERGENCE of its magnitude (at least one period is
+        fitted; ``oscillation_converged`` says whether that was reached)."""
+        t = np.asarray(time, float)
+        done = int(math.floor(t[-1] * self.frequency + 1e-9)) if t.size else 0
+        if done < 2:
+            return {"oscillation_converged": False, "transient_periods": 0}
+        est = [self.fundamental(t, force, k)[:2] for k in range(done)]
+        chosen, converged = done - 1, False
+        for k in range(done - 1):
+            a, b = est[k]
+            a2, b2 = est[k + 1]
+            if math.hypot(a2 - a, b2 - b) <= OSCILLATION_CONVERGENCE * math.hypot(a2, b2):
+                chosen, converged = k, True
+                break
+        a, b = est[chosen]
+        return {"dynamic_stiffness_storage": a / self.amplitude, "dynamic_stiffness_loss": b / self.amplitude,
+                "transient_periods": chosen, "oscillation_converged": converged}
+
+
+def loading_protocol(scene) -> RampHold | Trace | Cycles | Oscillation:
     """The scene's protocol object (``scene.loading``)."""
     if scene.loading == "trace":
         t, x = zip(*scene.trace)
         return Trace(t, x, scene.trace_loading_end)
+    if scene.loading == "cycles":
+        return Cycles(scene.amplitude, scene.cycles)
+    if scene.loading == "oscillation":
+        return Oscillation(scene.amplitude, scene.frequency, scene.periods)
     return RampHold(scene.displacement if scene.experiment == "bead-pull" else 0.0, scene.hold_time)
 
 

@@ -35,6 +35,44 @@ class Result:
     apparent_modulus: float | None = None
     stats: dict[str, Any] = field(default_factory=dict)
     field_files: list[str] = field(default_factory=list)
+    #: what the protocol derived from the force (:mod:`ngcyto.loading`): per-cycle energies and peaks
+    #: (``cycle_dissipated_energy``, ``cycle_peak_force``), an oscillation's dynamic stiffness and its calibration
+    protocol_summary: dict[str, Any] = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ oscillation (loading = "oscillation")
+    def _moduli(self) -> tuple[float, float] | None:
+        ps = self.protocol_summary
+        if "storage_modulus" not in ps:
+            return None
+        return ps["storage_modulus"], ps["loss_modulus"]
+
+    @property
+    def storage_modulus(self) -> float | None:
+        """G′ at the scene's frequency, in units of c: the in-phase part of the force's fundamental per unit
+        amplitude over the steady periods, divided by the geometry's elastic stiffness per unit shear modulus
+        (``protocol_summary["calibration"]``: E_A / G of an elastic small-travel pull on the same mesh — 3 for
+        Stokes–Kelvin's sphere in an infinite medium; docs/user-guide.md "Cycles and oscillation").  ``None``
+        unless ``loading = "oscillation"``."""
+        m = self._moduli()
+        return None if m is None else m[0]
+
+    @property
+    def loss_modulus(self) -> float | None:
+        """G″ at the scene's frequency (units of c), the quadrature part (see :attr:`storage_modulus`)."""
+        m = self._moduli()
+        return None if m is None else m[1]
+
+    @property
+    def complex_modulus(self) -> float | None:
+        """|G*| = sqrt(G′² + G″²) (units of c)."""
+        m = self._moduli()
+        return None if m is None else float(np.hypot(*m))
+
+    @property
+    def loss_tangent(self) -> float | None:
+        """tan δ = G″/G′."""
+        m = self._moduli()
+        return None if m is None else (m[1] / m[0] if m[0] != 0 else float("inf"))
 
     def __getattr__(self, name: str) -> np.ndarray:
         series = self.__dict__.get("series", {})
@@ -73,6 +111,8 @@ class Result:
                         stats_json=dumps(self.stats), interrupted=int(self.interrupted))
         if self.apparent_modulus is not None:
             ds.attrs["apparent_modulus"] = self.apparent_modulus
+        if self.protocol_summary:
+            ds.attrs["protocol_summary_json"] = dumps(self.protocol_summary)
         physical = self.scene.physical()
         for k, v in physical.items():  # NetCDF attribute names allow no brackets: the units in one more attribute
             ds.attrs[f"physical_{k}"] = v
@@ -99,7 +139,8 @@ class Result:
                        interrupted=self.interrupted, stats=self.stats,
                        # relative to the directory written (the --out of ngcyto run), not to the working directory
                        field_files=[os.path.relpath(f, out) for f in self.field_files],
-                       physical=self.scene.physical(), preset=self.scene.preset_note)
+                       physical=self.scene.physical(), preset=self.scene.preset_note,
+                       protocol_summary=self.protocol_summary)
         (out / "summary.json").write_text(dumps(summary, indent=2))
         return out
 
@@ -117,5 +158,6 @@ class Result:
         summary = json.loads((d / "summary.json").read_text())
         return cls(scene=scene, series=series, apparent_modulus=summary["apparent_modulus"],
                    loading_end=summary["loading_end"], stats=summary["stats"],
-                   field_files=[str(d / f) for f in summary.get("field_files", [])])
+                   field_files=[str(d / f) for f in summary.get("field_files", [])],
+                   protocol_summary=summary.get("protocol_summary", {}))
 

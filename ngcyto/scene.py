@@ -159,6 +159,9 @@ class Scene:
         if self.stabilization_modulus == "eq38" and self.resolved_network != "axes":
             raise ValueError("stabilization_modulus='eq38': μ_e of Eq. 38 is the coordinate-axis network's; use "
                              "'filament' with network='isotropic'")
+        if self.loading in ("cycles", "oscillation") and self.experiment != "bead-pull":
+            raise ValueError(f"loading={self.loading!r}: a bead's path; experiment={self.experiment!r} is loaded by a "
+                             "step traction")
         if self.loading == "trace" and (not self.trace or self.experiment != "bead-pull"):
             raise ValueError("loading='trace': needs the bead's path in `trace` ([t, Δx] pairs) and "
                              f"experiment='bead-pull' (got {len(self.trace)} pairs, experiment={self.experiment!r})")

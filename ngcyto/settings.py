@@ -36,6 +36,7 @@ LEBEDEV_DEGREES = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31, 35, 4
                    95, 101, 107, 113, 119, 125, 131)
 FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
 RELAXATIONS = ("exponential", "power-law")
+LOADINGS = ("ramp-hold", "trace", "cycles", "oscillation")
 
 
 @dataclass(frozen=True)
@@ -264,8 +265,17 @@ class Protocol(Group):
                                  check=number(0, 1e3, lo_open=True), unit="a")
     domain_size: float = param(100.0, "side L of the square (≥ 5 bead diameters)", check=number(5.0, 1e4), unit="a")
     loading: str = param("ramp-hold", "the bead's path: 'ramp-hold' (unit speed to the travel `displacement`, then "
-                         "held for `hold_time`) or 'trace' (the (t, Δx) table `trace`, e.g. a measured path; "
-                         "ngcyto.loading)", check=choice("ramp-hold", "trace"))
+                         "held for `hold_time`), 'trace' (the (t, Δx) table `trace`, e.g. a measured path), 'cycles' "
+                         "(triangular, unit speed, out to `amplitude` and back, `cycles` times) or 'oscillation' "
+                         "(x = amplitude sin(2π frequency t) for `periods` periods); ngcyto.loading",
+                         check=choice(*LOADINGS))
+    amplitude: float = param(0.05, "loading = 'cycles' or 'oscillation': the bead's largest travel",
+                             check=number(0, 0.45, lo_open=True), unit="a")
+    cycles: int = param(3, "loading = 'cycles': the number of triangular cycles", check=number(1, 1000, integer=True))
+    frequency: float = param(1.0, "loading = 'oscillation': cycles per unit time (per a/V)",
+                             check=number(0, 1e4, lo_open=True), unit="V/a", sweepable=True)
+    periods: int = param(6, "loading = 'oscillation': the number of periods run (the first are the transient, "
+                         "skipped by the G′, G″ estimate as their convergence says)", check=number(2, 1000, integer=True))
     trace: tuple = param((), "loading = 'trace': the bead's path as [t, Δx] pairs from [0, 0], t increasing "
                          "(interpolated linearly; the loading phase ends at the largest Δx, the run at the last t)",
                          check=check_trace, unit="a/V, a")
@@ -469,6 +479,15 @@ def meaningless_options(scene) -> list[tuple[str, str]]:
          "the spectrum one way"),
         ("power_law_exponent", scene.relaxation != "power-law",
          "is the exponent of relaxation='power-law'; set relaxation='power-law' or leave it out"),
+        ("amplitude", scene.loading not in ("cycles", "oscillation"),
+         "is the travel of loading='cycles' or 'oscillation'; the ramp-and-hold's is `displacement`"),
+        ("cycles", scene.loading != "cycles", "counts the triangular cycles of loading='cycles'"),
+        ("frequency", scene.loading != "oscillation", "is the frequency of loading='oscillation'"),
+        ("periods", scene.loading != "oscillation", "counts the periods of loading='oscillation'"),
+        ("displacement", scene.loading in ("cycles", "oscillation"),
+         f"is the ramp's travel; loading={scene.loading!r} goes out to `amplitude`"),
+        ("hold_time", scene.loading in ("cycles", "oscillation"),
+         f"is the ramp's hold; loading={scene.loading!r} has none (its duration is its cycles or periods)"),
         ("network_quadrature", scene.resolved_network == "axes",
          "is the isotropic network's direction quadrature; the coordinate-axis network has three fixed families "
          "— use network='isotropic' or leave it"),

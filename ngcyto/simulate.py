@@ -1,6 +1,7 @@
 """Run an experiment in time: fixed or adaptive steps, Newton with step halving, observables per step."""
 from __future__ import annotations
 
+import math
 import os
 import time as _time
 
@@ -182,8 +183,49 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
         stats["rejected_steps"] = stepper.rejected
     if interrupted:
         stats["interrupted"] = True
+    protocol_summary = {k: v for k, v in summary.items() if k != "apparent_modulus"}
+    if "dynamic_stiffness_storage" in protocol_summary:
+        protocol_summary.update(oscillation_moduli(scene, protocol_summary))
     return Result(scene=scene, series=series, loading_end=min(n_load, len(times) - 1), apparent_modulus=summary.get("apparent_modulus"),
-                  stats=stats, field_files=fields_out.files if fields_out is not None else [])
+                  stats=stats, field_files=fields_out.files if fields_out is not None else [],
+                  protocol_summary=protocol_summary)
+
+
+#: per process: the elastic calibration E_A/G of a mesh (its scene's fields that shape the mesh and the elastic
+#: problem) → value, so that a frequency sweep computes it once
+_CALIBRATIONS: dict[str, float] = {}
+#: the elastic calibration pull's travel (small: the linear limit) and steps
+CALIBRATION_TRAVEL = 1e-3
+
+
+def elastic_calibration(scene) -> float:
+    """E_A / G of an elastic, impermeable small-travel pull on ``scene``'s mesh and discretization: the geometry's
+    force per unit displacement and unit shear modulus (Stokes–Kelvin's 3 for a sphere in an infinite medium, here
+    with the container and the mesh).  One Maxwell branch θ = 1, τ = ∞ (the maxwell arrangement), τ_pe = ∞, a ramp
+    of CALIBRATION_TRAVEL in 10 steps; G from the energies (:func:`ngcyto.moduli.small_strain_moduli`)."""
+    from .jsonio import dumps
+    from .moduli import small_strain_moduli
+    from .settings import FIELDS
+
+    defaults = {k: FIELDS[k][1].default for k in ("amplitude", "cycles", "frequency", "periods", "hold_time",
+                                                   "displacement", "maxwell_branches", "relaxation",
+                                                   "power_law_exponent")}
+    reference = scene.replace(**defaults).replace(
+        loading="ramp-hold", displacement=CALIBRATION_TRAVEL, hold_time=0.0, dt=CALIBRATION_TRAVEL / 10,
+        tau_ve=math.inf, theta_ve=1.0, viscoelastic_arrangement="maxwell", tau_pe=math.inf, tau_vis=None,
+        output_times=(), hold_dt_growth=1.0)
+    key = dumps(reference.identity())
+    if key not in _CALIBRATIONS:
+        r = simulate(reference)
+        _CALIBRATIONS[key] = r.apparent_modulus / small_strain_moduli(reference)["G"]
+    return _CALIBRATIONS[key]
+
+
+def oscillation_moduli(scene, summary: dict) -> dict:
+    """G′, G″ (units of c) from an oscillation's dynamic stiffness and the geometry's :func:`elastic_calibration`."""
+    k = elastic_calibration(scene)
+    return {"calibration": k, "storage_modulus": summary["dynamic_stiffness_storage"] / k,
+            "loss_modulus": summary["dynamic_stiffness_loss"] / k}
 
 
 class FieldSeries:

@@ -21,10 +21,11 @@ points the linear extrapolant is used (order 2, a conservative indicator).  A st
 Δt · max(0.2, 0.9 (tol/err)^(1/3)); an accepted step sets the next to Δt · clip(0.9 (tol/err)^(1/3),
 0.3, 2).
 
-Must-points: 10 % of the loading (where Eq. 45's slope window starts), the end of loading, the end
-of the hold and ``output_times`` are hit exactly, and the
-estimate restarts after the end of loading (the bead stops: s' jumps, and extrapolating across the
-kink would measure the kink, not the error).
+Must-points: 10 % of the loading (where Eq. 45's slope window starts), the protocol's ``must_hit`` times (the end
+of loading and of the run; every turn of a cycle; the quarter periods of an oscillation) and ``output_times`` are
+hit exactly, and the estimate restarts after each of the protocol's ``kinks`` (the bead stops or turns: s' jumps,
+and extrapolating across the kink would measure the kink, not the error).  A protocol's ``max_step`` (a tenth of a
+half cycle, a fortieth of a period) caps the step with ``dt_max``.
 
 Cap for Eq. 45 (docs/model.md, note 6): loading steps are at most t_load / ``loading_steps_min``, so the 10 %
 exclusion is resolved; E_A is then the displacement-weighted mean of the per-step slopes, which is
@@ -54,14 +55,17 @@ class AdaptiveSteps:
         self.tol = scene.dt_tolerance
         self.t_load, self.t_end = t_load, t_end
         self.dt = scene.initial_adaptive_step
-        self.dt_max = scene.dt_max
+        path = scene.bead_path  # the protocol: its must-hit times, kinks and largest step (ngcyto.loading)
+        self.dt_max = min(scene.dt_max, path.max_step) if path.max_step is not None else scene.dt_max
         self.load_cap = t_load / scene.loading_steps_min if t_load > 0 else math.inf
         self.dt_min = 1e-10 * max(t_end, 1.0)
         # the start of Eq. 45's slope window (10 % of the travel) is a must-point too: E_A is a secant
         # from there, and with free steps the first sample past it would move the window
         must = {t_end} | ({t_load, EXCLUDE * t_load} if t_load > 0 else set())
+        must |= {float(t) for t in path.must_hit if 0 < t <= t_end}
         must |= {float(t) for t in scene.output_times if 0 < t < t_end}
         self.must = sorted(must)
+        self.kinks = tuple(float(t) for t in path.kinks)  # the velocity jumps: the estimate restarts after each
         self.points: list[tuple[float, np.ndarray]] = []  # accepted (t, s) since the last kink
         self.scale = 0.0
         self.rejected = 0
@@ -124,7 +128,7 @@ class AdaptiveSteps:
         self.dt = max(self.dt_min, dt * factor) if len(self.points) >= 2 else dt
         self.scale = max(self.scale, float(np.max(np.abs(s1))) if s1.size else 0.0)
         self.points.append((t1, s1))
-        if abs(t1 - self.t_load) < 1e-12:  # kink: restart the estimate
+        if any(abs(t1 - k) < 1e-12 for k in self.kinks):  # kink: restart the estimate
             self.points = [(t1, s1)]
             self.dt = min(self.dt, dt)
         return True

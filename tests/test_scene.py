@@ -207,7 +207,7 @@ def test_field_metadata_drives_runtime_identity_and_axes():
     from ngcyto.settings import field_names, meta
     from ngcyto.surrogate import AXIS_FIELDS, LOG_AXES
 
-    assert set(AXIS_FIELDS) == {"tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve", "power_law_exponent"}
+    assert set(AXIS_FIELDS) == {"tau_ve", "tau_pe", "tau_vis", "alpha", "theta_ve", "power_law_exponent", "frequency"}
     assert set(LOG_AXES) == {"tau_ve", "tau_pe", "tau_vis"}
     assert meta("tau_pe").unit == "a/V" and meta("domain_size").unit == "a"
     # runtime fields do not change the structure; structural ones do

@@ -1,0 +1,135 @@
+"""Protocols beyond the ramp (issue 37): triangular cycles and sinusoidal oscillation as protocol components, with
+G′, G″ against the Maxwell branch's closed form and the cycles' dissipated energy against the correspondence
+principle."""
+import math
+
+import numpy as np
+import pytest
+
+from ngcyto import Scene, simulate
+from ngcyto.loading import Cycles, Oscillation
+from ngcyto.moduli import small_strain_moduli
+
+# the linear, impermeable regime on a small coarse disc (every stiffness a Maxwell branch's; the pore shell negligible)
+LINEAR = dict(tau_pe=math.inf, output_times=(), h_over_r=1e-6, viscoelastic_weight="exact-linear", domain_size=10.0,
+              h_bead=0.1, h_far=2.5)
+TAU = 0.05
+
+
+def test_protocol_paths_and_marks():
+    c = Cycles(0.02, 2)
+    assert c.duration == pytest.approx(0.08) and c.kinks == pytest.approx((0.02, 0.04, 0.06, 0.08))
+    assert [c.position(t) for t in (0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.08)] == pytest.approx(
+        [0, 0.01, 0.02, 0.01, 0, 0.01, 0])
+    assert [c.velocity(t) for t in (0.01, 0.03, 0.09)] == [1.0, -1.0, 0.0]
+    o = Oscillation(0.01, 2.0, 3)
+    assert o.duration == 1.5 and o.loading_end == 0.125 and len(o.must_hit) == 12 and o.kinks == ()
+    assert o.position(0.125) == pytest.approx(0.01) and o.max_step == pytest.approx(1 / 80)
+    t = np.linspace(0, 1.5, 601)
+    a, b, _ = o.fundamental(t, 3 * np.sin(4 * np.pi * t) + 2 * np.cos(4 * np.pi * t) + 1, skip=1)
+    assert (a, b) == pytest.approx((3, 2))
+
+
+@pytest.mark.parametrize("fields,bad", [(dict(amplitude=0.1), "amplitude"), (dict(cycles=2), "cycles"),
+                                        (dict(loading="cycles", frequency=2.0), "frequency"),
+                                        (dict(loading="cycles", periods=4), "periods"),
+                                        (dict(loading="oscillation", hold_time=2.0), "hold_time"),
+                                        (dict(loading="cycles", displacement=0.2), "displacement")])
+def test_options_of_another_protocol_are_refused(fields, bad):
+    with pytest.raises(ValueError, match=f"^{bad}="):
+        Scene(**fields)
+
+
+def test_bad_protocol_values_name_the_field():
+    for fields, match in ((dict(loading="oscillation", frequency=0.0), r"frequency=0.0: allowed range"),
+                          (dict(loading="cycles", amplitude=0.5), r"amplitude=0.5: allowed range"),
+                          (dict(loading="cycles", cycles=0), r"cycles=0: allowed range"),
+                          (dict(loading="oscillation", periods=1.5), r"periods=1.5: expected an integer"),
+                          (dict(loading="cycles", experiment="confined-compression"), "a bead's path")):
+        with pytest.raises(ValueError, match=match):
+            Scene(**fields)
+
+
+@pytest.mark.parametrize("geometry", ["planar", "axisymmetric"])
+@pytest.mark.parametrize("omega_tau", [0.3, 3.0])
+def test_storage_and_loss_moduli_match_the_maxwell_branch(geometry, omega_tau):
+    """Small amplitude, one Maxwell branch (τ_pe = ∞): G′ = θG (ωτ)²/(1 + (ωτ)²), G″ = θG ωτ/(1 + (ωτ)²), within 1 %
+    (measured 0.03-0.6 %); the calibration E_A/G of the geometry comes from an elastic pull on the same mesh."""
+    f = omega_tau / (2 * math.pi * TAU)
+    scene = Scene(geometry=geometry, tau_ve=TAU, loading="oscillation", amplitude=0.002, frequency=f, periods=6,
+                  dt=1 / (80 * f), **LINEAR)
+    r = simulate(scene)
+    theta_g = 0.835 * small_strain_moduli(scene.replace(theta_ve=1.0))["G"]
+    wt2 = omega_tau ** 2
+    assert r.storage_modulus == pytest.approx(theta_g * wt2 / (1 + wt2), rel=0.01)
+    assert r.loss_modulus == pytest.approx(theta_g * omega_tau / (1 + wt2), rel=0.01)
+    assert r.loss_tangent == pytest.approx(1 / omega_tau, rel=0.015)
+    assert r.protocol_summary["oscillation_converged"] and 1 <= r.protocol_summary["transient_periods"] <= 3
+    if geometry == "axisymmetric":  # Stokes–Kelvin's 3 in an infinite medium; the container of L = 10 a stiffens it
+        assert 3.0 < r.protocol_summary["calibration"] < 4.5
+
+
+def test_an_elastic_material_stores_and_a_maxwell_branch_dissipates():
+    """Cycles: the work ∮F dx per cycle is ~0 for an elastic skeleton and, for one branch, equals the work of the
+    elastic run's force convolved with the relaxation function (correspondence principle) to 1 %."""
+    base = dict(loading="cycles", amplitude=0.002, cycles=3, dt=0.0002, **LINEAR)
+    elastic = simulate(Scene(**base, tau_ve=math.inf, theta_ve=1.0))
+    visco = simulate(Scene(**base, tau_ve=0.002))
+    t, F = np.asarray(elastic.time), np.asarray(elastic.force)
+    assert np.allclose(visco.time, t)
+    for kink in Scene(**base).bead_path.kinks:  # every turn is a step
+        assert np.min(np.abs(t - kink)) < 1e-12
+    w_el = elastic.protocol_summary["cycle_dissipated_energy"]
+    scale = np.max(np.abs(F)) * 0.002  # the work of the peak force over the amplitude
+    assert len(w_el) == 3 and max(abs(w) for w in w_el) < 1e-6 * scale
+    # the correspondence principle: θ ∫ e^(−(t − s)/τ) dF_el(s), exact for the piecewise-linear F_el
+    dF, dt = np.diff(F), np.diff(t)
+    pred = np.zeros_like(F)
+    for n in range(1, len(t)):
+        w = 0.002 / dt[:n] * (np.exp(-(t[n] - t[1:n + 1]) / 0.002) - np.exp(-(t[n] - t[:n]) / 0.002))
+        pred[n] = 0.835 * np.sum(w * dF[:n])
+    path = Scene(**base).bead_path
+    expected = path.summarize(t, np.asarray(visco.bead_displacement), pred)["cycle_dissipated_energy"]
+    got = visco.protocol_summary["cycle_dissipated_energy"]
+    assert all(g > 0 for g in got)
+    np.testing.assert_allclose(got, expected, rtol=0.01)
+    assert visco.protocol_summary["cycle_peak_force"][0] == pytest.approx(np.max(pred[t <= 0.004]), rel=0.01)
+
+
+def test_adaptive_steps_land_on_every_turn_and_quarter_period():
+    sc = Scene(loading="cycles", amplitude=0.01, cycles=2, dt="adaptive", tau_ve=0.01, **LINEAR)
+    r = simulate(sc)
+    for mark in sc.bead_path.must_hit:
+        assert np.min(np.abs(r.time - mark)) < 1e-12
+    assert np.max(np.diff(r.time)) <= sc.bead_path.max_step * (1 + 1e-9)
+    osc = Scene(loading="oscillation", amplitude=0.005, frequency=5.0, periods=3, dt="adaptive", tau_ve=0.05, **LINEAR)
+    r = simulate(osc)
+    for mark in osc.bead_path.must_hit:
+        assert np.min(np.abs(r.time - mark)) < 1e-12
+    assert r.storage_modulus > 0 and r.loss_modulus > 0
+
+
+def test_a_ramp_hold_keeps_its_grid_and_no_protocol_summary():
+    r = simulate(Scene(dt=0.02, hold_time=0.1, **LINEAR))
+    assert r.protocol_summary == {} and r.storage_modulus is None
+    np.testing.assert_allclose(r.time, np.linspace(0, 0.2, 11))
+
+
+def test_ngcyto_run_reports_the_moduli_and_the_cycles(tmp_path, capsys):
+    from ngcyto.cli import main
+
+    for loading, extra, expect in (("oscillation", dict(frequency=2.0, periods=3), "G', G'' (f=2)"),
+                                   ("cycles", dict(cycles=2), "per cycle      : dissipated")):
+        scene = Scene(loading=loading, amplitude=0.01, tau_ve=0.1, **extra, **{**LINEAR, "h_bead": 0.2})
+        scene.to_toml(tmp_path / f"{loading}.toml")
+        assert main(["run", str(tmp_path / f"{loading}.toml"), "--out", str(tmp_path / loading)]) == 0
+        out = capsys.readouterr().out
+        assert expect in out and "F end run" in out and "F last step" not in out
+        from ngcyto import Result
+
+        again = Result.load(tmp_path / loading)
+        assert again.protocol_summary.keys() == Result.load(tmp_path / loading).protocol_summary.keys()
+        if loading == "oscillation":
+            assert again.storage_modulus > 0 and again.loss_modulus > 0
+        else:
+            assert len(again.protocol_summary["cycle_dissipated_energy"]) == 2
