@@ -18,7 +18,8 @@ def test_every_study_is_registered():
                             "domain_size.py", "getting_started.py", "fit_correlated_noise.py", "fit_si_recovery.py",
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
-                            "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py"}
+                            "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py", "prony_series.py",
+                            "dynamic_moduli.py"}
 
 
 def _increasing(xs):
@@ -35,6 +36,22 @@ def check_axisymmetric(h):
     assert E2[-2] / E2[-1] - 1 > 2 * (E3[-2] / E3[-1] - 1), h
     for row in h["baselines"]:  # the axisymmetric scene labels the baseline as its regime
         assert row["label_axisymmetric"] == row["regime"], row
+
+
+def check_prony_series(h):
+    # the default series meets its 1 % everywhere with 1–2 terms per decade and φ(0) = Σ g_i = 1 to it; one term per
+    # decade misses 1 % somewhere (β ≥ 0.5 over long runs), two per decade never do
+    assert all(d["error"] <= h["tolerance"] and d["per_decade"] in (1, 2) for d in h["defaults"]), h
+    assert all(abs(d["weight_sum"] - 1) <= h["tolerance"] for d in h["defaults"]), h
+    assert h["worst_error"]["1"] > h["tolerance"] > h["worst_error"]["2"], h
+
+
+def check_dynamic_moduli(h):
+    # every oscillation converged; the elastic regime III is solid-like (tan δ < 0.05) at every frequency, the
+    # viscous regime I liquid-like (tan δ > 5); II crosses over within 10 % of the Maxwell frequency 1/(2π τ_ve)
+    assert h["converged"], h
+    assert all(t < 0.05 for t in h["tan_delta"]["III"]) and all(t > 5 for t in h["tan_delta"]["I"]), h
+    assert abs(h["crossover"]["II"] / h["maxwell_crossover"]["II"] - 1) < 0.1, h
 
 
 def check_baseline_regimes(h):
