@@ -44,7 +44,7 @@ OUT = output_folder(out) / ("quick-dynamic-moduli" if QUICK else "dynamic-moduli
 OUT.mkdir(parents=True, exist_ok=True)
 REGIMES = ("I", "II", "III", "V") if QUICK else ("I", "II", "III", "IV", "V", "VI", "VII")
 FREQUENCIES = (0.03, 0.3, 3.0) if QUICK else tuple(float(f) for f in np.geomspace(0.01, 100.0, 9))
-PERIODS = 4 if QUICK else 6
+PERIODS = 4 if QUICK else 5
 
 
 def scene_at(regime: str, f: float) -> Scene:
@@ -55,7 +55,7 @@ def scene_at(regime: str, f: float) -> Scene:
     # −3e-5 against G″ 9e-4, converged in Δt; the total force's is 4e-4)
     s = s.replace(**ramp, loading="oscillation", amplitude=0.005, frequency=f, periods=PERIODS, dt=1 / (40 * f),
                   viscoelastic_weight="exact-linear", output_times=(), bead_force="total")
-    return s.replace(h_bead=0.2, h_far=10.0) if QUICK else s.replace(h_bead=0.05, h_far=10.0)
+    return s.replace(h_bead=0.2, h_far=10.0) if QUICK else s.replace(h_bead=0.1, h_far=10.0)
 
 
 # %% [markdown]
