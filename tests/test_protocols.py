@@ -133,3 +133,56 @@ def test_ngcyto_run_reports_the_moduli_and_the_cycles(tmp_path, capsys):
             assert again.storage_modulus > 0 and again.loss_modulus > 0
         else:
             assert len(again.protocol_summary["cycle_dissipated_energy"]) == 2
+
+
+def test_homogeneous_shear_under_a_sinusoid_has_the_branch_s_complex_modulus():
+    """Issue 37 item 5: u = γ(t) (Y, 0) on the unit square with γ = A sin ωt (the Oscillation protocol's path), one
+    Maxwell branch, incompressible: P_xy follows the exact Eq. 24 convolution (< 0.5 %), and its fundamental gives
+    G′ = θG (ωτ)²/(1 + (ωτ)²), G″ = θG ωτ/(1 + (ωτ)²) with G the network's small-strain shear modulus (< 1 %)."""
+    import ngsolve as ngs
+    from netgen.geom2d import unit_square
+
+    from ngcyto import BoundarySpec, Prescribed, Problem
+    from ngcyto.materials import network_energy
+    from ngcyto.viscoelastic import second_piola_kirchhoff
+
+    walls, tau, theta, alpha, amp, omega_tau = "bottom|right|top|left", 0.2, 0.835, 1.05, 0.005, 1.0
+    f = omega_tau / (2 * math.pi * tau)
+    path = Oscillation(amp, f, 5)
+    mesh = ngs.Mesh(unit_square.GenerateMesh(maxh=0.5))
+    scene = Scene(tau_ve=tau, tau_pe=math.inf, theta_ve=theta, alpha=alpha, viscoelastic_weight="exact-linear",
+                  discretization="taylor-hood", h_bead=0.1, h_far=1.0)
+    bc = BoundarySpec(displacement_dirichlet=(walls, walls), mean_zero_pressure=True,
+                      prescribed=[Prescribed(0, walls, path.position, ngs.y)])
+    pb = Problem(scene, mesh, bc)
+    pb.initialize()
+    times = np.linspace(0.0, path.duration, 5 * 80 + 1)
+    pxy = [0.0]
+    for t0, t1 in zip(times[:-1], times[1:]):
+        pb.advance(t0, t1)
+        pxy.append(ngs.Integrate(pb.total_first_piola()[0, 1], mesh))
+    pxy = np.array(pxy)
+    # the exact convolution: S_ve(T) = θ ∫ e^(−(T−s)/τ) dS_hyp(γ(s)), P_xy = [F S_ve]_xy
+    g = ngs.Parameter(0.0)
+    S = second_piola_kirchhoff(lambda C: network_energy(C, alpha), ngs.CF((1, g, 0, 1), dims=(2, 2)).trans
+                               * ngs.CF((1, g, 0, 1), dims=(2, 2)))
+    mip = mesh(0.5, 0.5)
+
+    def s_hyp(gv):
+        g.Set(gv)
+        return np.array(S(mip)).reshape(2, 2)
+
+    fine = np.linspace(0.0, path.duration, 20001)
+    hyp = np.array([s_hyp(path.position(t)) for t in fine])
+    dhyp = np.gradient(hyp, fine, axis=0)
+    exact = []
+    for T in times:
+        m = fine <= T + 1e-12
+        sve = theta * np.trapezoid(np.exp(-(T - fine[m]) / tau)[:, None, None] * dhyp[m], fine[m], axis=0)
+        exact.append((np.array([[1, path.position(T)], [0, 1]]) @ sve)[0, 1])
+    exact = np.array(exact)
+    assert np.abs(pxy - exact).max() < 5e-3 * np.abs(exact).max()
+    a, b, _ = path.fundamental(times, pxy, skip=2)
+    shear = small_strain_moduli(scene.replace(theta_ve=1.0), dim=2)["G"]
+    assert a / amp == pytest.approx(theta * shear * omega_tau ** 2 / (1 + omega_tau ** 2), rel=0.01)
+    assert b / amp == pytest.approx(theta * shear * omega_tau / (1 + omega_tau ** 2), rel=0.01)
