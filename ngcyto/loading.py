@@ -82,7 +82,7 @@ class Trace:
 
 def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
     """A scene's ``trace``: (t*, Δx*) pairs, t* from 0 and strictly increasing, Δx* from 0, finite, within the
-    bead travel the mesh allows (0.45 a); ``()`` when there is none."""
+    bead travel a scene allows (1 a, as ``displacement``); ``()`` when there is none."""
     try:
         pairs = tuple((float(t), float(x)) for t, x in value)
     except (TypeError, ValueError):
@@ -102,8 +102,8 @@ def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
         i = int(bad[0])
         raise ValueError(f"{name}: times must increase; pair {i + 2} (counting from 1, t = {t[i + 1]:g}) follows "
                          f"t = {t[i]:g}")
-    if x.max() <= 0 or x.max() > 0.45 or x.min() < -0.45:
-        raise ValueError(f"{name}: the displacement must reach a positive maximum within 0.45 (bead diameters), "
+    if x.max() <= 0 or x.max() > 1.0 or x.min() < -1.0:
+        raise ValueError(f"{name}: the displacement must reach a positive maximum within 1 (bead diameter), "
                          f"got the range [{x.min():g}, {x.max():g}]")
     return pairs
 

@@ -284,8 +284,9 @@ class Protocol(Group):
                                             "path with creep in the hold needs it)",
                                             check=optional_positive("the trace's first maximum", "(0, inf), or omitted"),
                                             unit="a/V")
-    displacement: float = param(0.1, "bead travel Δx during loading at unit speed",
-                                check=number(0, 0.45, lo_open=True), unit="a")
+    displacement: float = param(0.1, "bead travel Δx during loading at unit speed (the paper's 0.1; up to 1 bead "
+                                "diameter: the axisymmetric default runs to 1, the planar one's Newton stalls near 0.9 "
+                                "— studies/large_travel.py)", check=number(0, 1.0, lo_open=True), unit="a")
     hold_time: float = param(1.0, "duration of the hold after loading", check=number(0, 1e6), unit="a/V",
                              runtime=True)
     bead_force: str = param(

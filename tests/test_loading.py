@@ -60,7 +60,7 @@ def test_trace_round_trips_and_is_part_of_the_identity(tmp_path):
     (dict(loading="trace", trace=((0, 0),)), "at least 2"),
     (dict(loading="trace", trace=((0.1, 0), (1, 0.1))), r"must start at \[0, 0\]"),
     (dict(loading="trace", trace=((0, 0), (0.5, 0.1), (0.5, 0.2))), r"pair 3 \(counting from 1, t = 0.5\)"),
-    (dict(loading="trace", trace=((0, 0), (1, 0.9))), "within 0.45"),
+    (dict(loading="trace", trace=((0, 0), (1, 1.2))), "within 1 "),
     (dict(loading="trace", trace="0,0;1,1"), "pairs"),
 ])
 def test_bad_traces_are_named(fields, match):

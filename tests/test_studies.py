@@ -19,7 +19,7 @@ def test_every_study_is_registered():
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
                             "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py", "prony_series.py",
-                            "dynamic_moduli.py"}
+                            "dynamic_moduli.py", "large_travel.py"}
 
 
 def _increasing(xs):
@@ -44,6 +44,15 @@ def check_prony_series(h):
     assert all(d["error"] <= h["tolerance"] and d["per_decade"] in (1, 2) for d in h["defaults"]), h
     assert all(abs(d["weight_sum"] - 1) <= h["tolerance"] for d in h["defaults"]), h
     assert h["worst_error"]["1"] > h["tolerance"] > h["worst_error"]["2"], h
+
+
+def check_large_travel(h):
+    # every case reaches the study's travel on the quick mesh (0.3); the elastic sphere stiffens with the strain (the
+    # filaments' energy is superquadratic) while the elastic disc stays within 5 % of its small-travel secant; the
+    # relaxing regime V softens over the longer ramp in both
+    assert all(r["stopped"] is None and r["travel"] >= 0.999 * h["travel"] for r in h["reached"].values()), h
+    assert h["secant_change"]["axisymmetric/elastic"] > 0 and abs(h["secant_change"]["planar/elastic"]) < 0.05, h
+    assert all(h["secant_change"][f"{g}/regime V"] < -0.05 for g in ("planar", "axisymmetric")), h
 
 
 def check_dynamic_moduli(h):

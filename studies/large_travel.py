@@ -1,0 +1,99 @@
+# %% [markdown]
+# # Large travel: how far the bead can be pulled, and where the force leaves the small-travel E_A (issue 36 item 7)
+#
+# **Question.** The paper stops at Δx = 0.1 bead diameters; users pull 0.5–1.  How far do the planar and the
+# axisymmetric scenes run on their default meshes, how does F/Δx change along the way, and what stops a run?
+#
+# **Method.** An elastic, impermeable skeleton (τ_ve = τ_pe = ∞: no relaxation, so F/Δx changes only by the finite
+# strain) and the default regime V (τ_ve = τ_pe = 1) are pulled at unit speed to `TRAVEL` on the default mesh with
+# adaptive steps; F/Δx and the smallest J at the quadrature points are recorded each step.  A run that stops is
+# caught: the travel reached and the error are the result.  The mesh is Lagrangian (the reference configuration), so
+# the elements at the bead shear with it.
+#
+# Run: `python studies/large_travel.py [--quick]` (quick: travel 0.3 on a coarse mesh).  Writes
+# `studies/out/large-travel/`: `large_travel.png`, `large_travel.csv` (quick mode: `studies/out/quick-large-travel/`).
+# %%
+import math
+import sys
+
+import numpy as np
+
+from ngcyto import ConvergenceError, Scene, simulate
+from ngcyto.plotting import subplots  # figures without pyplot: the backend is left alone
+from ngcyto.stepping import StepSizeError
+from _headline import output_folder, write_headline
+
+# %% tags=["parameters"]
+# parameters (papermill: -p quick True -p out DIR); as a script: --quick
+quick = "--quick" in sys.argv  # a coarse mesh and a shorter travel (what the tests run)
+out = None  # output folder (None: studies/out)
+
+# %%
+QUICK = bool(quick)
+OUT = output_folder(out) / ("quick-large-travel" if QUICK else "large-travel")
+OUT.mkdir(parents=True, exist_ok=True)
+TRAVEL = 0.3 if QUICK else 1.0
+MESH = dict(h_bead=0.2, h_far=10.0) if QUICK else {}
+CASES = {"elastic": dict(tau_ve=math.inf, tau_pe=math.inf), "regime V": dict(tau_ve=1.0, tau_pe=1.0)}
+
+# %% [markdown]
+# ## Runs
+# %%
+curves, reached = {}, {}
+for geometry in ("planar", "axisymmetric"):
+    for case, physics in CASES.items():
+        scene = Scene(geometry=geometry, displacement=TRAVEL, hold_time=0.0, output_times=(), **physics, **MESH)
+        steps = []
+
+        def record(problem, t, steps=steps, scene=scene):
+            steps.append((scene.bead_path.position(t), problem.min_jacobian()))
+
+        key = f"{geometry}/{case}"
+        try:
+            r = simulate(scene, callback=record, compile="fast")
+            x, F = np.asarray(r.bead_displacement)[1:], np.asarray(r.force)[1:]
+            reached[key] = dict(travel=float(x[-1]), stopped=None)
+        except (ConvergenceError, StepSizeError) as exc:  # the travel it reached is the answer
+            reached[key] = dict(travel=steps[-1][0] if steps else 0.0, stopped=str(exc).split(";")[0])
+            x, F = None, None
+        if x is None:
+            print(f"{key}: stopped at travel {reached[key]['travel']:.3f}: {reached[key]['stopped']}", flush=True)
+            continue
+        jmin = np.array([s[1] for s in steps])
+        curves[key] = (x, F / x, jmin)
+        print(f"{key}: travel {x[-1]:.3f} in {r.stats['nsteps']} steps; F/x from {F[0] / x[0]:.4g} to "
+              f"{F[-1] / x[-1]:.4g}; min J {jmin.min():.3f}", flush=True)
+
+with open(OUT / "large_travel.csv", "w") as fh:
+    fh.write("case,travel,force_per_travel,min_jacobian\n")
+    for key, (x, s, j) in curves.items():
+        for row in zip(x, s, j):
+            fh.write(f"{key},{row[0]},{row[1]},{row[2]}\n")
+
+# %% [markdown]
+# ## F/Δx along the travel
+# %%
+fig, (ax, ax2) = subplots(1, 2, figsize=(10, 4))
+for key, (x, s, j) in curves.items():
+    ref = np.interp(0.1, x, s) if x[-1] >= 0.1 else s[-1]
+    ax.plot(x, s / ref, label=key)
+    ax2.plot(x, j, label=key)
+ax.set(xlabel="bead travel [a]", ylabel="F/x relative to its value at 0.1 a", title="secant stiffness along the pull")
+ax2.set(xlabel="bead travel [a]", ylabel="smallest J at the quadrature points", title="element distortion")
+ax.legend(fontsize=7)
+ax2.legend(fontsize=7)
+fig.tight_layout()
+fig.savefig(OUT / "large_travel.png", dpi=120)
+
+
+# %% [markdown]
+# ## Headline
+# %%
+def secant_change(key, at):
+    x, s, _ = curves[key]
+    return float(np.interp(at, x, s) / np.interp(min(0.1, at), x, s) - 1)
+
+
+write_headline("large_travel", QUICK, travel=TRAVEL, reached=reached,
+               secant_change={k: secant_change(k, curves[k][0][-1]) for k in curves},
+               min_jacobian={k: float(curves[k][2].min()) for k in curves})
