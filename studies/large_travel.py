@@ -19,6 +19,7 @@ import sys
 import numpy as np
 
 from ngcyto import ConvergenceError, Scene, simulate
+from ngcyto.experiments import BeadPull
 from ngcyto.plotting import subplots  # figures without pyplot: the backend is left alone
 from ngcyto.stepping import StepSizeError
 from _headline import output_folder, write_headline
@@ -43,26 +44,23 @@ curves, reached = {}, {}
 for geometry in ("planar", "axisymmetric"):
     for case, physics in CASES.items():
         scene = Scene(geometry=geometry, displacement=TRAVEL, hold_time=0.0, output_times=(), **physics, **MESH)
-        steps = []
+        steps = []  # (travel, force, smallest J) of every accepted step, kept when a later step fails
 
         def record(problem, t, steps=steps, scene=scene):
-            steps.append((scene.bead_path.position(t), problem.min_jacobian()))
+            force = BeadPull().observe(problem, scene, t)["force"]
+            steps.append((scene.bead_path.position(t), force, problem.min_jacobian()))
 
         key = f"{geometry}/{case}"
         try:
-            r = simulate(scene, callback=record, compile="fast")
-            x, F = np.asarray(r.bead_displacement)[1:], np.asarray(r.force)[1:]
-            reached[key] = dict(travel=float(x[-1]), stopped=None)
+            simulate(scene, callback=record, compile="fast")
+            reached[key] = dict(travel=steps[-1][0], stopped=None)
         except (ConvergenceError, StepSizeError) as exc:  # the travel it reached is the answer
             reached[key] = dict(travel=steps[-1][0] if steps else 0.0, stopped=str(exc).split(";")[0])
-            x, F = None, None
-        if x is None:
-            print(f"{key}: stopped at travel {reached[key]['travel']:.3f}: {reached[key]['stopped']}", flush=True)
-            continue
-        jmin = np.array([s[1] for s in steps])
+        x, F, jmin = (np.array(c) for c in zip(*steps))
         curves[key] = (x, F / x, jmin)
-        print(f"{key}: travel {x[-1]:.3f} in {r.stats['nsteps']} steps; F/x from {F[0] / x[0]:.4g} to "
-              f"{F[-1] / x[-1]:.4g}; min J {jmin.min():.3f}", flush=True)
+        print(f"{key}: travel {x[-1]:.3f} in {len(x)} steps" + (f" (then: {reached[key]['stopped']})"
+              if reached[key]["stopped"] else "") + f"; F/x from {F[0] / x[0]:.4g} to {F[-1] / x[-1]:.4g} "
+              f"({F[-1] / x[-1] / np.interp(0.1, x, F / x) - 1:+.1%} against 0.1 a); min J {jmin.min():.3f}", flush=True)
 
 with open(OUT / "large_travel.csv", "w") as fh:
     fh.write("case,travel,force_per_travel,min_jacobian\n")
