@@ -27,6 +27,22 @@ class Prescribed:
 
 
 @dataclass
+class HeldForce:
+    """A force held on a rigid part of the boundary whose translation is an unknown (creep under magnetic tweezers).
+
+    The DOFs of component ``component`` of ``u`` on ``region`` move together as one translation X (they must be
+    among that component's ``displacement_dirichlet`` boundaries); X is found with the equation
+    ``scale`` × (Σ of the residual over those DOFs) = ``force(t)``: the region's total reaction in the
+    normalization of ``scale`` (:mod:`ngcyto.force_control`).
+    """
+
+    component: int
+    region: str
+    force: Callable[[float], float]
+    scale: float = 1.0
+
+
+@dataclass
 class Traction:
     """Dead-load traction ``amplitude(t) * vector`` (per unit reference length/area) on ``region``."""
 
@@ -51,6 +67,7 @@ class BoundarySpec:
     wall_velocity : the value of w on the ``no_slip`` walls (a CF; ``None`` = 0), for weak imposition.
     fixed_skeleton : hold every displacement DOF at its prescribed value (a rigid skeleton: flow-only
         verification).
+    held_force : a force held on a rigid boundary part whose translation is solved for (:class:`HeldForce`).
     """
 
     displacement_dirichlet: tuple[str, ...]
@@ -62,6 +79,7 @@ class BoundarySpec:
     fixed_skeleton: bool = False
     pressure_dirichlet: str = ""
     mean_zero_pressure: bool = False
+    held_force: HeldForce | None = None
 
 
 class BoundaryData:
@@ -92,6 +110,11 @@ class BoundaryData:
             mask[start:start + len(local)] = local
             self.prescribed.append((pr, mask, scratch.vec.FV().NumPy()[mask].copy()))
         self.tractions = [(tr, ngs.Parameter(0.0)) for tr in bc.tractions]
+        self.force_control = None
+        if bc.held_force is not None:
+            from .force_control import ForceControl
+
+            self.force_control = ForceControl(bc.held_force, mesh, unknowns)
 
     def add_dead_loads(self, form, test_u, weighted=lambda cf: cf) -> None:
         """−∫ amplitude(t) t·v dS on each loaded region, into ``form`` (``test_u`` and ``weighted`` from the
@@ -110,3 +133,5 @@ class BoundaryData:
             values[mask] = pr.amplitude(t) * shape
         for tr, par in self.tractions:
             par.Set(tr.amplitude(t))
+        if self.force_control is not None:
+            self.force_control.set_time(t)

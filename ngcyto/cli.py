@@ -112,7 +112,7 @@ def _run(args: argparse.Namespace) -> int:
             print(f"F end loading  : {force(result.force[result.loading_end])} "
                   f"(reaction {result.force_reaction[result.loading_end]:.6g})")
         if not result.interrupted:
-            end = "F end hold     " if scene.loading in ("ramp-hold", "trace") else "F end run      "
+            end = "F end hold     " if scene.loading in ("ramp-hold", "trace", "creep") else "F end run      "
             print(f"{end}: {force(result.force[-1])}")
         else:  # a run stopped early has no end of hold (nor of loading, if it stopped within it)
             print(f"F last step    : {force(result.force[-1])} at t* = {result.time[-1]:.4g}")
@@ -122,6 +122,12 @@ def _run(args: argparse.Namespace) -> int:
                   f"tan delta {result.loss_tangent:.4g}; {ps['transient_periods']} transient period(s) skipped"
                   + ("" if ps.get("oscillation_converged") else ", NOT converged: run more periods")
                   + f"; calibration E_A/G {ps['calibration']:.4g})")
+        if "creep_displacement_end" in ps:
+            J = result.creep_compliance
+            print(f"bead travel    : {ps['creep_displacement_loaded']:.6g} at the end of loading, "
+                  f"{ps['creep_displacement_end']:.6g} at the end (lengths on a; the force is held)"
+                  + (f"; creep compliance J end {J[-1]:.6g} (units of 1/c; calibration E_A/G "
+                     f"{ps['calibration']:.4g})" if J is not None else ""))
         if ps.get("cycle_dissipated_energy"):
             print("per cycle      : dissipated " + ", ".join(f"{w:.4g}" for w in ps["cycle_dissipated_energy"])
                   + "; peak force " + ", ".join(f"{f:.4g}" for f in ps["cycle_peak_force"]))

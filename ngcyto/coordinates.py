@@ -49,7 +49,8 @@ class Planar:
         """The integrand of ∫ density dX on the mesh (unchanged: the weight is 1)."""
         return density
 
-    def force_scale(self, symmetric: bool) -> float:
+    @staticmethod
+    def force_scale(symmetric: bool) -> float:
         """Factor from the integral over the meshed bead boundary to F (per unit bead surface, a = 1)."""
         return (2.0 if symmetric else 1.0) / math.pi
 
@@ -84,7 +85,8 @@ class Axisymmetric:
         """2πr · density: the integrand of a volume (or surface) integral over the body of revolution."""
         return (2 * math.pi) * self.r * density
 
-    def force_scale(self, symmetric: bool) -> float:
+    @staticmethod
+    def force_scale(symmetric: bool) -> float:
         # the weight already integrates over the full revolution; the sphere's area is π a² (a = 1)
         return 1.0 / math.pi
 

@@ -22,7 +22,9 @@ import ngsolve as ngs
 from geometry import AXIS, BASE, BEAD, OUTER, SIDE, SYMMETRY, TOP, axisymmetric_bead_domain, bead_domain, column
 
 from .observables import apparent_modulus, bead_force_diagnostics, bead_forces, bead_pressures
-from .boundary import BoundarySpec, Prescribed, Traction
+from .boundary import BoundarySpec, HeldForce, Prescribed, Traction
+from .coordinates import COORDINATES
+from .loading import MAX_CREEP_TRAVEL
 from .problem import Problem
 from .scene import Scene
 
@@ -92,6 +94,10 @@ class Experiment:
     #: :meth:`observe` returns (the default of an experiment that declares nothing)
     controlled: tuple[str, ...] | None = None
 
+    def controlled_for(self, scene: Scene) -> tuple[str, ...] | None:
+        """The observables the adaptive step size judges for ``scene`` (default: :attr:`controlled`)."""
+        return self.controlled
+
     def observe(self, problem: Problem, scene: Scene, t: float) -> dict[str, float]:
         """Scalar observables of the current state (each becomes a time series)."""
         return {}
@@ -110,6 +116,10 @@ class BeadPull(Experiment):
     name = "bead-pull"
     controlled = ("force",)  # what the scene reports and E_A is taken from
 
+    def controlled_for(self, scene):
+        # under a held force the force is given: what the run computes, and the step size judges, is the path
+        return ("bead_displacement",) if scene.bead_path.force_driven else self.controlled
+
     def mesh(self, scene):
         if scene.geometry == "axisymmetric":
             return axisymmetric_bead_domain(scene.domain_size, scene.h_bead, scene.h_far, scene.outer_shape,
@@ -119,8 +129,9 @@ class BeadPull(Experiment):
                            layer_refinement=scene.layer_refinement, wall_layers=scene.wall_layer_thicknesses)
 
     def boundary_spec(self, scene):
-        """Bead: u = Δx(t) e_pull; outer: clamped or traction-free; the symmetry line (planar) or the axis
-        (axisymmetric): the normal component 0, no flux.  Brinkman's w: no-slip on the bead and the outer wall."""
+        """Bead: u = Δx(t) e_pull (or, under a held force, u = X e_pull with X solved for: ngcyto.force_control);
+        outer: clamped or traction-free; the symmetry line (planar) or the axis (axisymmetric): the normal
+        component 0, no flux.  Brinkman's w: no-slip on the bead and the outer wall."""
         outer = f"|{OUTER}" if scene.outer_boundary == "clamped" else ""
         walls = f"{BEAD}|{OUTER}"
         if scene.geometry == "axisymmetric":  # pulled along z (component 1); u_r = w_r = 0 on the axis
@@ -128,17 +139,29 @@ class BeadPull(Experiment):
         else:  # pulled along x; u_y = w_y = 0 on the symmetry line
             pull, line = 0, f"|{SYMMETRY}" if scene.symmetric else ""
         along, across = BEAD + outer, BEAD + outer + line
-        path = scene.bead_path  # the loading protocol: its position is what the bead is given
+        path = scene.bead_path  # the loading protocol: its position (or force) is what the bead is given
+        held = None
+        if path.force_driven:  # the total force on the bead, in the normalization of result.force
+            held = HeldForce(pull, BEAD, path.force, COORDINATES[scene.geometry].force_scale(scene.symmetric))
         return BoundarySpec(
             displacement_dirichlet=(along, across) if pull == 0 else (across, along),
-            prescribed=[Prescribed(pull, BEAD, path.position)],
+            prescribed=[] if held else [Prescribed(pull, BEAD, path.position)], held_force=held,
             velocity_dirichlet=(walls, walls + line) if pull == 0 else (walls + line, walls), no_slip=walls,
             # with the whole boundary clamped and no flux, the pressure level is free (docs/model.md, note 13)
             mean_zero_pressure=scene.outer_boundary == "clamped",
         )
 
     def observe(self, problem, scene, t):
-        out = {"bead_displacement": scene.bead_path.position(t)}
+        if scene.bead_path.force_driven:
+            x = problem.held_displacement()
+            if not abs(x) <= MAX_CREEP_TRAVEL:  # (NaN included) past the travel the mesh around the bead is built for
+                field = "creep_force" if scene.loading == "creep" else "force_trace"
+                raise ValueError(f"{field}: the bead travelled {x:.3f} a by t = {t:.4g} under loading="
+                                 f"{scene.loading!r}; allowed: a force that keeps the travel within "
+                                 f"{MAX_CREEP_TRAVEL:g} bead diameter — lower the force or the hold")
+            out = {"bead_displacement": x}
+        else:
+            out = {"bead_displacement": scene.bead_path.position(t)}
         out.update(bead_forces(problem, BEAD, scene.symmetric))  # the axisymmetric force scale ignores it
         if scene.resolved_bead_force == "total":  # the paper's split stays in force_skeleton / force_pore
             out["force_split"], out["force"] = out["force"], out["force_reaction"]

@@ -13,6 +13,12 @@ oscillating protocol plugs in by writing one more class.
   ``trace`` table.
 * :class:`Cycles` — triangular cycles at unit speed, out to ``amplitude`` and back to 0 (``loading = "cycles"``).
 * :class:`Oscillation` — x(t) = A sin(2π f t) for a number of periods (``loading = "oscillation"``).
+* :class:`Creep` — a force, not a path: the total force on the bead raised linearly to ``creep_force`` over
+  ``creep_ramp`` and held (magnetic tweezers, ``loading = "creep"``); the bead's displacement is an unknown.
+* :class:`ForceTrace` — a recorded force: (t*, F) samples interpolated linearly (``loading = "force-trace"``).
+
+A force-driven protocol has ``force(t)`` (``force_driven = True``) instead of ``position(t)``: the experiment holds
+the bead's total force at it and solves for the bead's rigid translation (:mod:`ngcyto.force_control`).
 
 Besides the path, a protocol names its ``kinks`` (where the velocity jumps: the adaptive stepper lands on them and
 restarts its error estimate there), its ``max_step`` (the largest step its path allows, or ``None``) and what it
@@ -29,6 +35,7 @@ class RampHold:
     """Δx*(t) = min(t, travel): unit speed (the unit of time is a/V) to ``travel``, then held for ``hold``."""
 
     name = "ramp-hold"
+    force_driven = False
 
     def __init__(self, travel: float, hold: float):
         self.travel, self.hold = float(travel), float(hold)
@@ -55,6 +62,7 @@ class Trace:
     give it for a path that creeps on in the hold), the run ends with the last sample."""
 
     name = "trace"
+    force_driven = False
 
     def __init__(self, times, displacements, loading_end: float | None = None):
         t, x = np.asarray(times, float), np.asarray(displacements, float)
@@ -80,21 +88,21 @@ class Trace:
         return float(self._slopes[i]) if 0 <= t < self.duration else 0.0
 
 
-def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
-    """A scene's ``trace``: (t*, Δx*) pairs, t* from 0 and strictly increasing, Δx* from 0, finite, within the
-    bead travel a scene allows (1 a, as ``displacement``); ``()`` when there is none."""
+def _check_table(name: str, value, what: str) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """A (t*, value) table from [0, 0], t* strictly increasing, every entry finite: the times, the values and the
+    pairs (``()`` for an empty table: both arrays empty)."""
     try:
         pairs = tuple((float(t), float(x)) for t, x in value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a list of [t, displacement] pairs (nondimensional)") from None
+        raise ValueError(f"{name}: expected a list of [t, {what}] pairs (nondimensional)") from None
     if not pairs:
-        return ()
+        return np.zeros(0), np.zeros(0), ()
     t = np.array([p[0] for p in pairs])
     x = np.array([p[1] for p in pairs])
     if len(pairs) < 2:
-        raise ValueError(f"{name}: at least 2 [t, displacement] pairs are needed, got {len(pairs)}")
+        raise ValueError(f"{name}: at least 2 [t, {what}] pairs are needed, got {len(pairs)}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
-        raise ValueError(f"{name}: every time and displacement must be finite")
+        raise ValueError(f"{name}: every time and {what} must be finite (no NaN or inf)")
     if t[0] != 0.0 or x[0] != 0.0:
         raise ValueError(f"{name}: must start at [0, 0] (the bead at rest at t = 0), got [{t[0]:g}, {x[0]:g}]")
     bad = np.nonzero(np.diff(t) <= 0)[0]
@@ -102,6 +110,15 @@ def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
         i = int(bad[0])
         raise ValueError(f"{name}: times must increase; pair {i + 2} (counting from 1, t = {t[i + 1]:g}) follows "
                          f"t = {t[i]:g}")
+    return t, x, pairs
+
+
+def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
+    """A scene's ``trace``: (t*, Δx*) pairs, t* from 0 and strictly increasing, Δx* from 0, finite, within the
+    bead travel a scene allows (1 a, as ``displacement``); ``()`` when there is none."""
+    t, x, pairs = _check_table(name, value, "displacement")
+    if not pairs:
+        return ()
     if x.max() <= 0 or x.max() > 1.0 or x.min() < -1.0:
         raise ValueError(f"{name}: the displacement must reach a positive maximum within 1 (bead diameter), "
                          f"got the range [{x.min():g}, {x.max():g}]")
@@ -109,6 +126,28 @@ def check_trace(name: str, value) -> tuple[tuple[float, float], ...]:
 
 
 check_trace.allowed = "[[0, 0], [t, Δx], …] (t increasing)"
+
+#: the largest |force| a creep protocol may hold (units of result.force): far beyond what keeps the bead's travel
+#: within the bead diameter; the travel itself is checked during the run (:data:`MAX_CREEP_TRAVEL`)
+MAX_CREEP_FORCE = 1e3
+#: a force-driven run stops with a ValueError once the bead has travelled this far (the travel a scene's path may
+#: reach, as ``displacement``: beyond it the bead leaves the range the mesh around it was built for)
+MAX_CREEP_TRAVEL = 1.0
+
+
+def check_force_trace(name: str, value) -> tuple[tuple[float, float], ...]:
+    """A scene's ``force_trace``: (t*, F) pairs, t* from 0 and strictly increasing, F from 0, finite, reaching a
+    positive largest force of at most :data:`MAX_CREEP_FORCE`; ``()`` when there is none."""
+    t, f, pairs = _check_table(name, value, "force")
+    if not pairs:
+        return ()
+    if f.max() <= 0 or np.abs(f).max() > MAX_CREEP_FORCE:
+        raise ValueError(f"{name}: the force must reach a positive maximum and stay within ±{MAX_CREEP_FORCE:g} "
+                         f"(units of result.force), got the range [{f.min():g}, {f.max():g}]")
+    return pairs
+
+
+check_force_trace.allowed = "[[0, 0], [t, F], …] (t increasing)"
 
 
 #: the fewest steps per half cycle (cycles) and per period (oscillation): a protocol's ``max_step``
@@ -124,6 +163,7 @@ class Cycles:
     2A).  The loading phase of Eq. 45 is the first out-stroke (a ramp at unit speed)."""
 
     name = "cycles"
+    force_driven = False
 
     def __init__(self, amplitude: float, cycles: int):
         self.amplitude, self.cycles = float(amplitude), int(cycles)
@@ -165,6 +205,7 @@ class Oscillation:
     quarter period (out to the first peak).  Its ``summarize`` fits the force's fundamental over the steady periods."""
 
     name = "oscillation"
+    force_driven = False
 
     def __init__(self, amplitude: float, frequency: float, periods: int):
         self.amplitude, self.frequency, self.periods = float(amplitude), float(frequency), int(periods)
@@ -217,8 +258,64 @@ class Oscillation:
                 "transient_periods": chosen, "oscillation_converged": converged}
 
 
-def loading_protocol(scene) -> RampHold | Trace | Cycles | Oscillation:
+class Creep:
+    """A held force (magnetic tweezers): the total force on the bead (the normalization of ``result.force``) rises
+    linearly to ``force`` over ``ramp`` and is held for ``hold``.  The loading phase of Eq. 45 is the ramp."""
+
+    name = "creep"
+    force_driven = True
+    max_step = None
+
+    def __init__(self, force: float, ramp: float, hold: float):
+        self.force_held, self.ramp, self.hold = float(force), float(ramp), float(hold)
+        self.loading_end = self.ramp
+        self.duration = self.ramp + self.hold
+        self.must_hit = (self.loading_end, self.duration)
+        self.kinks = (self.loading_end,)  # the force rate jumps: the displacement rate does too
+
+    def force(self, t: float) -> float:
+        return self.force_held * min(max(t, 0.0) / self.ramp, 1.0)
+
+    def summarize(self, time, displacement, force) -> dict:
+        """The bead's displacement at the end of the ramp and of the run (lengths on a)."""
+        t, x = np.asarray(time, float), np.asarray(displacement, float)
+        i = int(np.argmin(np.abs(t - self.loading_end)))
+        return {"creep_force": self.force_held, "creep_displacement_loaded": float(x[i]),
+                "creep_displacement_end": float(x[-1])}
+
+
+class ForceTrace:
+    """A recorded force: ``times`` (from 0, increasing) and ``forces`` (from 0), interpolated linearly; the loading
+    phase ends where the force first reaches its largest value, the run with the last sample."""
+
+    name = "force-trace"
+    force_driven = True
+    max_step = None
+
+    def __init__(self, times, forces):
+        t, f = np.asarray(times, float), np.asarray(forces, float)
+        self.table = (t, f)
+        self.loading_end = float(t[int(np.argmax(f))])
+        self.duration = float(t[-1])
+        self.must_hit = (self.loading_end, self.duration)
+        self.kinks = (self.loading_end,)
+
+    def force(self, t: float) -> float:
+        return float(np.interp(t, *self.table))
+
+    def summarize(self, time, displacement, force) -> dict:
+        t, x = np.asarray(time, float), np.asarray(displacement, float)
+        i = int(np.argmin(np.abs(t - self.loading_end)))
+        return {"creep_displacement_loaded": float(x[i]), "creep_displacement_end": float(x[-1])}
+
+
+def loading_protocol(scene) -> RampHold | Trace | Cycles | Oscillation | Creep | ForceTrace:
     """The scene's protocol object (``scene.loading``)."""
+    if scene.loading == "creep":
+        return Creep(scene.creep_force, scene.creep_ramp, scene.hold_time)
+    if scene.loading == "force-trace":
+        t, f = zip(*scene.force_trace)
+        return ForceTrace(t, f)
     if scene.loading == "trace":
         t, x = zip(*scene.trace)
         return Trace(t, x, scene.trace_loading_end)

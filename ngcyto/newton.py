@@ -133,6 +133,9 @@ class Residual:
         self.a, self.gf, self.free, self.stats, self.before, self.refresh = a, gf, free, stats, before, refresh
         self.vec = gf.vec.CreateVector()
         self.reaction = np.zeros(len(free))
+        # a held force (ngcyto.force_control.ForceControl): its equation joins the residual norm and Newton's
+        # correction is the bordered system's
+        self.border = None
         # the round-off floor met so far in this run (0 until a solve stops there; :data:`FLOOR_MARGIN`)
         self.floor = 0.0
 
@@ -145,6 +148,8 @@ class Residual:
         r = self.vec.FV().NumPy()
         self.reaction = r.copy()
         r[~self.free] = 0.0
+        if self.border is not None:
+            return float(math.hypot(np.linalg.norm(r), self.border.mismatch(self.reaction)))
         return float(np.linalg.norm(r))
 
     def apply(self, vec) -> None:
@@ -170,6 +175,7 @@ class Jacobian:
         self.valid = False
         self.dt: float | None = None  # the Δt of the step the factorization was made in (set by the problem)
         self._inv = self._inv_mat = None
+        self.generation = 0  # counts factorizations: what is derived from one (a held force's border) keys on it
 
     def assemble(self, gf: ngs.GridFunction) -> None:
         """``AssembleLinearization`` at ``gf`` (after ``refresh(x, hessian=True)``), timed."""
@@ -190,6 +196,7 @@ class Jacobian:
         else:
             self._inv = factorize(mat, self.freedofs, self.linear_solver)
             self._inv_mat = mat
+        self.generation += 1
         self.valid = True
         self.stats["factorization_time"] += time.perf_counter() - t0
         return self._inv
@@ -197,6 +204,15 @@ class Jacobian:
     @property
     def inverse(self):
         return self._inv
+
+
+def solve_correction(residual: Residual, jacobian: Jacobian, du) -> None:
+    """du = J⁻¹ r for the current residual with the factorization at hand: the masked residual's solve, or with a
+    held force the bordered system's (:meth:`ngcyto.force_control.ForceControl.correction`)."""
+    if residual.border is None:
+        du.data = jacobian.inverse * residual.vec
+    else:
+        du.FV().NumPy()[:] = residual.border.correction(jacobian, residual.reaction, residual.free)
 
 
 def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray, reuse: bool = False) -> float:
@@ -227,19 +243,24 @@ def tangent_predictor(residual: Residual, jacobian: Jacobian, delta: np.ndarray,
     dvec.FV().NumPy()[:] = delta
     rhs = res.CreateVector()
     rhs.data = res + a.mat * dvec
+    full = rhs.FV().NumPy().copy()  # the linearized residual at old + delta, Dirichlet rows included
     rhs.FV().NumPy()[~residual.free] = 0.0
     inv = jacobian.factor() if fresh else jacobian.inverse
     du = gf.vec.CreateVector()
-    du.data = inv * rhs
+    if residual.border is None:
+        du.data = inv * rhs
+        step = du.FV().NumPy() * residual.free
+    else:  # the held force's translation moves with the free DOFs
+        step = residual.border.correction(jacobian, full, residual.free)
     stats["assembly_time"] += t1 - t0
     stats["solve_time"] += time.perf_counter() - t1
     stats["predictor_solves"] += 1
-    step = du.FV().NumPy() * residual.free
     if np.all(np.isfinite(step)):
         x[:] = old + delta - step
     else:  # a singular tangent: fall back to the plain start
         x[:] = old + delta
-    return float(np.linalg.norm(rhs.FV().NumPy()))
+    size = float(np.linalg.norm(rhs.FV().NumPy()))
+    return size if residual.border is None else float(math.hypot(size, residual.border.mismatch(full)))
 
 
 def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
@@ -279,7 +300,7 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
         if controls.reuse_jacobian and jacobian.valid:
             res_old, react_old = res.FV().NumPy().copy(), residual.reaction
             t1 = time.perf_counter()
-            du.data = jacobian.inverse * res
+            solve_correction(residual, jacobian, du)
             stats["solve_time"] += time.perf_counter() - t1
             stats["chord_iterations"] += 1
             x[:] = x_old - du.FV().NumPy()
@@ -295,8 +316,8 @@ def newton(residual: Residual, jacobian: Jacobian, controls: NewtonControls,
             stats["chord_rejections"] += 1
         jacobian.assemble(residual.gf)
         t1 = time.perf_counter()
-        inv = jacobian.factor()
-        du.data = inv * res
+        jacobian.factor()
+        solve_correction(residual, jacobian, du)
         stats["solve_time"] += time.perf_counter() - t1
         stats["newton_iterations"] += 1
         step = du.FV().NumPy().copy()

@@ -111,6 +111,8 @@ class Problem:
         self.residual = Residual(self.a, self.gf, self.free, self.stats, before=self.level.hook, refresh=refresh)
         self.jacobian = Jacobian(self.a, self.freedofs, self.linear_solver, self.stats, refresh=refresh)
         self.res = self.residual.vec
+        self.force_control = self.boundary_data.force_control  # a held force (creep), or None
+        self.residual.border = self.force_control
         self.reactions = Reactions(mesh, self.unknowns, self.residual)
         self._build_state_cfs()
 
@@ -263,6 +265,12 @@ class Problem:
     def weighted_reaction(self, component: int, region: str, weight: ngs.CoefficientFunction) -> float:
         """Σ_i w_i R_i over the Dirichlet DOFs of ``region``: the discrete ∮ w (P N)·e_component dA."""
         return self.reactions.weighted(component, region, weight)
+
+    def held_displacement(self) -> float:
+        """The translation of the force-held boundary part (the bead under creep) in the current state."""
+        if self.force_control is None:
+            raise ValueError("held_displacement: this problem holds no force (its BoundarySpec has no held_force)")
+        return self.force_control.displacement(self.gf.vec.FV().NumPy())
 
     def min_jacobian(self) -> float:
         """Smallest J over the quadrature points (artificial compressibility shows up here)."""

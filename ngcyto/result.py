@@ -74,6 +74,18 @@ class Result:
         m = self._moduli()
         return None if m is None else (m[1] / m[0] if m[0] != 0 else float("inf"))
 
+    # ------------------------------------------------------------------ creep (loading = "creep")
+    @property
+    def creep_compliance(self) -> np.ndarray | None:
+        """J(t) = k x(t) / F (units of 1/c) along the run, k the geometry's elastic calibration E_A/G (as for
+        :attr:`storage_modulus`): the material's creep compliance once the force is held (t ≥ ``creep_ramp``; an
+        elastic medium gives 1/G, a standard linear solid rises from 1/(G(1 + θ)) to 1/G with the retardation time
+        τ(1 + θ)).  ``None`` unless ``loading = "creep"``."""
+        ps = self.protocol_summary
+        if "creep_force" not in ps or "calibration" not in ps:
+            return None
+        return ps["calibration"] * np.asarray(self.series["bead_displacement"], float) / ps["creep_force"]
+
     def __getattr__(self, name: str) -> np.ndarray:
         series = self.__dict__.get("series", {})
         if name in series:

@@ -21,8 +21,8 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from .settings import (EXPERIMENTS, FIELDS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings, Numerics,
-                       Protocol, Scales, Solver, TimeStepping, far_size_following_domain, field_names,
+from .settings import (EXPERIMENTS, FIELDS, FORCE_LOADINGS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings,
+                       Numerics, Protocol, Scales, Solver, TimeStepping, far_size_following_domain, field_names,
                        meaningless_options, meta)
 from .relaxation import Viscoelasticity
 from .presets import (AXISYMMETRIC_QUALITY_PRESETS, LEGACY_DEFAULTS, PAPER_SETTING, QUALITY_PRESETS,
@@ -159,12 +159,22 @@ class Scene:
         if self.stabilization_modulus == "eq38" and self.resolved_network != "axes":
             raise ValueError("stabilization_modulus='eq38': μ_e of Eq. 38 is the coordinate-axis network's; use "
                              "'filament' with network='isotropic'")
-        if self.loading in ("cycles", "oscillation") and self.experiment != "bead-pull":
+        if self.loading in ("cycles", "oscillation", "creep") and self.experiment != "bead-pull":
             raise ValueError(f"loading={self.loading!r}: a bead's path; experiment={self.experiment!r} is loaded by a "
                              "step traction")
         if self.loading == "trace" and (not self.trace or self.experiment != "bead-pull"):
             raise ValueError("loading='trace': needs the bead's path in `trace` ([t, Δx] pairs) and "
                              f"experiment='bead-pull' (got {len(self.trace)} pairs, experiment={self.experiment!r})")
+        if self.loading == "force-trace" and (not self.force_trace or self.experiment != "bead-pull"):
+            raise ValueError("loading='force-trace': needs the force on the bead in `force_trace` ([t, F] pairs) and "
+                             f"experiment='bead-pull' (got {len(self.force_trace)} pairs, experiment="
+                             f"{self.experiment!r})")
+        if self.loading != "force-trace" and self.force_trace:
+            raise ValueError(f"force_trace: given with loading={self.loading!r}, which does not use it; set "
+                             "loading='force-trace'")
+        if self.loading in FORCE_LOADINGS and self.bead_force == "paper":
+            raise ValueError(f"bead_force='paper': loading={self.loading!r} holds the total force on the bead (what "
+                             "the tweezers apply), so result.force is the total force; use 'total' or 'auto'")
         if self.loading != "trace" and (self.trace or self.trace_loading_end is not None):
             raise ValueError(f"trace: given with loading={self.loading!r}, which does not use it; set loading='trace'")
         if self.trace and self.trace_loading_end is not None and not 0 < self.trace_loading_end <= self.trace[-1][0]:
@@ -225,9 +235,12 @@ class Scene:
 
     @property
     def resolved_bead_force(self) -> str:
-        """``bead_force`` with ``"auto"`` → ``"paper"`` planar, ``"total"`` axisymmetric."""
+        """``bead_force`` with ``"auto"`` → ``"paper"`` planar, ``"total"`` axisymmetric, and ``"total"`` whenever the
+        loading holds a force (creep, force-trace: the held force is the total one)."""
         if self.bead_force != "auto":
             return self.bead_force
+        if self.loading in FORCE_LOADINGS:
+            return "total"
         return "total" if self.geometry == "axisymmetric" else "paper"
 
     @property

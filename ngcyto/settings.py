@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from .loading import check_trace
+from .loading import MAX_CREEP_FORCE, check_force_trace, check_trace
 from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 
 # choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
@@ -36,7 +36,9 @@ LEBEDEV_DEGREES = (3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31, 35, 4
                    95, 101, 107, 113, 119, 125, 131)
 FORMULATIONS = ("reduced", "seven-field", "five-field", "auto")
 RELAXATIONS = ("exponential", "power-law")
-LOADINGS = ("ramp-hold", "trace", "cycles", "oscillation")
+LOADINGS = ("ramp-hold", "trace", "cycles", "oscillation", "creep", "force-trace")
+#: the loadings that hold a force on the bead (its displacement is an unknown) instead of prescribing its path
+FORCE_LOADINGS = ("creep", "force-trace")
 
 
 @dataclass(frozen=True)
@@ -267,7 +269,9 @@ class Protocol(Group):
     loading: str = param("ramp-hold", "the bead's path: 'ramp-hold' (unit speed to the travel `displacement`, then "
                          "held for `hold_time`), 'trace' (the (t, Δx) table `trace`, e.g. a measured path), 'cycles' "
                          "(triangular, unit speed, out to `amplitude` and back, `cycles` times) or 'oscillation' "
-                         "(x = amplitude sin(2π frequency t) for `periods` periods); ngcyto.loading",
+                         "(x = amplitude sin(2π frequency t) for `periods` periods), 'creep' (the total force on the bead raised to "
+                         "`creep_force` over `creep_ramp`, then held for `hold_time`; the bead moves freely: magnetic "
+                         "tweezers) or 'force-trace' (the (t, F) table `force_trace`); ngcyto.loading",
                          check=choice(*LOADINGS))
     amplitude: float = param(0.05, "loading = 'cycles' or 'oscillation': the bead's largest travel",
                              check=number(0, 0.45, lo_open=True), unit="a")
@@ -284,6 +288,14 @@ class Protocol(Group):
                                             "path with creep in the hold needs it)",
                                             check=optional_positive("the trace's first maximum", "(0, inf), or omitted"),
                                             unit="a/V")
+    creep_force: float = param(0.1, "loading = 'creep': the total force held on the bead, in the normalization of "
+                               "result.force (the bead's travel must stay within 1 a: checked as it runs)",
+                               check=number(0, MAX_CREEP_FORCE, lo_open=True), unit="pi a^2 c")
+    creep_ramp: float = param(0.1, "loading = 'creep': the time over which the force rises linearly to creep_force",
+                              check=number(0, 1e6, lo_open=True), unit="a/V")
+    force_trace: tuple = param((), "loading = 'force-trace': the force on the bead as [t, F] pairs from [0, 0], t "
+                               "increasing (interpolated linearly; the loading phase ends at the largest F, the run at "
+                               "the last t)", check=check_force_trace, unit="a/V, pi a^2 c")
     displacement: float = param(0.1, "bead travel Δx during loading at unit speed (the paper's 0.1; up to 1 bead "
                                 "diameter: the axisymmetric default runs to 1, the planar one's Newton stalls near 0.9 "
                                 "— studies/large_travel.py)", check=number(0, 1.0, lo_open=True), unit="a")
@@ -487,8 +499,12 @@ def meaningless_options(scene) -> list[tuple[str, str]]:
         ("periods", scene.loading != "oscillation", "counts the periods of loading='oscillation'"),
         ("displacement", scene.loading in ("cycles", "oscillation"),
          f"is the ramp's travel; loading={scene.loading!r} goes out to `amplitude`"),
-        ("hold_time", scene.loading in ("cycles", "oscillation"),
-         f"is the ramp's hold; loading={scene.loading!r} has none (its duration is its cycles or periods)"),
+        ("displacement", scene.loading in FORCE_LOADINGS,
+         f"is the ramp's travel; loading={scene.loading!r} holds a force and the bead's travel is computed"),
+        ("hold_time", scene.loading in ("cycles", "oscillation", "force-trace"),
+         f"is the ramp's hold; loading={scene.loading!r} has none (its duration is its cycles, periods or table)"),
+        ("creep_force", scene.loading != "creep", "is the force held by loading='creep'"),
+        ("creep_ramp", scene.loading != "creep", "is the force ramp of loading='creep'"),
         ("network_quadrature", scene.resolved_network == "axes",
          "is the isotropic network's direction quadrature; the coordinate-axis network has three fixed families "
          "— use network='isotropic' or leave it"),

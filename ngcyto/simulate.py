@@ -84,7 +84,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
         from .stepping import AdaptiveSteps
 
         t_load = scene.loading_time
-        stepper = AdaptiveSteps(scene, t_load, scene.total_time, experiment.controlled)
+        stepper = AdaptiveSteps(scene, t_load, scene.total_time, experiment.controlled_for(scene))
         total_time = scene.total_time
     else:
         grid, n_load = experiment.time_grid(scene)
@@ -186,6 +186,8 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
     protocol_summary = {k: v for k, v in summary.items() if k != "apparent_modulus"}
     if "dynamic_stiffness_storage" in protocol_summary:
         protocol_summary.update(oscillation_moduli(scene, protocol_summary))
+    if "creep_force" in protocol_summary:  # the calibration turns the creep displacement into a compliance
+        protocol_summary["calibration"] = elastic_calibration(scene)
     return Result(scene=scene, series=series, loading_end=min(n_load, len(times) - 1), apparent_modulus=summary.get("apparent_modulus"),
                   stats=stats, field_files=fields_out.files if fields_out is not None else [],
                   protocol_summary=protocol_summary)
@@ -209,8 +211,9 @@ def elastic_calibration(scene) -> float:
 
     defaults = {k: FIELDS[k][1].default for k in ("amplitude", "cycles", "frequency", "periods", "hold_time",
                                                    "displacement", "maxwell_branches", "relaxation",
-                                                   "power_law_exponent")}
-    reference = scene.replace(**defaults).replace(
+                                                   "power_law_exponent", "creep_force", "creep_ramp", "force_trace")}
+    # the force the protocol reports (a creep's is the total force, whatever the geometry's default)
+    reference = scene.replace(**defaults, bead_force=scene.resolved_bead_force).replace(
         loading="ramp-hold", displacement=CALIBRATION_TRAVEL, hold_time=0.0, dt=CALIBRATION_TRAVEL / 10,
         tau_ve=math.inf, theta_ve=1.0, viscoelastic_arrangement="maxwell", tau_pe=math.inf, tau_vis=None,
         output_times=(), hold_dt_growth=1.0)
