@@ -127,7 +127,7 @@ def test_the_creep_error_converges_in_the_time_step():
 def test_a_recorded_force_trace_gives_back_the_displacement_driven_path():
     """The poroviscoelastic default physics (finite τ_ve, τ_pe), nonlinear: the total force of a ramp-and-hold run,
     as a force trace on the same time grid, drives the bead along the ramp-and-hold path (the same discrete
-    equations: to Newton's tolerance, measured 3e-9 of the travel)."""
+    equations: to Newton's tolerance, measured 1.5e-11 of the travel)."""
     common = dict(domain_size=10.0, h_bead=0.2, h_far=2.5, output_times=(), bead_force="total", dt=0.01)
     driven = simulate(Scene(displacement=0.05, hold_time=0.1, newton_rtol=1e-10, **common))
     table = [[float(t), float(f)] for t, f in zip(driven.time, driven.force)]

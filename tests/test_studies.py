@@ -19,7 +19,7 @@ def test_every_study_is_registered():
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
                             "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py", "prony_series.py",
-                            "dynamic_moduli.py", "large_travel.py"}
+                            "dynamic_moduli.py", "large_travel.py", "creep_regimes.py"}
 
 
 def _increasing(xs):
@@ -61,6 +61,15 @@ def check_dynamic_moduli(h):
     assert h["converged"], h
     assert all(t < 0.05 for t in h["tan_delta"]["III"]) and all(t > 5 for t in h["tan_delta"]["I"]), h
     assert abs(h["crossover"]["II"] / h["maxwell_crossover"]["II"] - 1) < 0.1, h
+
+
+def check_creep_regimes(h):
+    # under the held force the elastic regime III stops (within 1 % of the driven ramp's travel, and of it over the
+    # hold), the Maxwell fluid of regime I flows on (more than 5× its travel at the end of the ramp), and regime V
+    # creeps in between
+    g = h["growth"]
+    assert abs(h["travel_at_ramp_end_over_ramp"]["III"] - 1) < 0.01 and g["III"] < 1.01, h
+    assert g["I"] > 5 and 1.05 < g["V"] < g["I"], h
 
 
 def check_baseline_regimes(h):
