@@ -253,6 +253,41 @@ def _fit(args: argparse.Namespace) -> int:
     return _report(result, args.out)
 
 
+def _fit_creep(args: argparse.Namespace) -> int:
+    """``ngcyto fit-creep``: the model fitted to a creep recording (ngcyto.fitting.creep)."""
+    from .fitting.creep import fit_creep
+
+    if args.diameter is None and args.radius is None:
+        print("ngcyto: fit-creep needs the bead size: --diameter or --radius", file=sys.stderr)
+        return 2
+    fixed = {}
+    for item in args.fix or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            print(f"ngcyto: --fix {item!r}: expected NAME=VALUE (e.g. --fix theta_ve=0.5)", file=sys.stderr)
+            return 2
+        try:
+            fixed[name.strip()] = float(value)
+        except ValueError:
+            fixed[name.strip()] = value.strip()
+    _output_directory(args.out, create=False)  # checked before the fit; written after it
+    try:
+        result = fit_creep(args.data, diameter=args.diameter, radius=args.radius, force=args.force,
+                           force_ramp=args.force_ramp, force_start=args.force_start,
+                           time_unit=args.time_unit, displacement_unit=args.displacement_unit,
+                           force_unit=args.force_unit, free=[f.strip() for f in args.free.split(",") if f.strip()],
+                           fixed=fixed, stiffness=args.stiffness, geometry=args.geometry,
+                           geometry_factor=args.geometry_factor, confidence=args.confidence, noise=args.noise,
+                           max_simulations=args.max_simulations, progress=not args.quiet)
+    except ValueError as exc:  # bad input (FitError included): nothing has been written
+        print(f"ngcyto: {exc}", file=sys.stderr)
+        return 2
+    print(result.table())
+    out = result.save(args.out)
+    print(f"\nwritten to {out}/: creep-fit.json, creep-fit.csv, creep-fit.png, scene.toml")
+    return 0
+
+
 def _report(result, out: str) -> int:
     """Print a fit's or a design's table and write its files into ``out``."""
     print(result.table())
@@ -452,6 +487,40 @@ def main(argv: list[str] | None = None) -> int:
     ft.add_argument("--out", default="ngcyto-fit", help="output directory (default: ngcyto-fit)")
     ft.add_argument("--quiet", action="store_true", help="no progress output")
     ft.set_defaults(func=_fit)
+    fc = sub.add_parser("fit-creep", help="fit the model to a creep recording (displacement under a held force: "
+                                          "magnetic tweezers)",
+                        description="Fit tau_ve, tau_pe and the stiffness to a creep recording: a CSV (or tab- / "
+                                    "semicolon-separated) file 'time [s], displacement [nm]' (optional 'force [pN]'), "
+                                    "the force raised over --force-ramp from --force-start and held. Prints t_ve, k "
+                                    "and c with Wald intervals, whether the model describes the data, and lumped "
+                                    "creep models (SLS, power law) by AIC; writes creep-fit.json, creep-fit.csv, "
+                                    "creep-fit.png and scene.toml into --out.")
+    fc.add_argument("data", metavar="DATA", help="the creep recording")
+    csize = fc.add_mutually_exclusive_group()
+    csize.add_argument("--diameter", help="bead diameter with unit, e.g. 4.5um (the model's unit of length)")
+    csize.add_argument("--radius", help="bead radius with unit (converted to the diameter)")
+    fc.add_argument("--force", help="the held force, e.g. 10pN (default: the force column's median over the hold)")
+    fc.add_argument("--force-ramp", help="the time the force takes to rise (number in the file's time unit, or a "
+                                         "quantity; default one sampling interval)")
+    fc.add_argument("--force-start", default="0", help="the force's onset (number in the file's time unit, or a "
+                                                       "quantity; default 0)")
+    fc.add_argument("--time-unit", help="unit of the time column if the header has none")
+    fc.add_argument("--displacement-unit", help="unit of the displacement column if the header has none")
+    fc.add_argument("--force-unit", help="unit of the force column if the header has none")
+    fc.add_argument("--free", default="tau_ve,tau_pe,scale",
+                    help="comma-separated free parameters among tau_ve,tau_pe,scale (default all three)")
+    fc.add_argument("--fix", action="append", metavar="NAME=VALUE",
+                    help="fix a scene field (nondimensional), e.g. --fix theta_ve=0.5 --fix tau_pe=inf")
+    fc.add_argument("--stiffness", help="filament stiffness c when scale is not free, e.g. 100Pa")
+    fc.add_argument("--geometry", choices=("planar", "axisymmetric"), default="axisymmetric",
+                    help="the model fitted: axisymmetric (default: a spherical bead, c in Pa) or planar")
+    fc.add_argument("--geometry-factor", type=float, default=1.0, help="2D-to-3D factor g of --geometry planar")
+    fc.add_argument("--noise", choices=("auto", "iid", "ar1"), default="auto", help="noise model of the intervals")
+    fc.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals")
+    fc.add_argument("--max-simulations", type=int, default=80, help="budget of direct simulations (default 80)")
+    fc.add_argument("--out", default="ngcyto-creep-fit", help="output directory (default: ngcyto-creep-fit)")
+    fc.add_argument("--quiet", action="store_true", help="no progress output")
+    fc.set_defaults(func=_fit_creep)
     ds = sub.add_parser("design", help="before the experiment: which parameters a planned recording can determine",
                         description="Predict, over the tau_ve x tau_pe plane, the 95 %% interval width a fit would "
                                     "give for tau_ve, tau_pe and c from a planned protocol (linearized, from the "

@@ -253,8 +253,10 @@ def force_scale(diameter: float, stiffness: float, geometry_factor: float = 1.0)
 _HEADER = re.compile(r"^\s*([A-Za-z_][\w ]*?)\s*(?:[\[(]\s*(.*?)\s*[\])])?\s*$")
 
 
-def parse_header(header: list[str]) -> dict[str, tuple[int, str | None]]:
-    """{"time": (column, unit or None), ...} from header cells like ``"time [ms]"``."""
+def parse_header(header: list[str], required: tuple[str, ...] = ("time", "force"),
+                 example: str = "time [s], force [pN]") -> dict[str, tuple[int, str | None]]:
+    """{"time": (column, unit or None), ...} from header cells like ``"time [ms]"``; each of ``required`` must be
+    there (a creep recording needs time and displacement: :mod:`ngcyto.creep_recording`)."""
     found: dict[str, tuple[int, str | None]] = {}
     for i, cell in enumerate(header):
         m = _HEADER.match(cell)
@@ -264,9 +266,9 @@ def parse_header(header: list[str]) -> dict[str, tuple[int, str | None]]:
         for key, aliases in COLUMN_ALIASES.items():
             if name in aliases and key not in found:
                 found[key] = (i, unit)
-    for key in ("time", "force"):
+    for key in required:
         if key not in found:
-            raise ValueError(f"the header {header!r} has no {key!r} column (expected e.g. 'time [s], force [pN]'; "
+            raise ValueError(f"the header {header!r} has no {key!r} column (expected e.g. '{example}'; "
                              "columns separated by commas, tabs or semicolons)")
     return found
 
@@ -286,8 +288,28 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
     *_unit : units for columns whose header has none (a header unit takes precedence only if equal).
     trap_stiffness : the displacement column is the trap's position: bead = trap − F/k_trap.
     """
-    path = Path(path)
     a = length_scale(diameter=diameter, radius=radius)  # checked before the file is read
+    values, unit_of = read_columns(path, {"time": time_unit, "force": force_unit, "displacement": displacement_unit},
+                                   required=("time", "force"))
+    if isinstance(ramp_start, (int, float)):
+        t0 = units().Quantity(float(ramp_start), unit_of["time"]).to("s").magnitude
+    else:
+        t0 = quantity(ramp_start, name="ramp_start", dimension="[time]").to("s").magnitude
+    return recording_from_si(values["time"], values["force"], values.get("displacement"), diameter=a, speed=speed,
+                             distance=distance, ramp_start=t0, force_unit=unit_of["force"], source=str(path),
+                             trap_stiffness=trap_stiffness)
+
+
+#: the dimension and SI unit of every column a recording can have
+COLUMN_DIMENSIONS = {"time": ("[time]", "s"), "force": ("[force]", "N"), "displacement": ("[length]", "m")}
+
+
+def read_columns(path: str | Path, given: dict[str, str | None], required: tuple[str, ...],
+                 example: str = "time [s], force [pN]") -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """The columns of a delimited recording in SI units and the unit each was written in: ``({"time": s, ...},
+    {"time": "ms", ...})``.  ``given`` holds the units for columns whose header has none (``--time-unit`` …; a
+    header unit takes precedence only if equal); ``required`` the columns that must be there."""
+    path = Path(path)
     if not path.exists():
         raise ValueError(f"recording {str(path)!r}: no such file")
     # the kept lines with their line numbers in the file (counting from 1, comments and blank lines included)
@@ -298,30 +320,21 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
         raise ValueError(f"recording {str(path)!r} is empty")
     sep = _separator(lines[0])
     header = [c.strip() for c in lines[0].split(sep)]
-    cols = parse_header(header)
-
+    cols = parse_header(header, required, example)
     data = _table(path, numbered[1:], sep, header)
-    given = {"time": time_unit, "force": force_unit, "displacement": displacement_unit}
-    dims = {"time": "[time]", "force": "[force]", "displacement": "[length]"}
-    si = {"time": "s", "force": "N", "displacement": "m"}
     values, unit_of = {}, {}
     for key, (i, unit) in cols.items():
-        u = unit or given[key]
-        if unit and given[key] and units()(unit) != units()(given[key]):
+        dim, si = COLUMN_DIMENSIONS[key]
+        u = unit or given.get(key)
+        if unit and given.get(key) and units()(unit) != units()(given[key]):
             raise ValueError(f"column {key!r}: header unit {unit!r} contradicts --{key}-unit {given[key]!r}")
         if u is None:
-            raise ValueError(f"column {key!r} has no unit: write '{key} [{_example_unit(dims[key])}]' in the header "
-                             f"or pass the {key} unit (e.g. --{key}-unit {_example_unit(dims[key])})")
-        q = quantity(data[:, i], u, name=f"column {key!r}", dimension=dims[key])
-        values[key] = q.to(si[key]).magnitude
+            raise ValueError(f"column {key!r} has no unit: write '{key} [{_example_unit(dim)}]' in the header "
+                             f"or pass the {key} unit (e.g. --{key}-unit {_example_unit(dim)})")
+        q = quantity(data[:, i], u, name=f"column {key!r}", dimension=dim)
+        values[key] = q.to(si).magnitude
         unit_of[key] = u
-    if isinstance(ramp_start, (int, float)):
-        t0 = units().Quantity(float(ramp_start), unit_of["time"]).to("s").magnitude
-    else:
-        t0 = quantity(ramp_start, name="ramp_start", dimension="[time]").to("s").magnitude
-    return recording_from_si(values["time"], values["force"], values.get("displacement"), diameter=a, speed=speed,
-                             distance=distance, ramp_start=t0, force_unit=unit_of["force"], source=str(path),
-                             trap_stiffness=trap_stiffness)
+    return values, unit_of
 
 
 _SEP_NAMES = {",": "commas", "\t": "tabs", ";": "semicolons"}
