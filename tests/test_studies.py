@@ -19,7 +19,8 @@ def test_every_study_is_registered():
                             "measure_arrangements.py", "p1_vs_taylor_hood.py", "prestretch.py",
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
                             "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py", "prony_series.py",
-                            "dynamic_moduli.py", "large_travel.py", "creep_regimes.py"}
+                            "dynamic_moduli.py", "large_travel.py", "creep_regimes.py",
+                            "cycles_regimes.py"}
 
 
 def _increasing(xs):
@@ -70,6 +71,19 @@ def check_creep_regimes(h):
     g = h["growth"]
     assert abs(h["travel_at_ramp_end_over_ramp"]["III"] - 1) < 0.01 and g["III"] < 1.01, h
     assert g["I"] > 5 and 1.05 < g["V"] < g["I"], h
+
+
+def check_cycles_regimes(h):
+    # the second law: no cycle does negative work on the medium; the elastic regime III closes its loop (loss below
+    # 1 % of the loading's elastic work) and repeats its peak force within 1 %; regime V dissipates (loss over 3 %,
+    # ten times III's) and its peak force falls over the cycles; the work per cycle has converged in Δt (1 % at half
+    # the step)
+    reg = h["regimes"]
+    assert all(w >= 0 for r in reg.values() for w in r["work"]), h
+    assert max(reg["III"]["loss_fraction"]) < 0.01 and abs(reg["III"]["peak_ratio"] - 1) < 0.01, h
+    assert min(reg["V"]["loss_fraction"]) > max(0.03, 10 * max(reg["III"]["loss_fraction"])), h
+    assert reg["V"]["peak_ratio"] < 0.98, h
+    assert all(r["work_change_half_dt"] < 0.01 for r in reg.values()), h
 
 
 def check_baseline_regimes(h):

@@ -436,9 +436,6 @@ def _least_squares(residual, x0, c_ref, lo, hi) -> np.ndarray:
 
     sol = least_squares(lambda xv: residual(xv, c_ref), x0, jac=jac, bounds=(lo, hi), method="trf",
                         xtol=1e-4, ftol=1e-8, x_scale=1.0)
-    import os
-    if os.environ.get("NGCYTO_DEBUG"):
-        print("least_squares:", sol.status, sol.message, sol.nfev, sol.njev, sol.x)
     return sol.x
 
 
