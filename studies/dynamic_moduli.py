@@ -19,6 +19,14 @@
 # the step's mean strain rate, half a step behind: a phase error ωΔt/2, so G′ of a liquid reads G″·π/40 here
 # (it halves with Δt; measured 1.46e-6, 7.3e-7, 3.6e-7 at 40, 80, 160 steps per period, G″ 1.86e-5).
 #
+# **Cross-check.** Where linear response holds, the ramp-and-hold carries the same information: with the relaxed
+# stiffness K∞ = F(t_end)/D and F_Δ(t) = F(t) − K∞ x(t) (which decays to 0 in the hold), Boltzmann superposition
+# gives the dynamic stiffness K*(ω) = K∞ + (iω)² F̂_Δ(ω) / (V (1 − e^(−iω t_r))) for a ramp of duration t_r at speed V
+# (F̂_Δ exact for F_Δ linear between the steps).  A ramp of 0.005 a (the oscillation's amplitude) held for
+# `FT_HOLD` = 20 is run for the regimes whose relaxation is over by then (τ_ve ≤ 1; τ_pe either ≤ 1 or ≫ the hold,
+# the latter frozen over it: an error of order 1/(ω τ_pe)), and G*(ω) = K*(ω)/k with the oscillation's calibration k
+# is compared with the oscillation's at every frequency.
+#
 # Run: `python studies/dynamic_moduli.py [--quick]` (quick: regimes I–III and V, three frequencies, a coarse mesh).
 # Writes `studies/out/dynamic-moduli/`: `moduli.png`, `moduli.csv` (quick mode: `studies/out/quick-dynamic-moduli/`).
 # %%
@@ -80,6 +88,42 @@ with open(OUT / "moduli.csv", "w") as fh:
                  f"{row['converged']}\n")
 
 # %% [markdown]
+# ## Cross-check: the Fourier transform of the ramp-and-hold
+# %%
+FT_HOLD, FT_TRAVEL = 20.0, 0.005
+FT_REGIMES = [reg for reg in REGIMES if reg in ("I", "II", "V", "VII")]  # relaxed within FT_HOLD (see above)
+
+
+def transform_piecewise_linear(t: np.ndarray, g: np.ndarray, omega: float) -> complex:
+    """∫ g(t) e^(−iωt) dt over the samples, g linear between them (exact for that g)."""
+    s = -1j * omega
+    t0, t1, g0, g1 = t[:-1], t[1:], g[:-1], g[1:]
+    m = (g1 - g0) / (t1 - t0)
+    return complex(np.sum(np.exp(s * t1) * (g1 / s - m / s ** 2) - np.exp(s * t0) * (g0 / s - m / s ** 2)))
+
+
+ft_difference, ft_rows = {}, []
+for regime in FT_REGIMES:
+    ramp_scene = scene_at(regime, 1.0).replace(loading="ramp-hold", amplitude=FIELDS["amplitude"][1].default,
+                                               frequency=FIELDS["frequency"][1].default,
+                                               periods=FIELDS["periods"][1].default, displacement=FT_TRAVEL,
+                                               hold_time=FT_HOLD, dt="adaptive")
+    r = simulate(ramp_scene, compile="fast")
+    t, x, F = r.time, r.bead_displacement, r.force
+    K_inf = F[-1] / x[-1]
+    worst = 0.0
+    for f in FREQUENCIES:
+        w = 2 * math.pi * f
+        K = K_inf + (1j * w) ** 2 * transform_piecewise_linear(t, F - K_inf * x, w) / (1 - np.exp(-1j * w * FT_TRAVEL))
+        row = next(q for q in rows if q["regime"] == regime and q["frequency"] == f)
+        G_ft, G_osc = K / row["calibration"], complex(row["G1"], row["G2"])
+        worst = max(worst, abs(G_ft - G_osc) / abs(G_osc))
+        ft_rows.append(dict(regime=regime, frequency=f, G1=G_ft.real, G2=G_ft.imag))
+        print(f"{regime:>4} f={f:<8.3g} from the ramp-and-hold: G'={G_ft.real:.4g} G''={G_ft.imag:.4g} "
+              f"(|difference| / |G*| {abs(G_ft - G_osc) / abs(G_osc):.2e})", flush=True)
+    ft_difference[regime] = worst
+
+# %% [markdown]
 # ## G′ and G″ against frequency
 # %%
 fig, (ax, ax2) = subplots(1, 2, figsize=(10, 4))
@@ -92,13 +136,18 @@ for regime in REGIMES:
     ax.loglog(f, np.abs(g1), "-o", color=colors[regime], ms=3, label=f"{regime} G'")
     ax.loglog(f, np.abs(g2), "--", color=colors[regime], label=f"{regime} G''")
     ax2.semilogx(f, g2 / g1, "-o", color=colors[regime], ms=3, label=regime)
+    ft = [q for q in ft_rows if q["regime"] == regime]
+    if ft:  # the ramp-and-hold's transform: crosses on the oscillation's curves
+        ax.loglog([q["frequency"] for q in ft], [abs(q["G1"]) for q in ft], "x", color=colors[regime], ms=5)
+        ax.loglog([q["frequency"] for q in ft], [abs(q["G2"]) for q in ft], "+", color=colors[regime], ms=6)
     tan = np.log(g2 / g1)
     change = np.nonzero(np.sign(tan[:-1]) != np.sign(tan[1:]))[0]
     if change.size:  # log-linear interpolation of the first crossing tan δ = 1
         i = int(change[0])
         lf = np.log(f[i]) + (np.log(f[i + 1]) - np.log(f[i])) * tan[i] / (tan[i] - tan[i + 1])
         crossover[regime] = float(np.exp(lf))
-ax.set(xlabel="frequency f [V/a]", ylabel="G', G'' [c]", title="storage (solid) and loss (dashed) moduli")
+ax.set(xlabel="frequency f [V/a]", ylabel="G', G'' [c]")
+ax.set_title("G' (solid), G'' (dashed); x, +: from the ramp-and-hold", fontsize=8)
 ax2.axhline(1.0, color="k", lw=0.5)
 ax2.set(xlabel="frequency f [V/a]", ylabel="tan delta = G''/G'", yscale="log", title="loss tangent")
 ax.legend(fontsize=6, ncol=2)
@@ -114,6 +163,6 @@ by = {(r["regime"], r["frequency"]): r for r in rows}
 write_headline("dynamic_moduli", QUICK, frequencies=list(FREQUENCIES), regimes=list(REGIMES),
                tan_delta={reg: [by[reg, f]["tan_delta"] for f in FREQUENCIES] for reg in REGIMES},
                storage={reg: [by[reg, f]["G1"] for f in FREQUENCIES] for reg in REGIMES},
-               converged=all(r["converged"] for r in rows), crossover=crossover,
+               converged=all(r["converged"] for r in rows), crossover=crossover, ft_difference=ft_difference,
                maxwell_crossover={reg: 1 / (2 * math.pi * Scene.from_toml(
                    resources.files("ngcyto") / "scenes" / f"regime-{reg}.toml").tau_ve) for reg in REGIMES})

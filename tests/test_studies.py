@@ -3,6 +3,7 @@
 checks are the study's claims (a direction, an ordering, a label, convergence), with the tolerance a coarse
 mesh allows stated where it is looser than the full study's."""
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -62,6 +63,11 @@ def check_dynamic_moduli(h):
     assert h["converged"], h
     assert all(t < 0.05 for t in h["tan_delta"]["III"]) and all(t > 5 for t in h["tan_delta"]["I"]), h
     assert abs(h["crossover"]["II"] / h["maxwell_crossover"]["II"] - 1) < 0.1, h
+    # the ramp-and-hold's Fourier transform gives the same G* within 2 % of |G*| where the steps resolve the response
+    # (II, V; measured 1.1e-2 on the quick mesh, at f = 0.03), and in regime I differs by the oscillation's known
+    # phase error, G′ = G″ π/40 at 40 steps a period (within 5 % of it)
+    assert h["ft_difference"]["II"] < 0.02 and h["ft_difference"]["V"] < 0.02, h
+    assert abs(h["ft_difference"]["I"] / (math.pi / 40) - 1) < 0.05, h
 
 
 def check_creep_regimes(h):
