@@ -116,6 +116,34 @@ class BoundaryData:
 
             self.force_control = ForceControl(bc.held_force, mesh, unknowns)
 
+    def retarget(self, bc: BoundarySpec) -> None:
+        """Take the time functions of ``bc`` — the prescribed amplitudes, the traction amplitudes, the held force —
+        onto the built masks, shapes and load forms: a new frequency, travel or force history of the same
+        experiment on the same problem (a sweep over ``frequency`` builds once).  ``bc`` must hold the same
+        conditions on the same parts (everything else is fixed by the problem's structure); else a ValueError."""
+        old = self.bc
+        differs = []
+        if [(p.field, p.component, p.region, p.shape is None) for p in old.prescribed] != \
+                [(p.field, p.component, p.region, p.shape is None) for p in bc.prescribed]:
+            differs.append("prescribed")
+        elif any(p.shape is not None and p.shape is not q.shape for p, q in zip(old.prescribed, bc.prescribed)):
+            differs.append("prescribed shape")
+        if [(t.region, tuple(t.vector)) for t in old.tractions] != [(t.region, tuple(t.vector)) for t in bc.tractions]:
+            differs.append("tractions")
+        held_old, held_new = old.held_force, bc.held_force
+        if (held_old is None) != (held_new is None) or (held_old is not None and (
+                held_old.component, held_old.region, held_old.scale) != (held_new.component, held_new.region,
+                                                                         held_new.scale)):
+            differs.append("held_force")
+        if differs:
+            raise ValueError(f"retarget: the boundary conditions differ from the built problem's in {differs}; "
+                             "build a new Problem")
+        self.prescribed = [(new, mask, shape) for new, (_, mask, shape) in zip(bc.prescribed, self.prescribed)]
+        self.tractions = [(new, par) for new, (_, par) in zip(bc.tractions, self.tractions)]
+        if self.force_control is not None:
+            self.force_control.held = held_new
+        self.bc = bc
+
     def add_dead_loads(self, form, test_u, weighted=lambda cf: cf) -> None:
         """−∫ amplitude(t) t·v dS on each loaded region, into ``form`` (``test_u`` and ``weighted`` from the
         coordinate system: the traction vector has the components of ``test_u``, padded with zeros)."""

@@ -221,13 +221,18 @@ class Problem:
             self.Sve_old, self.Shyp_old, self.history_tensor = (self.history.Sve_old, self.history.Shyp_old,
                                                                 self.history.history_tensor)
 
-    def retarget(self, scene: Scene) -> None:
+    def retarget(self, scene: Scene, bc: BoundarySpec | None = None) -> None:
         """Run ``scene`` with the forms already built (equal :func:`structure_key`): a sweep worker meshes and
-        compiles once per structure, not once per point.  Call :meth:`initialize` after."""
+        compiles once per structure, not once per point.  ``bc``: the experiment's boundary conditions for
+        ``scene``, whose time functions (the protocol's path or force: runtime fields) replace the built ones
+        (:meth:`BoundaryData.retarget`).  Call :meth:`initialize` after."""
         mine, theirs = dict(structure_key(self.scene)), dict(structure_key(scene))
         differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
         if differ:
             raise ValueError(f"retarget: scene differs from the built problem in {differ}; build a new Problem")
+        if bc is not None:
+            self.boundary_data.retarget(bc)
+            self.bc = bc
         self.scene = scene
         self.viscoelasticity = scene.viscoelasticity
         self.decays, self.wthetas = self.viscoelasticity.step_coefficients(0.0)

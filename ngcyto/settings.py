@@ -274,31 +274,35 @@ class Protocol(Group):
                          "tweezers) or 'force-trace' (the (t, F) table `force_trace`); ngcyto.loading",
                          check=choice(*LOADINGS))
     amplitude: float = param(0.05, "loading = 'cycles' or 'oscillation': the bead's largest travel",
-                             check=number(0, 0.45, lo_open=True), unit="a")
-    cycles: int = param(3, "loading = 'cycles': the number of triangular cycles", check=number(1, 1000, integer=True))
+                             check=number(0, 0.45, lo_open=True), unit="a", runtime=True)
+    cycles: int = param(3, "loading = 'cycles': the number of triangular cycles", check=number(1, 1000, integer=True),
+                       runtime=True)
     frequency: float = param(1.0, "loading = 'oscillation': cycles per unit time (per a/V)",
-                             check=number(0, 1e4, lo_open=True), unit="V/a", sweepable=True)
+                             check=number(0, 1e4, lo_open=True), unit="V/a", sweepable=True, runtime=True)
     periods: int = param(6, "loading = 'oscillation': the number of periods run (the first are the transient, "
-                         "skipped by the G′, G″ estimate as their convergence says)", check=number(2, 1000, integer=True))
+                         "skipped by the G′, G″ estimate as their convergence says)", check=number(2, 1000, integer=True),
+                         runtime=True)
     trace: tuple = param((), "loading = 'trace': the bead's path as [t, Δx] pairs from [0, 0], t increasing "
                          "(interpolated linearly; the loading phase ends at the largest Δx, the run at the last t)",
-                         check=check_trace, unit="a/V, a")
+                         check=check_trace, unit="a/V, a", runtime=True)
     trace_loading_end: float | None = param(None, "loading = 'trace': where the loading phase of Eq. 45 ends (omitted: "
                                             "where the trace first reaches its largest displacement; a measured "
                                             "path with creep in the hold needs it)",
                                             check=optional_positive("the trace's first maximum", "(0, inf), or omitted"),
-                                            unit="a/V")
+                                            unit="a/V", runtime=True)
     creep_force: float = param(0.1, "loading = 'creep': the total force held on the bead, in the normalization of "
                                "result.force (the bead's travel must stay within 1 a: checked as it runs)",
-                               check=number(0, MAX_CREEP_FORCE, lo_open=True), unit="pi a^2 c")
+                               check=number(0, MAX_CREEP_FORCE, lo_open=True), unit="pi a^2 c", runtime=True)
     creep_ramp: float = param(0.1, "loading = 'creep': the time over which the force rises linearly to creep_force",
-                              check=number(0, 1e6, lo_open=True), unit="a/V")
+                              check=number(0, 1e6, lo_open=True), unit="a/V", runtime=True)
     force_trace: tuple = param((), "loading = 'force-trace': the force on the bead as [t, F] pairs from [0, 0], t "
                                "increasing (interpolated linearly; the loading phase ends at the largest F, the run at "
-                               "the last t)", check=check_force_trace, unit="a/V, pi a^2 c")
+                               "the last t)", check=check_force_trace, unit="a/V, pi a^2 c",
+                               runtime=True)
     displacement: float = param(0.1, "bead travel Δx during loading at unit speed (the paper's 0.1; up to 1 bead "
                                 "diameter: the axisymmetric default runs to 1, the planar one's Newton stalls near 0.9 "
-                                "— studies/large_travel.py)", check=number(0, 1.0, lo_open=True), unit="a")
+                                "— studies/large_travel.py)", check=number(0, 1.0, lo_open=True), unit="a",
+                                runtime=True)
     hold_time: float = param(1.0, "duration of the hold after loading", check=number(0, 1e6), unit="a/V",
                              runtime=True)
     bead_force: str = param(

@@ -75,8 +75,8 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
               diagnostics=False) -> Result:
     experiment = experiment or EXPERIMENTS[scene.experiment]
     wall0 = _time.perf_counter()
-    if problem is not None:
-        problem.retarget(scene)
+    if problem is not None:  # the protocol's time functions are the new scene's (its loading fields are runtime)
+        problem.retarget(scene, experiment.boundary_spec(scene))
         mesh = problem.mesh
     mesh = mesh or experiment.mesh(scene)
     adaptive = scene.dt == "adaptive"

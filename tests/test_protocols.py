@@ -186,3 +186,33 @@ def test_homogeneous_shear_under_a_sinusoid_has_the_branch_s_complex_modulus():
     shear = small_strain_moduli(scene.replace(theta_ve=1.0), dim=2)["G"]
     assert a / amp == pytest.approx(theta * shear * omega_tau ** 2 / (1 + omega_tau ** 2), rel=0.01)
     assert b / amp == pytest.approx(theta * shear * omega_tau / (1 + omega_tau ** 2), rel=0.01)
+
+
+def test_one_built_problem_runs_every_frequency_travel_and_force():
+    """The protocol's fields are runtime (issue 37 item 7): a Problem built for one frequency runs another (the path
+    is the new scene's), and gives exactly the numbers of a Problem built for it; so do a ramp's travel and a held
+    force.  The loading kind itself (a path or a held force) is structural: a retarget across it is refused."""
+    from ngcyto.experiments import EXPERIMENTS
+    from ngcyto.problem import Problem
+
+    def built(scene):
+        exp = EXPERIMENTS[scene.experiment]
+        return Problem(scene, exp.mesh(scene), exp.boundary_spec(scene))
+
+    base = Scene(tau_ve=TAU, **{**LINEAR, "h_bead": 0.2})
+    cases = [(base.replace(loading="oscillation", amplitude=0.005, frequency=1.0, periods=2, dt=0.025),
+              dict(frequency=3.0, amplitude=0.004, dt=1 / 120)),
+             (base.replace(displacement=0.01, hold_time=0.05, dt=0.005), dict(displacement=0.02, hold_time=0.02)),
+             (base.replace(loading="creep", creep_force=0.001, creep_ramp=0.01, hold_time=0.05, dt=0.005),
+              dict(creep_force=0.002, creep_ramp=0.02))]
+    for first, changes in cases:
+        problem = built(first)
+        simulate(first, problem=problem)
+        second = first.replace(**changes)
+        reused, fresh = simulate(second, problem=problem), simulate(second)
+        assert np.array_equal(reused.time, fresh.time)
+        assert np.allclose(reused.force, fresh.force, rtol=1e-9, atol=1e-14), first.loading
+        assert np.allclose(reused.bead_displacement, fresh.bead_displacement, rtol=1e-9, atol=1e-14)
+    creep = cases[2][0]
+    with pytest.raises(ValueError, match="retarget: scene differs from the built problem in .*loading"):
+        simulate(base.replace(displacement=0.01, hold_time=0.05, dt=0.005), problem=built(creep))
