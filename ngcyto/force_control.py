@@ -23,7 +23,6 @@ from __future__ import annotations
 import numpy as np
 import ngsolve as ngs
 
-from .boundary import HeldForce
 from .unknowns import Unknowns
 
 
@@ -31,7 +30,7 @@ class ForceControl:
     """The held force of a :class:`~ngcyto.boundary.HeldForce` on a built space: the translation DOFs, the target
     force at the current time and the bordered Newton correction."""
 
-    def __init__(self, held: HeldForce, mesh: ngs.Mesh, unknowns: Unknowns):
+    def __init__(self, held, mesh: ngs.Mesh, unknowns: Unknowns):  # held: a boundary.HeldForce
         fes = unknowns.fes
         region = mesh.Boundaries(held.region)
         scratch = ngs.GridFunction(fes)

@@ -162,13 +162,11 @@ class Scene:
         if self.loading in ("cycles", "oscillation", "creep") and self.experiment != "bead-pull":
             raise ValueError(f"loading={self.loading!r}: a bead's path; experiment={self.experiment!r} is loaded by a "
                              "step traction")
-        if self.loading == "trace" and (not self.trace or self.experiment != "bead-pull"):
-            raise ValueError("loading='trace': needs the bead's path in `trace` ([t, Δx] pairs) and "
-                             f"experiment='bead-pull' (got {len(self.trace)} pairs, experiment={self.experiment!r})")
-        if self.loading == "force-trace" and (not self.force_trace or self.experiment != "bead-pull"):
-            raise ValueError("loading='force-trace': needs the force on the bead in `force_trace` ([t, F] pairs) and "
-                             f"experiment='bead-pull' (got {len(self.force_trace)} pairs, experiment="
-                             f"{self.experiment!r})")
+        for kind, table, what in (("trace", self.trace, "the bead's path in `trace` ([t, Δx] pairs)"),
+                                  ("force-trace", self.force_trace, "the force on the bead in `force_trace` ([t, F] pairs)")):
+            if self.loading == kind and (not table or self.experiment != "bead-pull"):
+                raise ValueError(f"loading={kind!r}: needs {what} and experiment='bead-pull' (got {len(table)} pairs, "
+                                 f"experiment={self.experiment!r})")
         if self.loading != "force-trace" and self.force_trace:
             raise ValueError(f"force_trace: given with loading={self.loading!r}, which does not use it; set "
                              "loading='force-trace'")
@@ -235,8 +233,7 @@ class Scene:
 
     @property
     def resolved_bead_force(self) -> str:
-        """``bead_force`` with ``"auto"`` → ``"paper"`` planar, ``"total"`` axisymmetric, and ``"total"`` whenever the
-        loading holds a force (creep, force-trace: the held force is the total one)."""
+        """``bead_force`` with ``"auto"`` → ``"paper"`` planar, ``"total"`` axisymmetric or under a held force."""
         if self.bead_force != "auto":
             return self.bead_force
         if self.loading in FORCE_LOADINGS:

@@ -39,10 +39,10 @@ ROOT = Path(__file__).parent.parent
 LAYERS = [
     # 0: settings, pure physics and numerics with no ngcyto dependency
     {"settings", "presets", "loading", "relaxation", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
-     "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates"},
+     "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates", "force_control"},
     # 1: laws, the scene, recordings, solver helpers
     {"materials", "network_points", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
-     "terzaghi", "moduli", "physical", "instruments"},
+     "terzaghi", "moduli", "physical", "instruments", "creep_recording"},
     {"formulations"},  # 2
     {"problem"},  # 3: the composer
     {"observables", "experiments", "stepping", "result", "plotting", "fields"},  # 4

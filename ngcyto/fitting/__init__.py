@@ -31,11 +31,14 @@ Stages
 Relaxation models: ``free`` may add a power law's ``power_law_exponent`` or a second Maxwell branch's
 ``tau_ve_2``, ``theta_ve_2``; :func:`compare_relaxation` fits each model and says which the data support
 (:mod:`ngcyto.fitting.relaxation_models`).
+
+Creep recordings (the bead's displacement under a held force): :func:`fit_creep` (:mod:`ngcyto.fitting.creep`).
 """
 from .api import fit
+from .creep import CreepFitResult, fit_creep
 from .objective import DEFAULT_BOUNDS, FREE_CHOICES, FitError
 from .relaxation_models import RELAXATION_MODELS, RelaxationComparison, compare_relaxation
 from .result import FitResult
 
-__all__ = ["fit", "FitResult", "FitError", "FREE_CHOICES", "DEFAULT_BOUNDS", "compare_relaxation",
+__all__ = ["fit", "fit_creep", "CreepFitResult", "FitResult", "FitError", "FREE_CHOICES", "DEFAULT_BOUNDS", "compare_relaxation",
            "RelaxationComparison", "RELAXATION_MODELS"]
