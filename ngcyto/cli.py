@@ -193,21 +193,26 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fixed_fields(items: list[str] | None) -> dict:
+    """``--fix NAME=VALUE`` options as scene fields (numbers where they parse, text otherwise)."""
+    fixed = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise UsageError(f"--fix {item!r}: expected NAME=VALUE (e.g. --fix alpha=1.05)")
+        try:
+            fixed[name.strip()] = float(value)
+        except ValueError:
+            fixed[name.strip()] = value.strip()
+    return fixed
+
+
 def _fit(args: argparse.Namespace) -> int:
     from .fitting import fit
     from .problem import ConvergenceError
     from .stepping import StepSizeError
 
-    fixed = {}
-    for item in args.fix or []:
-        name, sep, value = item.partition("=")
-        if not sep:
-            print(f"ngcyto: --fix {item!r}: expected NAME=VALUE (e.g. --fix alpha=1.05)", file=sys.stderr)
-            return 2
-        try:
-            fixed[name.strip()] = float(value)
-        except ValueError:
-            fixed[name.strip()] = value.strip()
+    fixed = _fixed_fields(args.fix)
     surrogate = None if args.surrogate == "none" else args.surrogate
     _output_directory(args.out, create=False)  # checked before the fit (minutes of work); written after it
     from .instruments import is_instrument_file
@@ -260,16 +265,7 @@ def _fit_creep(args: argparse.Namespace) -> int:
     if args.diameter is None and args.radius is None:
         print("ngcyto: fit-creep needs the bead size: --diameter or --radius", file=sys.stderr)
         return 2
-    fixed = {}
-    for item in args.fix or []:
-        name, sep, value = item.partition("=")
-        if not sep:
-            print(f"ngcyto: --fix {item!r}: expected NAME=VALUE (e.g. --fix theta_ve=0.5)", file=sys.stderr)
-            return 2
-        try:
-            fixed[name.strip()] = float(value)
-        except ValueError:
-            fixed[name.strip()] = value.strip()
+    fixed = _fixed_fields(args.fix)
     _output_directory(args.out, create=False)  # checked before the fit; written after it
     try:
         result = fit_creep(args.data, diameter=args.diameter, radius=args.radius, force=args.force,

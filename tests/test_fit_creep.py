@@ -154,7 +154,7 @@ def test_the_creep_fit_recovers_a_finer_meshs_material():
 
 def test_fit_creep_from_the_command_line(tmp_path, capsys):
     """``ngcyto fit-creep`` on a CSV: the stiffness alone free (the timescales fixed), the report printed, the files
-    written; a forgotten bead size is a one-line error."""
+    written; a forgotten bead size or a malformed --fix is a one-line error."""
     from ngcyto.cli import main
 
     F, G_c = 1e-12, 50.0
@@ -163,6 +163,8 @@ def test_fit_creep_from_the_command_line(tmp_path, capsys):
     path = write_creep_recording(tmp_path / "creep.csv", rec.time, rec.displacement)
     assert main(["fit-creep", str(path), "--force", "1pN", "--force-ramp", "0.02", "--force-start", "0.2"]) == 2
     assert "needs the bead size" in capsys.readouterr().err
+    assert main(["fit-creep", str(path), "--diameter", "1um", "--force", "1pN", "--fix", "h_bead"]) == 2
+    assert "--fix 'h_bead': expected NAME=VALUE" in capsys.readouterr().err
     out = tmp_path / "out"
     code = main(["fit-creep", str(path), "--diameter", "1um", "--force", "1pN", "--force-ramp", "0.02",
                  "--force-start", "0.2", "--free", "scale", "--fix", "tau_ve=inf", "--fix", "tau_pe=inf",
