@@ -216,3 +216,62 @@ def test_one_built_problem_runs_every_frequency_travel_and_force():
     creep = cases[2][0]
     with pytest.raises(ValueError, match="retarget: scene differs from the built problem in .*loading"):
         simulate(base.replace(displacement=0.01, hold_time=0.05, dt=0.005), problem=built(creep))
+
+
+def _cycle_energy_imbalance(dt_fraction: float) -> tuple[float, float]:
+    """Triangular cycles of a standard linear solid (a spring in parallel with one Maxwell branch θG, τ; τ_pe = ∞:
+    incompressible, no flow) at an amplitude small enough to be linear: at the end of each cycle, the work done on
+    the bead W = ∮ R dx (R the total reaction, F/force_scale) against the energy the medium holds and lost,
+    ΔΨ_hyp + ∫ |S_ve|²/(4θG) dV (the spring and the branch's elastic part; S_ve is deviatoric at J = 1) plus the
+    branch's dissipation ∫∫ |S_ve|²/(2θGτ) dV dt (the trapezoidal rule over the steps).  Returns the largest
+    imbalance over the cycle ends relative to the total work, and the work of the last cycle."""
+    import ngsolve as ngs
+
+    from ngcyto.coordinates import COORDINATES
+    from ngcyto.history import as_matrix
+    from ngcyto.kinematics import deformation_gradient, right_cauchy_green
+
+    A, tau, theta = 1e-5, 2e-5, 1.0
+    sc = Scene(loading="cycles", amplitude=A, cycles=2, dt=A * dt_fraction, tau_ve=tau, theta_ve=theta,
+               viscoelastic_arrangement="sls", newton_rtol=1e-11, bead_force="total", network="isotropic",
+               **{**LINEAR, "h_bead": 0.2})
+    # the spring's shear modulus: S_hyp = 2G E on the deviatoric strains of the isotropic network (the axes network's
+    # tangent is anisotropic, its complementary energy not |S|²/4G)
+    G = small_strain_moduli(sc)["G"] / sc.viscoelasticity.unrelaxed_factor
+    log = []
+
+    def record(problem, t):
+        S = as_matrix(problem.history.Sve_old, problem.d)
+        C = right_cauchy_green(deformation_gradient(problem.coords.grad(problem.unknowns.current["u"])))
+
+        def integral(cf):
+            return ngs.Integrate(problem.coords.weighted(cf) * problem.dxq, problem.mesh)
+
+        if not log:  # Ψ_hyp of the rest state (not 0: the pre-stretched network holds energy at C = I)
+            log.append((0.0, 0.0, integral(problem.psi_hyp(ngs.Id(problem.d)))))
+        log.append((t, integral(ngs.InnerProduct(S, S)), integral(problem.psi_hyp(C))))
+
+    r = simulate(sc, callback=record)
+    t_log, s2, psi = (np.array(v) for v in zip(*log))
+    D = np.concatenate([[0.0], np.cumsum(0.5 * (s2[1:] + s2[:-1]) * np.diff(t_log))]) / (2 * theta * G * tau)
+    R = r.force / COORDINATES[sc.geometry].force_scale(sc.symmetric)
+    worst = 0.0
+    for c in (1, 2):
+        t_end = 2 * A * c
+        j = int(np.argmin(np.abs(t_log - t_end)))
+        m = r.time <= t_end * (1 + 1e-9)
+        work = np.trapezoid(R[m], r.bead_displacement[m])
+        held = psi[j] - psi[0] + s2[j] / (4 * theta * G)
+        worst = max(worst, abs(work - held - D[j]) / abs(work))
+    return worst, work
+
+
+@pytest.mark.slow
+def test_the_cycles_work_is_stored_plus_dissipated_and_converges_in_the_step():
+    """Issue 37 item 5: the work done on the bead up to the end of each of two cycles equals the energy stored plus
+    dissipated, the imbalance falling with Δt at second order (the trapezoidal work and dissipation against the
+    step's exact-linear update): measured 1.26e-2, 3.14e-3, 7.7e-4 of the work at Δt = A/10, A/20, A/40 — orders
+    2.00, 2.02 (the medium ends each cycle holding a quarter of the work in the branch, the rest dissipated)."""
+    errors = [_cycle_energy_imbalance(f)[0] for f in (0.1, 0.05, 0.025)]
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] < 1e-3 and np.all(rates > 1.8), (errors, rates)
