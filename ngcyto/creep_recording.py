@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .recording import MIN_HOLD_POINTS, MIN_POINTS, length_scale, quantity, read_columns, units
+from .recording import MIN_HOLD_POINTS, checked_samples, length_scale, quantity, read_columns, units
 
 
 @dataclass(frozen=True)
@@ -49,17 +49,9 @@ class CreepRecording:
     source: str = ""
 
     def __post_init__(self) -> None:
-        t, x = np.asarray(self.time, float), np.asarray(self.displacement, float)
+        t, x = checked_samples(self.time, self.displacement, "displacement")
         object.__setattr__(self, "time", t)
         object.__setattr__(self, "displacement", x)
-        if t.ndim != 1 or t.shape != x.shape:
-            raise ValueError(f"time and displacement must be 1-D arrays of one length (got {t.shape}, {x.shape})")
-        if t.size < MIN_POINTS:
-            raise ValueError(f"a creep recording needs at least {MIN_POINTS} samples (got {t.size})")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
-            raise ValueError("the creep recording has non-finite samples (NaN or inf in time or displacement)")
-        if np.any(np.diff(t) <= 0):
-            raise ValueError("time must increase strictly from sample to sample")
         for name, v in (("diameter", self.diameter), ("force", self.force), ("force_ramp", self.force_ramp)):
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r}: must be positive and finite (SI units)")

@@ -101,6 +101,29 @@ def _example_unit(dimension: str) -> str:
             "[pressure] * [time]": "Pa s", "[length] ** 4 / [force] / [time]": "um^4/(pN s)"}.get(dimension, "a unit")
 
 
+def checked_samples(time, values, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """``time`` and the recorded ``values`` (named ``name``) as float arrays, checked: 1-D of one length, at least
+    :data:`MIN_POINTS`, finite (the first bad sample named) and strictly increasing in time.  Shared by the force
+    recording and the creep recording (:mod:`ngcyto.creep_recording`)."""
+    t, v = np.asarray(time, float), np.asarray(values, float)
+    if t.ndim != 1 or v.shape != t.shape:
+        raise ValueError(f"time and {name} must be 1-D of equal length (got {t.shape} and {v.shape})")
+    if t.size < MIN_POINTS:
+        raise ValueError(f"recording has {t.size} points: at least {MIN_POINTS} are needed")
+    for label, arr in (("time", t), (name, v)):
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"{label} has {int(bad.sum())} non-finite value(s) (NaN/inf), first at sample {i + 1} "
+                             "(counting from 1): remove or interpolate them")
+    dt = np.diff(t)
+    if (dt <= 0).any():
+        i = int(np.argmax(dt <= 0))
+        raise ValueError(f"time is not strictly increasing: sample {i + 2} (counting from 1, t={t[i + 1]:.6g} s) "
+                         f"follows t={t[i]:.6g} s")
+    return t, v
+
+
 @dataclass(frozen=True)
 class Recording:
     """A measured bead-pull curve in SI units (s, N, m) with the protocol that produced it.
@@ -124,25 +147,9 @@ class Recording:
     source: str = ""
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.time, float)
-        f = np.asarray(self.force, float)
+        t, f = checked_samples(self.time, self.force, "force")
         object.__setattr__(self, "time", t)
         object.__setattr__(self, "force", f)
-        if t.ndim != 1 or f.shape != t.shape:
-            raise ValueError(f"time and force must be 1-D of equal length (got {t.shape} and {f.shape})")
-        if t.size < MIN_POINTS:
-            raise ValueError(f"recording has {t.size} points: at least {MIN_POINTS} are needed")
-        for name, arr in (("time", t), ("force", f)):
-            bad = ~np.isfinite(arr)
-            if bad.any():
-                i = int(np.argmax(bad))
-                raise ValueError(f"{name} has {int(bad.sum())} non-finite value(s) (NaN/inf), first at sample {i + 1} "
-                                 "(counting from 1): remove or interpolate them")
-        dt = np.diff(t)
-        if (dt <= 0).any():
-            i = int(np.argmax(dt <= 0))
-            raise ValueError(f"time is not strictly increasing: sample {i + 2} (counting from 1, t={t[i + 1]:.6g} s) "
-                             f"follows t={t[i]:.6g} s")
         for name in ("diameter", "speed", "distance"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):

@@ -52,7 +52,7 @@ def main() -> None:
     k = elastic_calibration(first)
     calibration = time.perf_counter() - t0
     print(f"axisymmetric, regime V physics, {PERIODS} periods of 40 steps, {COUNT} frequencies 0.01-100; "
-          f"{problem.fes.ndof if hasattr(problem, 'fes') else '?'} DOFs")
+          f"{problem.fes.ndof} DOFs")
     print(f"  build {build:.1f} s, elastic calibration {calibration:.1f} s (k = {k:.4g}; once per mesh)")
     total = build + calibration
     for f in freqs:

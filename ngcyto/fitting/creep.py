@@ -33,6 +33,7 @@ from ..loading import MAX_CREEP_TRAVEL
 from ..lumped import power_law_basis, sls_basis
 from ..scene import Scene
 from ..settings import FIELDS
+from .intervals import _wald_variances
 from .guardrails import NOISE_MODELS, adequacy, correlated_noise, correlation_warnings, information_criteria
 from .objective import DEFAULT_BOUNDS, FitError
 
@@ -525,11 +526,10 @@ def _assemble(rec, obj, names, free, x, c_ref, S, b, m, r, warnings, confidence,
     sigma2 = rss / max(n - q, 1)
     nm = correlated_noise(r, noise, design=A, parameters=pnames)
     z = float(norm.ppf(0.5 + confidence / 2))
-    try:
-        cov = np.linalg.inv(A.T @ A) * sigma2
-    except np.linalg.LinAlgError:
-        cov = np.full((q, q), np.inf)
-    se = {k: math.sqrt(max(cov[j, j], 0.0) * nm["inflations"].get(k, 1.0)) for j, k in enumerate(pnames)}
+    # the columns span metres per decade to 1: scaled to unit norm before inverting, an unconstrained direction infinite
+    var = _wald_variances(A) * sigma2
+    se = {k: math.sqrt(var[j] * nm["inflations"].get(k, 1.0)) if math.isfinite(var[j]) else math.inf
+          for j, k in enumerate(pnames)}
     est = {k: 10.0 ** float(v) for k, v in zip(names, x)}
     for k in ("tau_ve", "tau_pe"):
         est.setdefault(k, float(getattr(obj.base, k)))
@@ -539,18 +539,24 @@ def _assemble(rec, obj, names, free, x, c_ref, S, b, m, r, warnings, confidence,
                c=c)
     intervals: dict[str, dict[str, Any]] = {}
     for k in names:
-        lo_, hi_ = 10.0 ** (math.log10(est[k]) - z * se[k]), 10.0 ** (math.log10(est[k]) + z * se[k])
+        bounded = math.isfinite(se[k])  # else not identifiable: no bounds (None), as the relaxation fit's Wald
+        lo_ = 10.0 ** (math.log10(est[k]) - z * se[k]) if bounded else None
+        hi_ = 10.0 ** (math.log10(est[k]) + z * se[k]) if bounded else None
         intervals[k] = dict(low=lo_, high=hi_, method="wald")
         si = "t_ve" if k == "tau_ve" else "k"
-        intervals[si] = dict(low=lo_ * T, high=hi_ * T, method="wald") if si == "t_ve" else \
-            dict(low=a * a / (T * c * hi_), high=a * a / (T * c * lo_), method="wald")
+        intervals[si] = dict(low=lo_ * T if bounded else None, high=hi_ * T if bounded else None, method="wald") \
+            if si == "t_ve" else dict(low=a * a / (T * c * hi_) if bounded else None,
+                                      high=a * a / (T * c * lo_) if bounded else None, method="wald")
         if se[k] > 1.0:
             warnings.append(f"{k} is not determined by the record (its interval spans more than two decades): the "
                             "curve hardly depends on it over this record")
     if c_fixed is None:
         rel = se["scale"] / S
-        intervals["scale"] = dict(low=S - z * se["scale"], high=S + z * se["scale"], method="wald")
-        intervals["c"] = dict(low=c * math.exp(-z * rel), high=c * math.exp(z * rel), method="wald")
+        ok = math.isfinite(rel)
+        intervals["scale"] = dict(low=S - z * se["scale"] if ok else None, high=S + z * se["scale"] if ok else None,
+                                  method="wald")
+        intervals["c"] = dict(low=c * math.exp(-z * rel) if ok else None, high=c * math.exp(z * rel) if ok else None,
+                              method="wald")
     if nm["method"] == "iid":
         warnings.extend(correlation_warnings(nm["rho"], n))
     alts = _lumped_alternatives(rec, y)
