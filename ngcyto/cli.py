@@ -240,14 +240,18 @@ def _fit(args: argparse.Namespace) -> int:
                    max_simulations=args.max_simulations, geometry_factor=args.geometry_factor,
                    confidence=args.confidence, instrument=instrument or None, bead_path=args.bead_path,
                    trap_stiffness=args.trap_stiffness, noise=args.noise, geometry=args.geometry,
-                   compare_geometries=not args.no_geometry_comparison, drift=args.drift)
+                   compare_geometries=False if args.no_geometry_comparison else None, drift=args.drift,
+                   experiment=args.experiment, indenter=args.indenter, indenter_radius=args.indenter_radius,
+                   depth=args.depth, ramp_time=args.ramp_time, sample_thickness=args.sample_thickness,
+                   depth_unit=args.depth_unit)
     if not args.data and not args.manifest:
         print("ngcyto: fit needs a recording (DATA), several, or --manifest", file=sys.stderr)
         return 2
     if _is_batch(args):
         return _fit_batch(args, options)
     data = args.data[0]
-    if not is_instrument_file(data) and args.diameter is None and args.radius is None:
+    if args.experiment == "bead-pull" and not is_instrument_file(data) and args.diameter is None \
+            and args.radius is None:
         print("ngcyto: fit needs the bead size: --diameter or --radius (an instrument file may carry it)",
               file=sys.stderr)
         return 2
@@ -431,6 +435,18 @@ def main(argv: list[str] | None = None) -> int:
                     help="a recording: CSV / tab- or semicolon-separated text with a header, or a LUMICKS Bluelake "
                          "HDF5 file (.h5; needs .[lumicks]); several files, folders or patterns fit a batch into "
                          "--out (one folder per recording, batch.csv/.nc, population.png; resumable)")
+    ft.add_argument("--experiment", choices=("bead-pull", "indentation"), default="bead-pull",
+                    help="bead-pull (default) or indentation: an AFM force relaxation at held depth (CSV 'time [s], "
+                         "force [nN]' and optional 'depth [nm]'; give --indenter, --indenter-radius and, without a "
+                         "depth column, --depth and --ramp-time or --speed)")
+    ft.add_argument("--indenter", choices=("sphere", "flat"), help="indentation: the indenter (default sphere)")
+    ft.add_argument("--indenter-radius", help="indentation: the indenter's radius, e.g. 5um (its diameter is the "
+                                              "model's unit of length)")
+    ft.add_argument("--depth", help="indentation: the held depth, e.g. 1um (measured from a depth column if present)")
+    ft.add_argument("--ramp-time", help="indentation: the approach's duration (number in the file's time unit, or "
+                                        "a quantity such as 0.1s); or give --speed")
+    ft.add_argument("--sample-thickness", help="indentation: the layer's thickness, e.g. 8um (default a half-space)")
+    ft.add_argument("--depth-unit", help="indentation: unit of the depth column if the header has none")
     ft.add_argument("--manifest", help="a batch from a CSV with a 'file' column and optional per-file diameter, "
                                        "radius, speed, distance, ramp_start")
     size = ft.add_mutually_exclusive_group()

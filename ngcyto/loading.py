@@ -335,3 +335,12 @@ def ramp_hold_trace(travel: float, hold: float, n: int = 50) -> tuple[tuple[floa
     return tuple(ramp + [(float(t), float(travel)) for t in hold_t])
 
 
+def hold_growth(dt: float, hold: float, steps: int) -> float:
+    """The factor g > 1 with dt (g^steps − 1)/(g − 1) = hold (geometric hold steps from dt), or 1 when ``steps``
+    uniform steps of dt already cover the hold."""
+    if steps * dt >= hold:
+        return 1.0
+    from scipy.optimize import brentq
+
+    top = min(1e3, math.exp(600.0 / steps))  # g^steps stays finite
+    return float(brentq(lambda g: dt * math.expm1(steps * math.log(g)) / (g - 1) - hold, 1 + 1e-12, top))

@@ -65,7 +65,9 @@ def plot_fit(fit, path: str | Path | None = None):
     axd = fig.add_subplot(gs[:, 1])
     t = rec.time
     ax.plot(t, rec.force * f, ".", color="0.55", ms=3, label="data")
-    ax.plot(t, fit.model_force * f, "k-", lw=2, label=f"poroviscoelastic ({fit.regime})")
+    ax.plot(t, fit.model_force * f, "k-", lw=2, label="poroviscoelastic" + ("" if fit.indentation else f" ({fit.regime})"))
+    if fit.indentation.get("master_curve_force") is not None:  # the labs' reading of the same hold
+        ax.plot(t, fit.indentation["master_curve_force"] * f, "r--", lw=1.2, label="master curve (poroelastic)")
     rows = fit.model_comparison()[1:]  # the report's likelihood; ΔAIC relative to the poroviscoelastic fit
     for lf, row, style in zip(fit.lumped, rows, ("b--", "g-.", "m:")):
         ax.plot(t, lf.prediction * f, style, lw=1.2, label=f"{lf.model} (ΔAIC {row['delta_aic']:+.0f} vs poroviscoelastic)")
@@ -73,7 +75,8 @@ def plot_fit(fit, path: str | Path | None = None):
         ax.axvline(x, color="0.8", lw=0.8)
     ax.set_ylabel(f"force ({rec.force_unit})")
     ax.legend(fontsize=8)
-    ax.set_title(("fit (model: axisymmetric 3D sphere; c in Pa)" if fit.geometry == "axisymmetric" else
+    ax.set_title((f"indentation fit ({fit.indentation['indenter']} indenter; c in Pa)" if fit.indentation else
+                  "fit (model: axisymmetric 3D sphere; c in Pa)" if fit.geometry == "axisymmetric" else
                   "fit (model: 2D; stiffness up to the 2D-to-3D factor)")
                  + ("" if fit.model_adequate else " — the model does not describe the data"), fontsize=9,
                  color="k" if fit.model_adequate else "tab:red")

@@ -43,7 +43,8 @@ from .extras import require
 MIN_POINTS = 20
 MIN_HOLD_POINTS = 5
 
-COLUMN_ALIASES = {"time": ("time", "t"), "force": ("force", "f"), "displacement": ("displacement", "x", "position")}
+COLUMN_ALIASES = {"time": ("time", "t"), "force": ("force", "f"), "displacement": ("displacement", "x", "position"),
+                  "depth": ("depth", "indentation")}  # depth: an AFM indentation's (ngcyto.indentation_recording)
 
 
 @lru_cache(maxsize=1)
@@ -308,7 +309,8 @@ def read_recording(path: str | Path, *, diameter=None, radius=None, speed=None, 
 
 
 #: the dimension and SI unit of every column a recording can have
-COLUMN_DIMENSIONS = {"time": ("[time]", "s"), "force": ("[force]", "N"), "displacement": ("[length]", "m")}
+COLUMN_DIMENSIONS = {"time": ("[time]", "s"), "force": ("[force]", "N"), "displacement": ("[length]", "m"),
+                     "depth": ("[length]", "m")}
 
 
 def read_columns(path: str | Path, given: dict[str, str | None], required: tuple[str, ...],
@@ -331,6 +333,8 @@ def read_columns(path: str | Path, given: dict[str, str | None], required: tuple
     data = _table(path, numbered[1:], sep, header)
     values, unit_of = {}, {}
     for key, (i, unit) in cols.items():
+        if key not in given and key not in required:
+            continue  # a column this kind of recording does not read (a bead pull's file with a 'depth' column)
         dim, si = COLUMN_DIMENSIONS[key]
         u = unit or given.get(key)
         if unit and given.get(key) and units()(unit) != units()(given[key]):

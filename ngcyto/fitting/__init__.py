@@ -34,7 +34,9 @@ Relaxation models: ``free`` may add a power law's ``power_law_exponent`` or a se
 
 Creep recordings (the bead's displacement under a held force): :func:`fit_creep` (:mod:`ngcyto.fitting.creep`).
 
-AFM indentation held at depth, read as labs read it — the poroelastic master curve of the indenter, G, ν and D:
+AFM indentation held at depth: ``fit(..., experiment="indentation")`` fits the model to it with the same stages,
+intervals and checks (:mod:`ngcyto.fitting.indentation`; recordings: :mod:`ngcyto.indentation_recording`), and reports
+beside it the labs' reading — the poroelastic master curve of the indenter, G, ν and D:
 :func:`fit_master_curve` (:mod:`ngcyto.fitting.master_curve`).
 """
 from .api import fit

@@ -1,7 +1,6 @@
 """The fit itself: checks the request, picks the surrogate, runs the stages and assembles the result."""
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import sys
@@ -12,17 +11,19 @@ from typing import Any
 
 import numpy as np
 
+from ..indentation_recording import IndentationRecording
 from ..instruments import is_instrument_file, read_bluelake
 from ..recording import Recording, dimensional_parameters, force_scale, read_recording
 from ..scene import Scene
-from ..settings import GEOMETRIES
+from ..settings import FIELDS, GEOMETRIES
 from ..surrogate import (DARCY_BOUNDARIES, Surrogate, default_surrogate, from_coordinate, same_model, surrogate_for,
                          to_coordinate)
-from .guardrails import (NOISE_MODELS, adequacy, correlated_noise, correlation_warnings, detect_ramp, oriented,
-                         plausibility_warnings, protocol_mismatch)
+from .guardrails import (NOISE_MODELS, adequacy, checked_protocol, correlated_noise, correlation_warnings,
+                         plausibility_warnings)
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import (DEFAULT_BOUNDS, FREE_CHOICES, SECOND_BRANCH, FitError, Objective, parameter_of,
                         single_branch_scene, two_branch_scene, with_parameters)
+from .indentation import FIT_OPTIONS, indentation_report, prepare_indentation, prepared
 from .result import FitResult
 from .stages import anchored_stage, global_start, local_stage, relaxation_start
 
@@ -37,7 +38,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         lumped: bool = True, initial: dict[str, float] | None = None, compile: str = "auto",
         workers: int | None = None, progress: bool = False, instrument: dict[str, Any] | None = None,
         bead_path: str = "auto", trap_stiffness=None, noise: str = "auto", geometry: str | None = None,
-        compare_geometries: bool = True, drift: bool = False, intervals: bool = True) -> FitResult:
+        compare_geometries: bool | None = None, drift: bool = False, intervals: bool = True,
+        experiment: str = "bead-pull", indenter: str | None = None, indenter_radius=None, depth=None,
+        ramp_time=None, sample_thickness=None, depth_unit: str | None = None) -> FitResult:
     """Fit the model to a force-relaxation recording (see :mod:`ngcyto.fitting` for the method).
 
     data : a :class:`~ngcyto.recording.Recording` or a CSV path (then the bead size — exactly one of
@@ -75,7 +78,11 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         geometry comparison uses.
     compare_geometries : also fit the other geometry's shipped surrogate alone (a few seconds; skipped when it does
         not cover the recording's protocol or a free parameter is not on it) and report its estimates beside these
-        (``result.geometry_comparison``): how much the planar model's numbers differ from the sphere's.
+        (``result.geometry_comparison``): how much the planar model's numbers differ from the sphere's.  Default
+        (None): yes for a bead pull.
+    experiment : ``"bead-pull"`` or ``"indentation"``: an AFM indentation held at constant depth, fitted with
+        direct simulations of ``experiment = "indentation"`` (:mod:`ngcyto.fitting.indentation`; ``indenter``,
+        ``indenter_radius``, ``depth``, ``ramp_time`` or ``speed``, ``sample_thickness``, ``depth_unit`` are its).
     bead_path : the bead's prescribed motion in the direct simulations: ``"measured"`` (the recording's
         displacement record as a ``loading = "trace"`` path; the report then compares the fit with the ideal
         ramp at the same parameters), ``"ideal"`` (the constant-speed ramp and hold), ``"auto"`` (measured
@@ -92,6 +99,22 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         ``force_channel``, ``position_channel``, ``marker``, ``window``, ``sample_rate``
         (:func:`ngcyto.instruments.read_bluelake`); the bead diameter is read from the file unless given.
     """
+    if experiment not in ("bead-pull", "indentation"):
+        raise FitError(f"experiment={experiment!r}: allowed 'bead-pull', 'indentation'")
+    indentation = dict(indenter=indenter, indenter_radius=indenter_radius, depth=depth, ramp_time=ramp_time,
+                       sample_thickness=sample_thickness, depth_unit=depth_unit)
+    if experiment == "indentation" and not prepared(data, base):
+        here = dict(locals())
+        rec, options, notes = prepare_indentation(data, **indentation, **{k: here[k] for k in FIT_OPTIONS})
+        result = fit(rec, experiment="indentation", **options)
+        result.warnings[:0] = notes
+        return result
+    given = sorted(k for k, v in indentation.items() if v is not None)
+    if experiment == "bead-pull" and (given or isinstance(data, IndentationRecording)
+                                      or (base is not None and base.experiment == "indentation")):
+        raise FitError(f"experiment={experiment!r} with {given or 'an indentation recording or scene'}: give "
+                       "experiment='indentation' (--experiment indentation) to fit an indentation")
+    compare_geometries = experiment == "bead-pull" if compare_geometries is None else compare_geometries
     clock = _Clock(progress)
     auto_start = isinstance(ramp_start, str) and ramp_start.strip().lower() == "auto"
     if auto_start:
@@ -118,7 +141,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         raise FitError(f"free={list(free)!r} with local=False (--no-local): a relaxation model's parameters are not on "
                        "the surrogate (one exponential branch), so only direct simulations can fit them; drop "
                        "--no-local")
-    rec, checks = _checked_protocol(rec, auto_start)  # the sign, the ramp start and duration, before any simulation
+    rec, checks = checked_protocol(rec, auto_start)  # the sign, the ramp start and duration, before any simulation
     warnings: list[str] = list(checks)
     if not local and surrogate is not None:
         warnings.append("surrogate only (no direct simulations): the estimates carry the surrogate's interpolation "
@@ -134,8 +157,9 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
     sur, fit_base = _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress, geometry)
     if bead_path != "ideal" and rec.displacement is not None:
         try:
-            fit_base = fit_base.replace(loading="trace", trace=rec.nondimensional_path(),
-                                        trace_loading_end=rec.nondimensional_displacement)  # t* = Δx* at V = 1
+            fit_base = fit_base.replace(loading="trace", trace=rec.nondimensional_path(),  # t* = Δx* at V = 1
+                                        trace_loading_end=rec.nondimensional_displacement,
+                                        **{_travel_field(fit_base): FIELDS[_travel_field(fit_base)][1].default})
         except ValueError as exc:
             raise FitError(f"the measured bead path cannot drive the model: {exc}; use bead_path='ideal'") from None
     names = [p for p in free if p != "scale"]
@@ -161,8 +185,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         if local and ("power_law_exponent" in names or "tau_ve_2" in names):
             from ..lumped import fit_lumped
 
-            beta = fit_lumped("power-law", rec.time - rec.ramp_start, rec.force, rec.speed,
-                              rec.loading_duration).parameters["beta"]
+            beta = fit_lumped("power-law", rec.time - rec.ramp_start, rec.force, rec.speed, rec.loading_duration,
+                              loading_exponent=getattr(rec, "loading_exponent", 1.0)).parameters["beta"]
             x_glob = relaxation_start(obj, names, x_glob, rec.nondimensional_displacement, rec.nondimensional_hold,
                                       lumped_beta=beta)
         clock.mark("global")
@@ -189,6 +213,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
             result.warnings.extend(correlation_warnings(result.noise_model["rho"], rec.time.size))
         if fit_base.loading == "trace":
             result.path_comparison = _ideal_path_comparison(obj, est, result.scene)
+        if fit_base.experiment == "indentation":
+            indentation_report(result)
         _judge(result)
     finally:
         obj.close()
@@ -212,28 +238,6 @@ def _judge(result: FitResult) -> None:
             result.warnings.append("the regime probability is not assessed: it assumes the model describes the data")
     result.warnings.extend(plausibility_warnings(result.dimensional["c"], result.dimensional["E_A"],
                                                  float(np.max(np.abs(rec.force))), rec.force_unit))
-
-
-def _checked_protocol(rec: Recording, auto_start: bool = False) -> tuple[Recording, list[str]]:
-    """The recording oriented (the force positive during the pull) and checked against the ramp its arguments imply
-    (issue 39 items 1–2: seconds, before any surrogate or simulation).  A mismatch is a :class:`FitError` naming the
-    detected values and the option that fixes it; with ``auto_start`` the ramp starts at the detected onset and the
-    report says so."""
-    det = detect_ramp(rec.time, rec.force)
-    rec, notes = oriented(rec, det)
-    if auto_start and rec.displacement is None:
-        if det.onset is None:
-            raise FitError("ramp_start='auto': the force does not rise above its noise, so there is no onset to detect; "
-                           "give the ramp start (--ramp-start)")
-        try:
-            rec = dataclasses.replace(rec, ramp_start=det.onset)
-        except ValueError as exc:
-            raise FitError(f"ramp_start='auto' (detected t = {det.onset:.4g} s): {exc}") from None
-        notes.append(f"the ramp start was detected from the force: t = {det.onset:.4g} s (ramp_start='auto')")
-    problem = protocol_mismatch(rec, det)
-    if problem:
-        raise FitError(f"the recording does not match the protocol given: {problem}. Detected: {det.describe()}")
-    return rec, notes
 
 
 def _other_geometry(rec, geometry, free, fixed, stiffness, confidence, noise, drift=False) -> dict[str, Any]:
@@ -331,6 +335,11 @@ def _check_request(rec, free, fixed, stiffness, confidence, geometry_factor, max
 DEFAULT_GEOMETRY = "axisymmetric"
 
 
+def _travel_field(scene: Scene) -> str:
+    """The scene field of the ramp's travel: the bead's ``displacement`` or the indenter's ``indentation_depth``."""
+    return "indentation_depth" if scene.experiment == "indentation" else "displacement"
+
+
 def _resolve_geometry(geometry, base, surrogate, geometry_factor) -> str:
     """The geometry fitted: the one asked for, else that of ``base`` or of a given surrogate, else planar when a
     geometry factor g ≠ 1 is given (only a planar model has one), else the default; a base or surrogate of another
@@ -362,12 +371,14 @@ def _surrogate_and_base(rec, surrogate, base, fixed, free, initial, progress, ge
     # the shipped surrogate, loaded once: the default base and the first candidate of "auto"
     shipped = default_surrogate(geometry) if sur is None and (base is None or surrogate == "auto") else None
     proto_base = base or (sur.base if sur is not None else shipped.base)
+    travel = _travel_field(proto_base)
     try:
-        proto_base = proto_base.replace(displacement=dx, hold_time=hold, output_times=(), **fixed)
+        proto_base = proto_base.replace(**{travel: dx}, hold_time=hold, output_times=(), **fixed)
     except ValueError as exc:
+        what = "the indenter's diameter" if travel == "indentation_depth" else "the bead diameter"
         raise FitError(f"the recording's protocol or a fixed value is outside the model's range: {exc} "
-                       f"(displacement = distance/diameter = {dx:.4g}, hold = {hold:.4g} in units of a/V, "
-                       "a the bead diameter)") from None
+                       f"({travel} = distance/diameter = {dx:.4g}, hold = {hold:.4g} in units of a/V, "
+                       f"a {what})") from None
     if "tau_vis" in free and proto_base.tau_vis is None:
         # a free τ_vis means Brinkman flow (Section 5.2): start from ``initial`` or 1e-6
         proto_base = proto_base.replace(tau_vis=float((initial or {}).get("tau_vis", 1e-6)))
@@ -512,7 +523,8 @@ def _assemble(obj, rec, est, names, free, fit_base, sur, fixed_scale, area, lump
         from ..lumped import MODELS, fit_lumped
 
         tt = rec.time - rec.ramp_start
-        lumped_fits = [fit_lumped(mdl, tt, rec.force, rec.speed, rec.loading_duration) for mdl in MODELS]
+        lumped_fits = [fit_lumped(mdl, tt, rec.force, rec.speed, rec.loading_duration,
+                                  loading_exponent=getattr(rec, "loading_exponent", 1.0)) for mdl in MODELS]
     clock.mark("regime_and_lumped")
     estimates = dict(fitted)
     for k in ("tau_ve", "tau_pe", "alpha") + (("tau_vis",) if scene.tau_vis is not None else ()):

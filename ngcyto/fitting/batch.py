@@ -133,6 +133,12 @@ def row_of(name: str, file: str, folder: Path, status: str = "done", error: str 
     row["D_p_low"], row["D_p_high"] = (dim.get("D_p_interval") or [None, None])
     for lf in fit.get("lumped", []):
         row[f"aic_{lf['model']}"] = lf.get("aic")
+    ind = fit.get("indentation") or {}
+    if ind:  # an indentation fit: the skeleton's moduli and the labs' master-curve reading beside them
+        inst, mc = ind["instantaneous"], ind.get("master_curve") or {}
+        row.update(experiment="indentation", indenter=ind["indenter"], G_Pa=inst["G"], nu=inst["nu"],
+                   E_drained_Pa=inst["E_drained"], E_undrained_Pa=inst["E_undrained"],
+                   master_curve_G_Pa=mc.get("G"), master_curve_nu=mc.get("nu"), master_curve_D_m2_per_s=mc.get("D"))
     return row
 
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..creep_recording import CreepRecording, read_creep_recording
 from ..jsonio import dumps
-from ..loading import MAX_CREEP_TRAVEL
+from ..loading import MAX_CREEP_TRAVEL, hold_growth  # noqa: F401 (hold_growth: also this module's)
 from ..lumped import power_law_basis, sls_basis
 from ..scene import Scene
 from ..settings import FIELDS
@@ -47,17 +47,6 @@ MAX_STIFFNESS_PASSES = 4
 #: the scene fields the creep fit sets from the recording (a base scene's values are replaced)
 PROTOCOL_FIELDS = ("loading", "creep_force", "creep_ramp", "hold_time", "dt", "hold_dt_growth", "output_times",
                    "displacement")
-
-
-def hold_growth(dt: float, hold: float, steps: int) -> float:
-    """The factor g > 1 with dt (g^steps − 1)/(g − 1) = hold (geometric hold steps from dt), or 1 when ``steps``
-    uniform steps of dt already cover the hold."""
-    if steps * dt >= hold:
-        return 1.0
-    from scipy.optimize import brentq
-
-    top = min(1e3, math.exp(600.0 / steps))  # g^steps stays finite
-    return float(brentq(lambda g: dt * math.expm1(steps * math.log(g)) / (g - 1) - hold, 1 + 1e-12, top))
 
 
 @dataclass

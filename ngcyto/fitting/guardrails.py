@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..recording import Recording
+from .objective import FitError
 
 #: lag-1 autocorrelation of the residuals above which the fit's independent-noise intervals are too narrow
 RESIDUAL_CORRELATION_WARNING = 0.5
@@ -366,3 +367,25 @@ def plausibility_warnings(c: float, E_A: float, peak_force: float, force_unit: s
         out.append(f"implausible magnitude: the peak force is {abs(peak_force):.3g} N, below {PLAUSIBLE_FORCE:g} N "
                    f"(optical tweezers measure 0.1-100 pN); is the force column in N labelled {force_unit}?")
     return out
+
+
+def checked_protocol(rec: Recording, auto_start: bool = False) -> tuple[Recording, list[str]]:
+    """The recording oriented (the force positive during the pull) and checked against the ramp its arguments imply
+    (issue 39 items 1–2: seconds, before any surrogate or simulation).  A mismatch is a :class:`FitError` naming the
+    detected values and the option that fixes it; with ``auto_start`` the ramp starts at the detected onset and the
+    report says so."""
+    det = detect_ramp(rec.time, rec.force)
+    rec, notes = oriented(rec, det)
+    if auto_start and rec.displacement is None:
+        if det.onset is None:
+            raise FitError("ramp_start='auto': the force does not rise above its noise, so there is no onset to detect; "
+                           "give the ramp start (--ramp-start)")
+        try:
+            rec = dataclasses.replace(rec, ramp_start=det.onset)
+        except ValueError as exc:
+            raise FitError(f"ramp_start='auto' (detected t = {det.onset:.4g} s): {exc}") from None
+        notes.append(f"the ramp start was detected from the force: t = {det.onset:.4g} s (ramp_start='auto')")
+    problem = protocol_mismatch(rec, det)
+    if problem:
+        raise FitError(f"the recording does not match the protocol given: {problem}. Detected: {det.describe()}")
+    return rec, notes

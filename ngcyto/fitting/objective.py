@@ -1,6 +1,7 @@
 """The objective of a fit: the recording, the protocol and the two model evaluators (surrogate, simulation)."""
 from __future__ import annotations
 
+import math
 import time as _time
 
 import numpy as np
@@ -344,7 +345,8 @@ def simulate_force(scene_data: dict, compile: str) -> tuple[np.ndarray, np.ndarr
     # one NGSolve thread, also in the parent (workers=1, every fit of a batch): NGSolve's TaskManager otherwise
     # starts one spinning thread per core in each process, and two fits side by side ran 10x slower
     result = simulate(scene, problem=cached_problem(scene, compile), threads=1)
-    return result.time, result.force, float(result.apparent_modulus)
+    E = result.apparent_modulus  # None where the experiment has none (a sphere's force is not linear in its depth)
+    return result.time, result.force, math.nan if E is None else float(E)
 
 
 # ---------------------------------------------------------------------------- stages

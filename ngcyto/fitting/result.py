@@ -59,6 +59,9 @@ class FitResult:
     model_adequate: bool = True
     #: the adequacy test's numbers (Ljung–Box p-value and lags, the best compared model and its ΔAIC)
     adequacy: dict[str, Any] = field(default_factory=dict)
+    #: an indentation fit's indenter, protocol, skeleton moduli (Pa) and master-curve fit
+    #: (:func:`ngcyto.fitting.indentation.indentation_report`); empty for a bead pull
+    indentation: dict[str, Any] = field(default_factory=dict)
 
     @property
     def geometry(self) -> str:
@@ -67,12 +70,18 @@ class FitResult:
 
     @property
     def model_description(self) -> str:
+        if self.indentation:
+            return f"axisymmetric AFM indentation of a layer ({self.indentation['indenter']} indenter)"
         return ("axisymmetric 3D (a spherical bead)" if self.geometry == "axisymmetric"
                 else "planar 2D (a disc, per unit depth)")
 
     @property
     def geometry_note(self) -> str:
         """What the geometry means for the numbers: said in every report."""
+        if self.indentation:
+            return ("the model is an indenter pressed into a layer in 3D (axisymmetric): c, k, mu and the moduli are "
+                    "in physical units (force = pi a^2 c F*, a the indenter's diameter); the regime diagram's "
+                    "boundaries are the bead pull's, so no regime is assessed.")
         if self.geometry == "axisymmetric":
             return ("the model is a spherical bead in 3D (axisymmetric): c, k, mu and E_A are in physical units "
                     "with no geometry factor (force = pi a^2 c F*, docs/model.md \"Forces in three dimensions\").")
@@ -126,13 +135,15 @@ class FitResult:
                     if self.model_adequate else
                     "MODEL INADEQUATE: " + ("; ".join(self.adequacy.get("reasons", [])) or "see the warnings"))
         lines = [adequacy, f"ngcyto fit — {self.recording.source or 'recording'}: {self.recording.describe()}",
-                 f"model: {self.model_description} poroviscoelastic bead pull, free {', '.join(self.free)}; "
+                 f"model: {self.model_description} poroviscoelastic "
+                 f"{'model' if self.indentation else 'bead pull'}, free {', '.join(self.free)}; "
                  f"{self.simulations} direct simulations; RSS-based noise σ = "
                  f"{ureg.Quantity(self.noise, 'N').to(fu).magnitude:.3g} {fu}",
                  *([f"relaxation: {self.scene.viscoelasticity.describe()} (tau_ve: the first branch's time, or the "
                     "power law's crossover)"] if self.scene.maxwell_branches or self.scene.relaxation != "exponential"
                    else []),
-                 f"units: lengths on the bead diameter a = {ureg.Quantity(self.recording.diameter, 'm').to_compact():~.4g}, "
+                 f"units: lengths on the {'indenter' if self.indentation else 'bead'} diameter a = "
+                 f"{ureg.Quantity(self.recording.diameter, 'm').to_compact():~.4g}, "
                  f"times on a/V = {self.recording.time_scale:.4g} s, stresses on c", ""]
         lines.append(f"{'parameter':<11}{'estimate':>12}  {int(round(self.confidence * 100))} % interval"
                      f"{'':<14}{'dimensional':<}")
@@ -172,19 +183,23 @@ class FitResult:
         if "drift" in self.estimates:
             rate = ureg.Quantity(self.estimates["drift"], "N/s").to(f"{fu}/s").magnitude
             lines.append(f"{'drift':<11}{rate:>12.4g}  {fu}/s (a linear baseline drift, fitted beside the offset)")
-        lines.append(f"{'E_A':<11}{self.estimates['apparent_modulus']:>12.4g}  (model units; "
-                     f"E_A = {ureg.Quantity(dims['E_A'], 'Pa').to_compact():~.3g})")
+        if not self.indentation:
+            lines.append(f"{'E_A':<11}{self.estimates['apparent_modulus']:>12.4g}  (model units; "
+                         f"E_A = {ureg.Quantity(dims['E_A'], 'Pa').to_compact():~.3g})")
         if "D_p" in dims:
             iv = dims.get("D_p_interval")
             shown = "" if iv is None else "  [" + ", ".join("" if v is None else f"{v * 1e12:.3g}" for v in iv) + \
                 f"] µm²/s ({int(round(self.confidence * 100))} %, from τ_pe's)"
             lines.append(f"{'D_p':<11}{'':>12}  poroelastic diffusivity k M = "
                          f"{ureg.Quantity(dims['D_p'], 'm**2/s').to('um**2/s'):~.3gP}{shown}")
+        lines += self._indentation_lines()
         probs = ", ".join(f"{k} {v:.0%}" for k, v in sorted(self.regime_probability.items(), key=lambda kv: -kv[1])
                           if v >= 0.005)
         not_assessed = "the model does not describe the data" if not self.model_adequate else "intervals=False"
-        lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; {probs})"
-                  if self.regime_probability else f"regime: {self.regime}  (probability not assessed: {not_assessed})"]
+        if not self.indentation:
+            lines += ["", f"regime: {self.regime}  (probability {self.regime_probability.get(self.regime, 0):.0%}; "
+                      f"{probs})" if self.regime_probability else
+                      f"regime: {self.regime}  (probability not assessed: {not_assessed})"]
         rho = self.likelihood_rho
         lines += ["", f"model comparison (residuals in {fu}; likelihood of "
                       + (f"AR(1) noise, coefficient {rho:.2f}" if rho else "independent Gaussian noise")
@@ -233,6 +248,35 @@ class FitResult:
         lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
+    def _indentation_lines(self) -> list[str]:
+        """The skeleton's moduli and the master-curve fit, side by side (an indentation fit's report)."""
+        ind = self.indentation
+        if not ind:
+            return []
+        pct = f"{int(round(self.confidence * 100))} %"
+
+        def kpa(v):
+            return f"{v:.4g} Pa"
+
+        lines = ["", f"skeleton moduli (from c; {pct} intervals from c's):"]
+        for label in ("instantaneous", "relaxed"):
+            m, iv = ind[label], ind[label].get("intervals", {})
+            shown = ", ".join(f"{k} {kpa(m[k])}" + (f" [{iv[k][0]:.3g}, {iv[k][1]:.3g}]" if k in iv else "")
+                              for k in ("G", "E_drained", "E_undrained"))
+            lines.append(f"  {label:<14}{shown}, nu {m['nu']:.3f}")
+        mc = ind.get("master_curve")
+        if mc:
+            iv = mc["intervals"]
+            lines += [f"master-curve fit of the hold (the labs' linear poroelastic reading; {pct} Wald):",
+                      f"  G {kpa(mc['G'])} [{iv['G'][0]:.3g}, {iv['G'][1]:.3g}], nu {mc['nu']:.3f} "
+                      f"[{iv['nu'][0]:.3f}, {iv['nu'][1]:.3f}], E_drained {kpa(mc['E_drained'])}, D "
+                      f"{mc['D'] * 1e12:.3g} µm²/s [{iv['D'][0] * 1e12:.3g}, {iv['D'][1] * 1e12:.3g}]"
+                      + (f" (ngcyto's D_p {self.dimensional['D_p'] * 1e12:.3g} µm²/s)" if "D_p" in self.dimensional
+                         else "")]
+        else:
+            lines.append("master-curve fit of the hold: not determined by this recording")
+        return lines
+
     def to_dict(self) -> dict[str, Any]:
         comparison = self.model_comparison()
         return dict(source=self.recording.source, free=list(self.free), estimates=self.estimates,
@@ -251,7 +295,9 @@ class FitResult:
                     length_unit="bead diameter",
                     protocol=dict(diameter_m=self.recording.diameter, radius_m=self.recording.radius, speed_m_per_s=self.recording.speed,
                                   distance_m=self.recording.distance, ramp_start_s=self.recording.ramp_start),
-                    geometry=self.geometry, note=self.geometry_note)
+                    geometry=self.geometry, note=self.geometry_note,
+                    experiment="indentation" if self.indentation else "bead-pull",
+                    indentation={k: v for k, v in self.indentation.items() if k != "master_curve_force"})
 
     def save(self, directory: str | Path) -> dict[str, Path]:
         """Write ``scene.toml`` (the fitted scene), ``fit.json`` and ``fit.png`` into ``directory``.
