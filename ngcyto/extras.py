@@ -8,6 +8,7 @@ EXTRAS = {
     "dask.distributed": ("cluster", "sweeps on a Dask cluster (dask_scheduler / --dask-local)"),
     "pint": ("units", "recordings and parameters in physical units (ngcyto fit)"),
     "lumicks.pylake": ("lumicks", "reading LUMICKS Bluelake HDF5 recordings (ngcyto fit FILE.h5)"),
+    "afmformats": ("afm", "reading JPK stress-relaxation files (ngcyto fit FILE.jpk-force --experiment indentation)"),
 }
 
 

@@ -29,9 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .extras import require
 from .recording import Recording, length_scale, quantity, ramp_from_displacement, read_columns, units
 
 INDENTERS = ("sphere", "flat")
+#: AFM force files read through afmformats (JPK Instruments; its stress-relaxation modality)
+AFM_SUFFIXES = (".jpk-force", ".jpk-force-map", ".jpk-qi-data")
 
 
 @dataclass(frozen=True)
@@ -170,3 +173,66 @@ def write_indentation_recording(path: str | Path, time_s, force_n, depth_m=None,
     path = Path(path)
     np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.9g")
     return path
+
+
+# ---------------------------------------------------------------------------- AFM files (afmformats)
+def is_afm_file(path) -> bool:
+    """Whether ``path`` names an AFM force file read through afmformats (:data:`AFM_SUFFIXES`)."""
+    return isinstance(path, (str, Path)) and str(path).lower().endswith(AFM_SUFFIXES)
+
+
+def read_afm_file(path: str | Path, *, indenter: str = "sphere", radius=None, depth=None, curve: int = 0,
+                  ramp_start=None) -> IndentationRecording:
+    """Read the stress-relaxation curve number ``curve`` of a JPK force file with afmformats (the ``afm`` extra) and
+    convert it with :func:`indentation_recording_from_afm`."""
+    afmformats = require("afmformats")
+    try:
+        curves = afmformats.load_data(Path(path), modality="stress-relaxation")
+    except Exception as exc:  # the reader's own errors (not a JPK file, no stress-relaxation segments)
+        raise ValueError(f"{path}: afmformats could not read a stress-relaxation curve ({type(exc).__name__}: {exc})") \
+            from None
+    if not 0 <= curve < len(curves):
+        raise ValueError(f"curve={curve!r}: {path} has {len(curves)} stress-relaxation curve(s); allowed range "
+                         f"[0, {len(curves) - 1}]")
+    return indentation_recording_from_afm(curves[curve], indenter=indenter, radius=radius, depth=depth,
+                                          ramp_start=ramp_start, source=str(path))
+
+
+def indentation_recording_from_afm(data, *, indenter: str = "sphere", radius=None, depth=None, ramp_start=None,
+                                   source: str = "") -> IndentationRecording:
+    """An :class:`IndentationRecording` from an afmformats stress-relaxation dataset (segments 0 pre-approach,
+    1 approach, 2 intermediate at held height, 3 retract; columns in SI).
+
+    The approach and the hold are kept (the retract is another experiment).  The approach segment starts out of
+    contact: the ramp starts where the force first rises (``ramp_start``; default the onset the force shows,
+    :func:`ngcyto.fitting.guardrails.detect_ramp`'s) and ends where the approach segment ends.  The depth is
+    ``depth`` (a quantity) or, when the dataset has a ``tip position``, the tip's travel from the onset to the end of
+    the approach.  (The contact point is read from the force alone: a lab that locates it by its own analysis gives
+    ``ramp_start``.)"""
+    segment = np.asarray(data["segment"])
+    keep = (segment == 1) | (segment == 2)
+    if not (np.any(segment == 1) and np.any(segment == 2)):
+        raise ValueError(f"{source or 'the AFM curve'}: needs an approach (segment 1) and a hold at constant height "
+                         "(segment 2); a stress-relaxation curve has both")
+    t, f = np.asarray(data["time"], float)[keep], np.asarray(data["force"], float)[keep]
+    t_end = float(np.max(np.asarray(data["time"], float)[segment == 1]))
+    if ramp_start is None:  # the contact: the last approach sample below 2 % of the rise over the baseline
+        approach = np.flatnonzero(np.asarray(data["segment"])[keep] == 1)
+        f_app = f[approach]
+        base = float(np.median(f_app[:max(3, f_app.size // 10)]))
+        below = np.flatnonzero(f_app - base < 0.02 * (f_app[-1] - base))
+        if not f_app[-1] > base or below.size == 0:
+            raise ValueError(f"{source or 'the AFM curve'}: the force does not rise during the approach: no contact "
+                             "to detect; give ramp_start")
+        ramp_start = float(t[approach[below[-1]]])
+    t0 = _seconds(ramp_start, "s", "ramp_start")
+    if not t0 < t_end:
+        raise ValueError(f"ramp_start={t0:.4g} s: after the approach ends ({t_end:.4g} s)")
+    if depth is None:
+        if "tip position" not in data.columns:
+            raise ValueError(f"{source or 'the AFM curve'}: no tip position to measure the depth from (the file lacks "
+                             "the spring constant or the sensitivity); give the depth (e.g. --depth 1um)")
+        tip, tt = np.asarray(data["tip position"], float)[keep], t
+        depth = abs(float(np.interp(t_end, tt, tip) - np.interp(t0, tt, tip)))
+    return indentation_recording_from_si(t, f, None, indenter=indenter, radius=radius, depth=depth,
+                                         ramp_time=t_end - t0, ramp_start=t0, force_unit="nN", source=source)

@@ -370,6 +370,8 @@ class Problem:
         if self.network is not None:
             self.network.reset()
         self.gf.vec[:] = 0
+        for contact in self.bc.contacts:  # a reused problem's indenter stands where the last run left it until moved
+            contact.set_time(0.0)
         self.residual.reaction = np.zeros(self.ndof)  # reactions of the unloaded reference state
         self.residual.floor = 0.0  # a run does not inherit the previous run's round-off floor (same numbers each run)
         self.gf_old.vec[:] = 0

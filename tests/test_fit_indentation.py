@@ -160,3 +160,17 @@ def test_a_punch_fit_recovers_a_truth_simulated_on_a_finer_mesh(tmp_path):
     # the labs' master curve reads the same hold as poroelastic only: its D is of the order of the model's D_p
     mc = r.indentation["master_curve"]
     assert 0.3 < mc["D"] / r.dimensional["D_p"] < 3
+
+
+def test_a_reused_sphere_problem_gives_the_fresh_problems_curve():
+    """The fit's workers reuse a built Problem (ngcyto.workers.cached_problem): the sphere must start each run at
+    depth 0 (it stood at the last run's depth, and the first sample read 76 in units of c instead of 4e-5)."""
+    from ngcyto.workers import cached_problem
+
+    s = Scene(experiment="indentation", indenter="sphere", indentation_depth=0.05, hold_time=0.1, dt=0.01,
+              tau_ve=0.5, tau_pe=1.0, output_times=())
+    fresh = simulate(s).force
+    problem = cached_problem(s, "fast")
+    simulate(s.replace(tau_pe=2.0), problem=cached_problem(s.replace(tau_pe=2.0), "fast"))  # leaves it at depth
+    again = simulate(s, problem=problem).force
+    assert np.allclose(again, fresh, rtol=1e-8, atol=1e-12), (again[:3], fresh[:3])

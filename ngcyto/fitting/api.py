@@ -23,7 +23,7 @@ from .guardrails import (NOISE_MODELS, adequacy, checked_protocol, correlated_no
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import (DEFAULT_BOUNDS, FREE_CHOICES, SECOND_BRANCH, FitError, Objective, parameter_of,
                         single_branch_scene, two_branch_scene, with_parameters)
-from .indentation import FIT_OPTIONS, indentation_report, prepare_indentation, prepared
+from .indentation import FIT_OPTIONS, fd_step, indentation_report, prepare_indentation, prepared
 from .result import FitResult
 from .stages import anchored_stage, global_start, local_stage, relaxation_start
 
@@ -170,6 +170,7 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
 
     compile = fit_compile(compile, fit_base.geometry)
     obj = Objective(rec, fit_base, names, fixed_scale, sur, bounds, compile, workers=workers, drift=drift)
+    obj.fd_step = fd_step(fit_base)
     if local and names:
         obj.start_workers()
     try:

@@ -31,8 +31,12 @@ from ..scene import Scene
 from ..loading import hold_growth
 from .objective import FitError
 
-#: the time steps of a fit's simulations: over the approach, and geometric over the hold
-RAMP_STEPS, HOLD_STEPS = 6, 30
+#: the time steps of a fit's simulations over the approach (a punch, a sphere), and geometric over the hold
+RAMP_STEPS = {"flat": 6, "sphere": 10}
+HOLD_STEPS = 30
+#: the forward-difference step of a sphere's fit (decades): its force moves node by node as the contact spreads, so
+#: at the bead's 0.01 decade successive differences in τ_pe disagreed by 8x; at 0.05 they agree within 3 %
+SPHERE_FD_STEP = 0.05
 #: the fit options an indentation fit refuses (the bead's size, its surrogate, its instrument files and geometries)
 BEAD_ONLY = ("diameter", "radius", "distance", "instrument", "trap_stiffness", "displacement_unit")
 #: the options :func:`ngcyto.fit` hands on to :func:`prepare_indentation`
@@ -49,7 +53,7 @@ def prepared(data: Any, base: Scene | None) -> bool:
 def prepare_indentation(data: IndentationRecording | str | Path, *, indenter: str | None = None,
                         indenter_radius=None, depth=None, ramp_time=None, speed=None, ramp_start=0.0,
                         time_unit: str | None = None, force_unit: str | None = None, depth_unit: str | None = None,
-                        sample_thickness=None, base: Scene | None = None, ramp_steps: int = RAMP_STEPS,
+                        sample_thickness=None, base: Scene | None = None, ramp_steps: int | None = None,
                         hold_steps: int = HOLD_STEPS, initial: dict[str, float] | None = None, surrogate: Any = "auto",
                         local: bool = True, geometry: str | None = None, geometry_factor: float = 1.0,
                         compare_geometries: bool | None = None, **options: Any):
@@ -63,7 +67,8 @@ def prepare_indentation(data: IndentationRecording | str | Path, *, indenter: st
     sample_thickness : the layer's thickness (a quantity, e.g. ``"8 um"``; default the scene's half-space, 50 a).
     base : the scene supplying mesh and fixed physics (``experiment = "indentation"``; its protocol fields are the
         recording's); default the indentation scene of the recording's indenter.
-    ramp_steps, hold_steps : the simulations' steps over the approach and (geometric) over the hold.
+    ramp_steps, hold_steps : the simulations' steps over the approach (default :data:`RAMP_STEPS` of the indenter)
+        and (geometric) over the hold.
     """
     from .guardrails import checked_protocol, detect_ramp, oriented
 
@@ -99,12 +104,21 @@ def prepare_indentation(data: IndentationRecording | str | Path, *, indenter: st
         if auto:
             rec, notes = checked_protocol(rec, auto_start=True)
     rec, flipped = oriented(rec, detect_ramp(rec.time, rec.force))
+    ramp_steps = RAMP_STEPS[rec.indenter] if ramp_steps is None else ramp_steps
     for name, v, lo in (("ramp_steps", ramp_steps, 2), ("hold_steps", hold_steps, 5)):
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
             raise FitError(f"{name}={v!r}: an integer >= {lo}")
     fit_base = _base_scene(rec, base, sample_thickness, ramp_steps, hold_steps)
     start = _start(rec, fit_base, dict(initial or {}))
     return rec, dict(base=fit_base, surrogate=None, initial=start, compare_geometries=False, **options), notes + flipped
+
+
+def fd_step(scene: Scene) -> float:
+    """The fit's forward-difference step for ``scene``: :data:`SPHERE_FD_STEP` for a sphere's indentation, else the
+    bead fit's :data:`~ngcyto.fitting.objective.FD_STEP`."""
+    from .objective import FD_STEP
+
+    return SPHERE_FD_STEP if scene.experiment == "indentation" and scene.indenter == "sphere" else FD_STEP
 
 
 def _base_scene(rec: IndentationRecording, base: Scene | None, sample_thickness, ramp_steps: int,

@@ -103,6 +103,9 @@ class Objective:
         self._cache: dict[tuple, tuple[np.ndarray, float]] = {}
         self.workers = workers
         self._pool = None
+        #: the forward-difference step (fit coordinates): FD_STEP unless the model's curves are rough at that scale
+        #: (a sphere's contact: ngcyto.fitting.indentation.fd_step)
+        self.fd_step = FD_STEP
 
     # ------------------------------------------------------------------ evaluation
     def _to_data_times(self, model_t: np.ndarray, curves: np.ndarray) -> np.ndarray:
@@ -378,11 +381,12 @@ def regime_labels(obj: Objective, names: list[str], X: np.ndarray, boundaries: d
 
 
 def fd_points(obj: Objective, x: np.ndarray) -> list[np.ndarray]:
-    """x + FD_STEP e_i for each coordinate (− FD_STEP where + would leave the bounds)."""
+    """x + h e_i for each coordinate (− h where + would leave the bounds), h the objective's ``fd_step``."""
+    h = obj.fd_step
     pts = []
     for i in range(len(x)):
         xp = np.array(x, float)
-        xp[i] += FD_STEP if xp[i] + FD_STEP <= obj.hi[i] else -FD_STEP
+        xp[i] += h if xp[i] + h <= obj.hi[i] else -h
         pts.append(xp)
     return pts
 
