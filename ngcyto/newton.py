@@ -50,12 +50,16 @@ class ConvergenceError(RuntimeError):
     def __init__(self, time: float, dt: float, residuals: list[float], state_file: str | None = None,
                  hint: str | None = None):
         self.time, self.dt, self.residuals, self.state_file = time, dt, list(residuals), state_file
+        self.hint = hint
         hist = ", ".join(f"{r:.3e}" for r in residuals)
         msg = f"Newton did not converge at t={time:.6g} with dt={dt:.3e}; residual history [{hist}]"
         if state_file:
             msg += f"; last converged state saved to {state_file}"
         msg += ". " + (hint or "Try a smaller dt, a finer h_bead, or backward-euler.")
         super().__init__(msg)
+
+    def __reduce__(self):  # a worker process's failure reaches the parent whole (the default pickles args only)
+        return ConvergenceError, (self.time, self.dt, self.residuals, self.state_file, self.hint)
 
 
 def save_failed_state(directory: str | None, t: float, state: np.ndarray, scene_toml: str, **arrays) -> str:

@@ -174,3 +174,47 @@ def test_a_reused_sphere_problem_gives_the_fresh_problems_curve():
     simulate(s.replace(tau_pe=2.0), problem=cached_problem(s.replace(tau_pe=2.0), "fast"))  # leaves it at depth
     again = simulate(s, problem=problem).force
     assert np.allclose(again, fresh, rtol=1e-8, atol=1e-12), (again[:3], fresh[:3])
+
+
+def test_an_afm_stress_relaxation_curve_becomes_a_recording_with_its_contact_and_approach():
+    """The afmformats dataset of a JPK file (segments: approach 1, hold at height 2, retract 3): the retract is
+    dropped, the approach ends where its segment ends, the contact is where the force rises."""
+    pytest.importorskip("afmformats")
+    from afmformats.mod_stress_relaxation import AFMStressRelaxation
+
+    from ngcyto.indentation_recording import indentation_recording_from_afm
+
+    t = np.linspace(0.0, 3.0, 3001)
+    contact, end = 0.3, 0.4  # the tip touches at 0.3 s and stops 0.1 s later
+    force = np.where(t < contact, 0.0, 1e-9 * np.clip((t - contact) / (end - contact), 0, 1) ** 1.5
+                     * np.where(t > end, 0.5 + 0.5 * np.exp(-(t - end)), 1.0))
+    segment = np.where(t <= end, 1, np.where(t <= 2.5, 2, 3))
+    data = AFMStressRelaxation(dict(time=t, force=force, segment=segment),
+                               dict(path="cell.jpk-force", enum=0, **{"spring constant": 0.1}))
+    rec = indentation_recording_from_afm(data, indenter="sphere", radius="5 um", depth="0.5 um")
+    assert rec.time[-1] == pytest.approx(2.5)  # no retract
+    assert rec.ramp_start == pytest.approx(contact, abs=0.02)
+    assert rec.ramp_start + rec.ramp_time == pytest.approx(end, abs=1e-3)
+    with pytest.raises(ValueError, match="tip position"):  # no depth given, none measurable
+        indentation_recording_from_afm(data, indenter="sphere", radius="5 um")
+
+
+def test_a_failed_simulation_reaches_the_fit_as_a_recorded_point_not_a_broken_pool(monkeypatch):
+    """A sphere's simulation that does not converge (found in a worker: its ConvergenceError could not be unpickled
+    and broke the process pool) is a failed point: a zero curve that the search steps around, named in the report."""
+    import pickle
+
+    from ngcyto.fitting import objective
+    from ngcyto.newton import ConvergenceError
+
+    err = pickle.loads(pickle.dumps(ConvergenceError(1.5, 1e-4, [1.0, 0.5], None, "a hint")))
+    assert (err.time, err.dt, err.residuals, err.hint) == (1.5, 1e-4, [1.0, 0.5], "a hint")
+
+    t = np.linspace(0, 3, 200)
+    rec = indentation_recording_from_si(t, np.where(t > 0.1, 1e-9, 0.0), indenter="flat", radius="5 um",
+                                        depth="0.5 um", ramp_time=0.1)
+    base = Scene(experiment="indentation", indentation_depth=0.05, hold_time=rec.nondimensional_hold)
+    obj = objective.Objective(rec, base, ["tau_ve"], None, None, {"tau_ve": (1e-4, 5e3)}, "none")
+    monkeypatch.setattr(objective, "simulate_force", lambda scene, compile: "ConvergenceError: Newton did not converge")
+    curve = obj.direct_curve(np.array([0.0]))
+    assert not curve.any() and obj.failures[0][0] == {"tau_ve": 1.0} and obj.key(np.array([0.0])) in obj.failed

@@ -23,7 +23,7 @@ from .guardrails import (NOISE_MODELS, adequacy, checked_protocol, correlated_no
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import (DEFAULT_BOUNDS, FREE_CHOICES, SECOND_BRANCH, FitError, Objective, parameter_of,
                         single_branch_scene, two_branch_scene, with_parameters)
-from .indentation import FIT_OPTIONS, fd_step, indentation_report, prepare_indentation, prepared
+from .indentation import FIT_OPTIONS, fd_step, indentation_report, prepare_indentation, prepared, screened_start
 from .result import FitResult
 from .stages import anchored_stage, global_start, local_stage, relaxation_start
 
@@ -159,7 +159,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         try:
             fit_base = fit_base.replace(loading="trace", trace=rec.nondimensional_path(),  # t* = Δx* at V = 1
                                         trace_loading_end=rec.nondimensional_displacement,
-                                        **{_travel_field(fit_base): FIELDS[_travel_field(fit_base)][1].default})
+                                        **({"indentation_depth": FIELDS["indentation_depth"][1].default}
+                                           if fit_base.experiment == "indentation" else {}))  # the trace's own
         except ValueError as exc:
             raise FitError(f"the measured bead path cannot drive the model: {exc}; use bead_path='ideal'") from None
     names = [p for p in free if p != "scale"]
@@ -190,6 +191,8 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
                               loading_exponent=getattr(rec, "loading_exponent", 1.0)).parameters["beta"]
             x_glob = relaxation_start(obj, names, x_glob, rec.nondimensional_displacement, rec.nondimensional_hold,
                                       lumped_beta=beta)
+        if local and fit_base.experiment == "indentation":  # no surrogate: a screen of the start's τ_pe
+            x_glob = screened_start(obj, names, x_glob)
         clock.mark("global")
         clock.say(f"global stage done: {', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_glob))}")
         # a relaxation model's surrogate is of another model (one exponential branch): it gave the start only, and the
@@ -198,6 +201,12 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
         est = _estimate(obj, rec, names, None if richer else sur, [] if richer else sur_idx, x_glob, fixed_scale,
                         local, max_simulations, confidence, warnings, clock, noise, intervals)
         clock.mark("local_and_uncertainty")
+        if obj.failures:
+            if obj.key(est.x_hat) in obj.failed:
+                raise FitError(f"the simulation at the best point failed ({obj.failures[-1][1]}); the recording may be "
+                               "outside the model's range")
+            warnings.append(f"{len(obj.failures)} of {obj.simulations} simulations failed (last at "
+                            f"{obj.failures[-1][0]}: {obj.failures[-1][1][:160]}); the search stepped around them")
         wald_names = [k for k in free if k not in est.intervals] if intervals else []
         if wald_names and est.sigma2 > 0:
             est.intervals.update(wald(obj, est.x_hat, est.m_hat, est.S_hat, names, wald_names, est.sigma2_of,
@@ -267,8 +276,12 @@ def _ideal_path_comparison(obj, est, scene) -> dict[str, float]:
     simulation, same force scale and offset) against the misfit with the measured path."""
     from .objective import simulate_force
 
-    t, F, E = simulate_force(scene.replace(loading="ramp-hold", trace=(), trace_loading_end=None).to_dict(),
-                             obj.compile)
+    out = simulate_force(scene.replace(loading="ramp-hold", trace=(), trace_loading_end=None,
+                                       **{_travel_field(scene): obj.rec.nondimensional_displacement}).to_dict(),
+                         obj.compile)
+    if isinstance(out, str):
+        return dict(failed=out)
+    t, F, E = out
     m_ideal = obj._to_data_times(np.asarray(t), np.asarray(F))
     rss_ideal = float(np.sum((obj.y - (est.S_hat * m_ideal + obj.baseline(est.m_hat, est.S_hat, est.b_hat))) ** 2))
     return dict(rss_measured=est.rss_hat * obj.y_unit ** 2, rss_ideal=rss_ideal * obj.y_unit ** 2,

@@ -21,7 +21,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-RECORDING_SUFFIXES = (".csv", ".txt", ".tsv", ".h5", ".hdf5")
+RECORDING_SUFFIXES = (".csv", ".txt", ".tsv", ".h5", ".hdf5", ".jpk-force", ".jpk-force-map", ".jpk-qi-data")
 #: direct simulations of a typical fit (free τ_ve, τ_pe, scale; the anchored local stage), for the compile choice
 TYPICAL_SIMULATIONS_PER_FIT = 15
 PER_FILE = ("diameter", "radius", "speed", "distance", "ramp_start")

@@ -9,7 +9,8 @@ lumped models, batches and the relaxation-model comparison — on ``experiment =
 
 * there is no surrogate (the shipped ones are of the bead): the start is read from the recording — τ_pe from the
   labs' master-curve fit's D (:func:`~ngcyto.fitting.master_curve.fit_master_curve`, D* = D a/(V a²) and
-  τ_pe = M*/D* with M* the skeleton's constrained modulus), τ_ve from the lumped standard linear solid's time;
+  τ_pe = M*/D* with M* the skeleton's constrained modulus), τ_ve from the lumped standard linear solid's time — and
+  τ_pe screened half a decade up and a decade down by direct simulations (:func:`screened_start`);
 * the steps are fixed, not adaptive: ``ramp_steps`` over the approach and ``hold_steps`` geometric ones over the hold
   (the simulations are the fit's cost; the adaptive default takes three times as many for 4e-4 of the peak);
 * the lumped models superpose on δ^(3/2) for a sphere (:mod:`ngcyto.lumped`);
@@ -25,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..indentation_recording import IndentationRecording, read_indentation_recording
+from ..indentation_recording import IndentationRecording, is_afm_file, read_afm_file, read_indentation_recording
 from ..recording import Recording, quantity
 from ..scene import Scene
 from ..loading import hold_growth
@@ -61,9 +62,11 @@ def prepare_indentation(data: IndentationRecording | str | Path, *, indenter: st
     :func:`ngcyto.fit` runs for ``experiment="indentation"``.  ``options`` are the rest of fit's (free, fixed,
     stiffness, max_simulations, confidence, noise, drift, lumped, compile, workers, progress, intervals, bead_path).
 
-    data : an :class:`~ngcyto.indentation_recording.IndentationRecording` or a file (then ``indenter``,
+    data : an :class:`~ngcyto.indentation_recording.IndentationRecording`, a text file (then ``indenter``,
         ``indenter_radius``, ``depth``, ``ramp_time`` or ``speed``, ``ramp_start`` and the units go to
-        :func:`~ngcyto.indentation_recording.read_indentation_recording`).
+        :func:`~ngcyto.indentation_recording.read_indentation_recording`) or a JPK force file
+        (:func:`~ngcyto.indentation_recording.read_afm_file`: the approach's end from its segments, the contact from
+        the force unless ``ramp_start`` is given, the depth from the tip position unless ``depth`` is).
     sample_thickness : the layer's thickness (a quantity, e.g. ``"8 um"``; default the scene's half-space, 50 a).
     base : the scene supplying mesh and fixed physics (``experiment = "indentation"``; its protocol fields are the
         recording's); default the indentation scene of the recording's indenter.
@@ -93,6 +96,12 @@ def prepare_indentation(data: IndentationRecording | str | Path, *, indenter: st
         if given:
             raise FitError(f"{given}: the IndentationRecording carries its indenter and protocol; drop them")
         rec = data
+    elif is_afm_file(data):  # a JPK force file: the contact (the ramp's start) is read from the force unless given
+        try:
+            rec = read_afm_file(data, indenter=indenter or "sphere", radius=indenter_radius, depth=depth,
+                                ramp_start=None if ramp_start in (0.0, None, "auto") else ramp_start)
+        except ValueError as exc:
+            raise FitError(str(exc)) from None
     else:
         auto = isinstance(ramp_start, str) and ramp_start.strip().lower() == "auto"
         try:
@@ -187,6 +196,26 @@ def _start(rec: IndentationRecording, base: Scene, initial: dict[str, float]) ->
         lo, hi = DEFAULT_BOUNDS[k]
         out[k] = float(np.clip(out[k], 10 * lo, hi / 10))
     return out
+
+
+#: the screen of the start's τ_pe (decades from the master curve's): its D is biased where the skeleton relaxes too
+#: (on a sphere at τ_ve = 0.5 it put τ_pe 8x too high, and the local stage stalled in the valley between)
+SCREEN_DECADES = (0.0, -0.5, -1.0, 0.5)
+
+
+def screened_start(obj, names: list[str], x: np.ndarray) -> np.ndarray:
+    """The start among τ_pe at :data:`SCREEN_DECADES` from ``x``'s (the other coordinates kept), simulated side by
+    side (cached: the local stage starts from a simulated point) — the least RSS, scale and offset projected."""
+    if "tau_pe" not in names:
+        return np.asarray(x, float)
+    i = names.index("tau_pe")
+    cands = []
+    for d in SCREEN_DECADES:
+        c = np.array(x, float)
+        c[i] = np.clip(c[i] + d, obj.lo[i], obj.hi[i])
+        cands.append(c)
+    _, _, rss = obj.project(np.array(obj.direct_curves(cands)))
+    return cands[int(np.argmin(rss))]
 
 
 def indentation_report(result) -> None:

@@ -99,6 +99,10 @@ class Objective:
         self.jacobian: np.ndarray | None = None  # d(direct curve)/dx at the anchor, one row per fit coordinate
         self._jacobian_at: np.ndarray | None = None
         self.simulations = 0
+        #: (parameters, message) of each failed simulation: its curve is taken as zero (a residual worse than any
+        #: curve's), which steers the search away; the report names them
+        self.failures: list[tuple[dict[str, float], str]] = []
+        self.failed: set[tuple] = set()
         self.simulation_time = 0.0
         self._cache: dict[tuple, tuple[np.ndarray, float]] = {}
         self.workers = workers
@@ -220,7 +224,13 @@ class Objective:
                 outs = list(self._pool.map(simulate_force, scenes, [self.compile] * len(scenes)))
             else:
                 outs = [simulate_force(sc, self.compile) for sc in scenes]
-            for x, (tm, force, E) in zip(todo, outs):
+            for x, out in zip(todo, outs):
+                if isinstance(out, str):  # a failed simulation: the curve of no model (the fit's worst), recorded
+                    self.failures.append((from_coordinate_all(self.names, x), out))
+                    self.failed.add(self.key(x))
+                    self._cache[self.key(x)] = (np.zeros_like(self.t), math.nan)
+                    continue
+                tm, force, E = out
                 self._cache[self.key(x)] = (self._to_data_times(tm, force[None, :])[0], E)
             self.simulations += len(todo)
             self.simulation_time += _time.perf_counter() - t0
@@ -340,16 +350,29 @@ def build_problem(scene_data: dict, compile: str) -> bool:
     return True
 
 
-def simulate_force(scene_data: dict, compile: str) -> tuple[np.ndarray, np.ndarray, float]:
-    """(t*, F*, E_A*) of one scene (runs in a worker process or in the parent)."""
+def simulate_force(scene_data: dict, compile: str):
+    """(t*, F*, E_A*) of one scene (runs in a worker process or in the parent), or the message of its failure (a
+    string: Newton did not converge even after halving the step; the process's Problem is dropped)."""
+    from ..newton import ConvergenceError
     from ..simulate import simulate
+    from ..stepping import StepSizeError
+    from ..workers import forget_problem
 
     scene = Scene.from_dict(scene_data)
     # one NGSolve thread, also in the parent (workers=1, every fit of a batch): NGSolve's TaskManager otherwise
     # starts one spinning thread per core in each process, and two fits side by side ran 10x slower
-    result = simulate(scene, problem=cached_problem(scene, compile), threads=1)
+    try:
+        result = simulate(scene, problem=cached_problem(scene, compile), threads=1)
+    except (ConvergenceError, StepSizeError) as exc:
+        forget_problem(scene, compile)  # its state is not to be trusted
+        return f"{type(exc).__name__}: {exc}"
     E = result.apparent_modulus  # None where the experiment has none (a sphere's force is not linear in its depth)
     return result.time, result.force, math.nan if E is None else float(E)
+
+
+def from_coordinate_all(names: list[str], x) -> dict[str, float]:
+    """{name: value} of a point in fit coordinates."""
+    return {k: float(from_coordinate(k, v)) for k, v in zip(names, x)}
 
 
 # ---------------------------------------------------------------------------- stages

@@ -230,7 +230,9 @@ class FitResult:
         if widened:
             lines += ["interval ends widened to values that simulated curves fit within the level: "
                       + ", ".join(widened)]
-        if self.path_comparison:
+        if self.path_comparison.get("failed"):
+            lines += ["", f"bead path: the measured one; the ideal ramp's simulation failed ({self.path_comparison['failed']})"]
+        elif self.path_comparison:
             pc = self.path_comparison
             lines += ["", f"bead path: the measured one (a trace of {len(self.scene.trace)} samples); the ideal ramp at "
                           f"the same parameters fits {pc['rss_ratio']:.3g}x the RSS (E_A {pc['apparent_modulus_ideal']:.4g} "
