@@ -117,6 +117,9 @@ class NewtonControls:
 CONTACT_GROWTH = 100.0
 #: the growing full steps a solve with a contact may take (NewtonControls.growing_steps)
 CONTACT_GROWING_STEPS = 2
+#: a contact's predictor extrapolates the last step's increment by Δt/Δt_last, at most this (a step that grows
+#: more is a new phase — the hold after the approach — where the last increment says little)
+CONTACT_EXTRAPOLATION = 2.0
 
 
 #: NGSolve's PARDISO interface sets MKL's iparm[7] (iterative refinement steps) to 16; MKL's own default, 0, refines

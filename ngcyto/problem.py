@@ -22,7 +22,7 @@ from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
 from .materials import direction_rule, scene_network_energy
 from .network_points import PointwiseNetwork
-from .newton import (CONTACT_GROWING_STEPS, CONTACT_GROWTH, ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
+from .newton import (CONTACT_EXTRAPOLATION, CONTACT_GROWING_STEPS, CONTACT_GROWTH, ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
                      tangent_predictor)
 from .pressure_level import PressureLevel
 from .reactions import Reactions
@@ -370,6 +370,7 @@ class Problem:
         if self.network is not None:
             self.network.reset()
         self.gf.vec[:] = 0
+        self._increment = None  # (the last step's change of the fields, its Δt): a contact's predictor
         for contact in self.bc.contacts:  # a reused problem's indenter stands where the last run left it until moved
             contact.set_time(0.0)
         self.residual.reaction = np.zeros(self.ndof)  # reactions of the unloaded reference state
@@ -380,9 +381,23 @@ class Problem:
             self.history.initialize(self.decays, self.wthetas)
 
     # ------------------------------------------------------------------ time step
-    def predict(self, t1: float) -> float:
-        """Tangent predictor for the step to t1 (:func:`ngcyto.newton.tangent_predictor`)."""
+    def predict(self, t1: float, t0: float | None = None) -> float:
+        """Predictor for the step from t0 to t1: the tangent predictor (:func:`ngcyto.newton.tangent_predictor`) or,
+        while a contact's indenter moves, the last step's increment extrapolated (the indenter moves through a
+        parameter of the energy, not prescribed DOFs, so the tangent predictor is a plain Newton step from the old
+        state, and a sphere's approach then took 12–16 damped Newton iterations a step; docs/model.md "Indentation
+        contact").  Where the indenter stands still (a hold) the last increment says nothing (extrapolating the
+        approach into the hold lifted the surface off the sphere and Newton diverged).  Returns the scale of the
+        Newton tolerance: the residual of the old state under the new boundary data."""
         x = self.gf.vec.FV().NumPy()
+        moving = t0 is not None and any(c.depth(t1) != c.depth(t0) for c in self.bc.contacts)
+        if moving and self._increment is not None:
+            dt = t1 - t0
+            self.set_time(t1)
+            reference = self.residual()
+            increment, dt_last = self._increment
+            x += increment * min(dt / dt_last, CONTACT_EXTRAPOLATION)
+            return reference
         old = x.copy()
         self.set_time(t1)
         delta = x - old  # nonzero on prescribed DOFs only
@@ -407,8 +422,11 @@ class Problem:
         Newton fails; past ``max_step_halvings`` the state is saved and :class:`ConvergenceError` raised."""
         state = self.snapshot()
         self.set_step(t1 - t0)
-        ok, hist = self.newton(self.predict(t1))
+        ok, hist = self.newton(self.predict(t1, t0))
         if ok:
+            if self.bc.contacts:  # the increment of a step that moved the indenter, for the next one's predictor
+                moved = any(c.depth(t1) != c.depth(t0) for c in self.bc.contacts)
+                self._increment = (self.snapshot() - state, t1 - t0) if moved else None
             self.commit()
             return
         self.restore(state)
