@@ -218,3 +218,20 @@ def test_a_failed_simulation_reaches_the_fit_as_a_recorded_point_not_a_broken_po
     monkeypatch.setattr(objective, "simulate_force", lambda scene, compile: "ConvergenceError: Newton did not converge")
     curve = obj.direct_curve(np.array([0.0]))
     assert not curve.any() and obj.failures[0][0] == {"tau_ve": 1.0} and obj.key(np.array([0.0])) in obj.failed
+
+
+def test_the_master_curve_times_a_prony_term_recovers_both_times():
+    """The start of an indentation fit: the poroelastic curve times 1 − θ(1 − e^(−t/τ)) separates drainage from the
+    skeleton's relaxation where the curve alone cannot (a sphere's D read 7.6x too small)."""
+    from ngcyto.fitting import fit_master_curve
+    from ngcyto.master_curves import master_curve
+
+    t = np.linspace(0.01, 5.0, 2000)
+    true = dict(G=175.0, nu=0.2, D=16e-12)
+    f = master_curve("sphere", t, radius=5e-6, depth=0.5e-6, **true) * (1 - 0.6 * (1 - np.exp(-t / 1.0)))
+    f += 0.002 * f.max() * np.random.default_rng(0).standard_normal(t.size)
+    got = fit_master_curve(t, f, indenter="sphere", radius=5e-6, depth=0.5e-6, viscoelastic=True)
+    assert got.D == pytest.approx(true["D"], rel=0.1) and got.tau == pytest.approx(1.0, rel=0.05)
+    assert got.theta == pytest.approx(0.6, abs=0.03) and got.G == pytest.approx(true["G"], rel=0.05)
+    plain = fit_master_curve(t, f, indenter="sphere", radius=5e-6, depth=0.5e-6)
+    assert abs(math.log(plain.D / true["D"])) > abs(math.log(got.D / true["D"]))  # the relaxation read as drainage

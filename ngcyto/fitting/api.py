@@ -23,7 +23,7 @@ from .guardrails import (NOISE_MODELS, adequacy, checked_protocol, correlated_no
 from .intervals import check_ends, fitted_apparent_modulus, profiles, regime_probability, wald
 from .objective import (DEFAULT_BOUNDS, FREE_CHOICES, SECOND_BRANCH, FitError, Objective, parameter_of,
                         single_branch_scene, two_branch_scene, with_parameters)
-from .indentation import FIT_OPTIONS, fd_step, indentation_report, prepare_indentation, prepared, screened_start
+from .indentation import FIT_OPTIONS, fd_step, indentation_report, prepare_indentation, prepared
 from .result import FitResult
 from .stages import anchored_stage, global_start, local_stage, relaxation_start
 
@@ -191,8 +191,6 @@ def fit(data: Recording | str | Path, *, diameter=None, radius=None, speed=None,
                               loading_exponent=getattr(rec, "loading_exponent", 1.0)).parameters["beta"]
             x_glob = relaxation_start(obj, names, x_glob, rec.nondimensional_displacement, rec.nondimensional_hold,
                                       lumped_beta=beta)
-        if local and fit_base.experiment == "indentation":  # no surrogate: a screen of the start's τ_pe
-            x_glob = screened_start(obj, names, x_glob)
         clock.mark("global")
         clock.say(f"global stage done: {', '.join(f'{k}={from_coordinate(k, v):.4g}' for k, v in zip(names, x_glob))}")
         # a relaxation model's surrogate is of another model (one exponential branch): it gave the start only, and the

@@ -9,8 +9,7 @@ lumped models, batches and the relaxation-model comparison — on ``experiment =
 
 * there is no surrogate (the shipped ones are of the bead): the start is read from the recording — τ_pe from the
   labs' master-curve fit's D (:func:`~ngcyto.fitting.master_curve.fit_master_curve`, D* = D a/(V a²) and
-  τ_pe = M*/D* with M* the skeleton's constrained modulus), τ_ve from the lumped standard linear solid's time — and
-  τ_pe screened half a decade up and a decade down by direct simulations (:func:`screened_start`);
+  τ_pe = M*/D* with M* the skeleton's constrained modulus) times a one-term Prony series, whose time gives τ_ve;
 * the steps are fixed, not adaptive: ``ramp_steps`` over the approach and ``hold_steps`` geometric ones over the hold
   (the simulations are the fit's cost; the adaptive default takes three times as many for 4e-4 of the peak);
 * the lumped models superpose on δ^(3/2) for a sphere (:mod:`ngcyto.lumped`);
@@ -158,36 +157,41 @@ def _base_scene(rec: IndentationRecording, base: Scene | None, sample_thickness,
                        f"{hold:.4g} in units of a/V, a the indenter's diameter {a:.4g} m)") from None
 
 
-def master_curve_fit(rec: IndentationRecording):
-    """The labs' master-curve fit of the hold (t from mid-approach, the step's time of a fast ramp), in SI units;
-    None when the curve cannot be fitted (e.g. a hold too short)."""
+def master_curve_fit(rec: IndentationRecording, viscoelastic: bool = False):
+    """The labs' master-curve fit of the hold (t from mid-approach, the step's time of a fast ramp), in SI units,
+    poroelastic or times a one-term Prony series (``viscoelastic``); None when the curve cannot be fitted (e.g. a
+    hold too short)."""
     from .master_curve import fit_master_curve
 
     t0 = rec.ramp_start + rec.ramp_time / 2
     hold = rec.time > rec.ramp_start + rec.ramp_time
     try:
         return fit_master_curve(rec.time[hold] - t0, rec.force[hold], indenter=rec.indenter,
-                                radius=rec.indenter_radius, depth=rec.depth)
+                                radius=rec.indenter_radius, depth=rec.depth, viscoelastic=viscoelastic)
     except (ValueError, np.linalg.LinAlgError):
         return None
 
 
 def _start(rec: IndentationRecording, base: Scene, initial: dict[str, float]) -> dict[str, float]:
-    """τ_pe from the master curve's D, τ_ve from the lumped standard linear solid's time (each unless ``initial``
-    gives it), both clipped into the fit's bounds."""
+    """τ_pe from D and τ_ve from τ of the master curve times a Prony term (each unless ``initial`` gives it; τ_ve
+    from the lumped standard linear solid's time where that term does not relax, θ < 0.02), clipped into the fit's
+    bounds.  The poroelastic curve alone read a sphere's viscoelastic relaxation (1 s, slower than its 0.15 s of
+    drainage) as drainage: D 7.6x too small."""
     from ..lumped import fit_lumped
     from ..master_curves import skeleton_constants
     from .objective import DEFAULT_BOUNDS
 
     T = rec.time_scale
     out = dict(initial)
+    mc = master_curve_fit(rec, viscoelastic=True)
     if "tau_pe" not in out:
-        mc = master_curve_fit(rec)
         M = skeleton_constants(base.replace(tau_pe=1.0))["M"]  # D* = M*/τ_pe
         if mc is not None and math.isfinite(mc.D) and mc.D > 0:
             out["tau_pe"] = M / (mc.D * T / rec.diameter ** 2)
         else:
             out["tau_pe"] = rec.nondimensional_hold / 3
+    if "tau_ve" not in out and mc is not None and mc.theta >= 0.02 and math.isfinite(mc.tau):
+        out["tau_ve"] = mc.tau / T
     if "tau_ve" not in out:
         sls = fit_lumped("sls", rec.time - rec.ramp_start, rec.force, rec.speed, rec.ramp_time,
                          loading_exponent=rec.loading_exponent)
@@ -196,26 +200,6 @@ def _start(rec: IndentationRecording, base: Scene, initial: dict[str, float]) ->
         lo, hi = DEFAULT_BOUNDS[k]
         out[k] = float(np.clip(out[k], 10 * lo, hi / 10))
     return out
-
-
-#: the screen of the start's τ_pe (decades from the master curve's): its D is biased where the skeleton relaxes too
-#: (on a sphere at τ_ve = 0.5 it put τ_pe 8x too high, and the local stage stalled in the valley between)
-SCREEN_DECADES = (0.0, -0.5, -1.0, 0.5)
-
-
-def screened_start(obj, names: list[str], x: np.ndarray) -> np.ndarray:
-    """The start among τ_pe at :data:`SCREEN_DECADES` from ``x``'s (the other coordinates kept), simulated side by
-    side (cached: the local stage starts from a simulated point) — the least RSS, scale and offset projected."""
-    if "tau_pe" not in names:
-        return np.asarray(x, float)
-    i = names.index("tau_pe")
-    cands = []
-    for d in SCREEN_DECADES:
-        c = np.array(x, float)
-        c[i] = np.clip(c[i] + d, obj.lo[i], obj.hi[i])
-        cands.append(c)
-    _, _, rss = obj.project(np.array(obj.direct_curves(cands)))
-    return cands[int(np.argmin(rss))]
 
 
 def indentation_report(result) -> None:
@@ -256,5 +240,9 @@ def indentation_report(result) -> None:
         force[hold] = master_curve(rec.indenter, t[hold], G=mc.G, nu=mc.nu, D=mc.D, radius=rec.indenter_radius,
                                    depth=rec.depth)
         out["master_curve_force"] = force
+    prony = master_curve_fit(rec, viscoelastic=True)
+    if prony is not None:
+        out["master_curve_prony"] = dict(G=prony.G, nu=prony.nu, D=prony.D, theta=prony.theta, tau=prony.tau,
+                                         intervals={k: list(v) for k, v in prony.intervals.items()}, rss=prony.rss)
     result.indentation = out
     result.regime, result.regime_probability = "not assessed", {}

@@ -29,19 +29,28 @@ class MasterCurveFit:
     intervals: dict = field(default_factory=dict)
     rss: float = math.nan
     n: int = 0
+    #: with ``viscoelastic=True``: the Prony factor 1 − θ (1 − e^(−t/τ)) the curve is multiplied by (θ in [0, 1),
+    #: τ in the time unit of the inputs); None otherwise
+    theta: float | None = None
+    tau: float | None = None
 
     def summary(self) -> str:
         def iv(name, v):
             lo, hi = self.intervals.get(name, (math.nan, math.nan))
             return f"{name} = {v:.5g} [{lo:.4g}, {hi:.4g}]"
 
-        return f"master curve ({self.indenter}): " + ", ".join(iv(k, getattr(self, k)) for k in ("G", "nu", "D"))
+        names = ("G", "nu", "D") + (("theta", "tau") if self.theta is not None else ())
+        return f"master curve ({self.indenter}): " + ", ".join(iv(k, getattr(self, k)) for k in names)
 
 
-def fit_master_curve(time, force, *, indenter: str, radius: float, depth: float) -> MasterCurveFit:
+def fit_master_curve(time, force, *, indenter: str, radius: float, depth: float,
+                     viscoelastic: bool = False) -> MasterCurveFit:
     """Fit the master curve of ``indenter`` ("flat" or "sphere", of ``radius``) held at ``depth`` to the force
     ``force`` at ``time`` (from the step: the hold of a recording with t = 0 at the step, or at mid-ramp of a fast
-    ramp).  Units: any consistent set (SI, or ngcyto's c, a, a/V with the total force in c a²)."""
+    ramp).  Units: any consistent set (SI, or ngcyto's c, a, a/V with the total force in c a²).
+
+    viscoelastic : multiply the curve by a one-term Prony series 1 − θ (1 − e^(−t/τ)) (the poroviscoelastic reading
+        labs use when the skeleton relaxes too), θ and τ fitted beside G, ν and D (best of three starts of τ)."""
     from scipy.optimize import least_squares
     from scipy.stats import t as student
 
@@ -62,16 +71,23 @@ def fit_master_curve(time, force, *, indenter: str, radius: float, depth: float)
     d0 = a_c2 / float(np.median(t))
 
     def model(x):
-        return master_curve(indenter, t, G=math.exp(x[0]), nu=x[1], D=math.exp(x[2]), radius=radius, depth=depth)
+        poro = master_curve(indenter, t, G=math.exp(x[0]), nu=x[1], D=math.exp(x[2]), radius=radius, depth=depth)
+        return poro * (1 - x[3] * (1 - np.exp(-t / math.exp(x[4])))) if viscoelastic else poro
 
-    fit = least_squares(lambda x: (model(x) - f) / scale, [math.log(g0), 0.25, math.log(d0)],
-                        bounds=([-np.inf, NU_RANGE[0], -np.inf], [np.inf, NU_RANGE[1], np.inf]), x_scale="jac")
+    lo, hi = [-np.inf, NU_RANGE[0], -np.inf], [np.inf, NU_RANGE[1], np.inf]
+    starts = [[math.log(g0), 0.25, math.log(d0)]]
+    if viscoelastic:
+        lo, hi = lo + [0.0, -np.inf], hi + [0.99, np.inf]
+        starts = [starts[0] + [0.3, math.log(f * float(np.median(t)))] for f in (0.1, 1.0, 10.0)]
+    fits = [least_squares(lambda x: (model(x) - f) / scale, x0, bounds=(lo, hi), x_scale="jac") for x0 in starts]
+    fit = min(fits, key=lambda fit_: fit_.cost)
     x = fit.x
     r = (model(x) - f)
     rss = float(r @ r)
-    n, p = t.size, 3
+    n, p = t.size, len(x)
     J = fit.jac * scale
-    out = MasterCurveFit(indenter, math.exp(x[0]), float(x[1]), math.exp(x[2]), rss=rss, n=n)
+    out = MasterCurveFit(indenter, math.exp(x[0]), float(x[1]), math.exp(x[2]), rss=rss, n=n,
+                         theta=float(x[3]) if viscoelastic else None, tau=math.exp(x[4]) if viscoelastic else None)
     try:
         cov = np.linalg.inv(J.T @ J) * rss / max(n - p, 1)
         q = student.ppf(0.975, max(n - p, 1))
@@ -79,6 +95,10 @@ def fit_master_curve(time, force, *, indenter: str, radius: float, depth: float)
         out.intervals = {"G": (math.exp(x[0] - q * se[0]), math.exp(x[0] + q * se[0])),
                          "nu": (x[1] - q * se[1], x[1] + q * se[1]),
                          "D": (math.exp(x[2] - q * se[2]), math.exp(x[2] + q * se[2]))}
-    except np.linalg.LinAlgError:  # a curve that does not determine all three (e.g. a hold far too short)
-        out.intervals = {k: (-math.inf, math.inf) for k in ("G", "nu", "D")}
+        if viscoelastic:
+            out.intervals.update(theta=(x[3] - q * se[3], x[3] + q * se[3]),
+                                 tau=(math.exp(x[4] - q * se[4]), math.exp(x[4] + q * se[4])))
+    except np.linalg.LinAlgError:  # a curve that does not determine them all (e.g. a hold far too short)
+        out.intervals = {k: (-math.inf, math.inf) for k in ("G", "nu", "D") + (("theta", "tau") if viscoelastic
+                                                                                else ())}
     return out

@@ -277,6 +277,10 @@ class FitResult:
                          else "")]
         else:
             lines.append("master-curve fit of the hold: not determined by this recording")
+        pr = ind.get("master_curve_prony")
+        if pr:
+            lines.append(f"  times a Prony term 1 - theta (1 - exp(-t/tau)): G {kpa(pr['G'])}, nu {pr['nu']:.3f}, D "
+                         f"{pr['D'] * 1e12:.3g} µm²/s, theta {pr['theta']:.3f}, tau {pr['tau']:.3g} s")
         return lines
 
     def to_dict(self) -> dict[str, Any]:
