@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .recording import MIN_HOLD_POINTS, checked_samples, length_scale, quantity, read_columns, units
+from .recording import MIN_HOLD_POINTS, checked_samples, length_scale, quantity, read_columns, seconds
 
 
 @dataclass(frozen=True)
@@ -85,19 +85,6 @@ class CreepRecording:
                 f"from t = {self.force_start:.4g} s" + (f" ({self.source})" if self.source else ""))
 
 
-def _seconds(value, time_unit: str, name: str) -> float:
-    """A time in seconds from a quantity, or from a number (or a number's text, as a command line gives it) in
-    ``time_unit``."""
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            pass
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(units().Quantity(float(value), time_unit).to("s").magnitude)
-    return float(quantity(value, name=name, dimension="[time]").to("s").magnitude)
-
-
 def creep_recording_from_si(t, displacement, *, diameter: float, force=None, force_ramp=None, force_start=0.0,
                             force_record=None, displacement_unit: str = "nm", source: str = "") -> CreepRecording:
     """A :class:`CreepRecording` from SI arrays (s, m; a force record in N) and the bead diameter (m).
@@ -111,7 +98,7 @@ def creep_recording_from_si(t, displacement, *, diameter: float, force=None, for
     t = np.asarray(t, float)
     start = float(force_start)
     ramp = (float(np.median(np.diff(t))) if t.size > 1 else 0.0) if force_ramp is None else \
-        _seconds(force_ramp, "s", "force_ramp")
+        seconds(force_ramp, "s", "force_ramp")
     if force is not None:
         F = float(force) if isinstance(force, (int, float)) and not isinstance(force, bool) else \
             float(quantity(force, name="force", dimension="[force]").to("N").magnitude)
@@ -147,8 +134,8 @@ def read_creep_recording(path: str | Path, *, diameter=None, radius=None, force=
     values, unit_of = read_columns(path, {"time": time_unit, "displacement": displacement_unit, "force": force_unit},
                                    required=("time", "displacement"), example="time [s], displacement [nm]")
     tu = unit_of["time"]
-    start = _seconds(force_start, tu, "force_start")
-    ramp = None if force_ramp is None else _seconds(force_ramp, tu, "force_ramp")
+    start = seconds(force_start, tu, "force_start")
+    ramp = None if force_ramp is None else seconds(force_ramp, tu, "force_ramp")
     return creep_recording_from_si(values["time"], values["displacement"], diameter=a, force=force, force_ramp=ramp,
                                    force_start=start, force_record=values.get("force"),
                                    displacement_unit=unit_of["displacement"], source=str(path))

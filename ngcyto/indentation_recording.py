@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from .extras import require
-from .recording import Recording, length_scale, quantity, ramp_from_displacement, read_columns, units
+from .recording import (Recording, length_scale, quantity, ramp_from_displacement, read_columns, seconds, units,
+                        write_columns)
 
 INDENTERS = ("sphere", "flat")
 #: AFM force files read through afmformats (JPK Instruments; its stress-relaxation modality)
@@ -90,18 +91,6 @@ class IndentationRecording(Recording):
                 f"and held {self.time[-1] - self.ramp_start - self.ramp_time:.4g} s")
 
 
-def _seconds(value, time_unit: str, name: str) -> float:
-    """A time in seconds: a number (or a numeric string, from the command line) in ``time_unit``, or a quantity."""
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            pass
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(units().Quantity(float(value), time_unit).to("s").magnitude)
-    return float(quantity(value, name=name, dimension="[time]").to("s").magnitude)
-
-
 def indentation_recording_from_si(t, force, depth_record=None, *, indenter: str, radius, depth=None, ramp_time=None,
                                   speed=None, ramp_start: float = 0.0, force_unit: str = "nN",
                                   source: str = "") -> IndentationRecording:
@@ -133,7 +122,7 @@ def indentation_recording_from_si(t, force, depth_record=None, *, indenter: str,
         if speed is not None:
             v = float(quantity(speed, name="speed", dimension="[length] / [time]").to("m/s").magnitude)
         else:
-            tr = _seconds(ramp_time, "s", "ramp_time")
+            tr = seconds(ramp_time, "s", "ramp_time")
             if not (math.isfinite(tr) and tr > 0):
                 raise ValueError(f"ramp_time={ramp_time!r}: must be positive")
             v = h / tr
@@ -159,20 +148,17 @@ def read_indentation_recording(path: str | Path, *, indenter: str = "sphere", ra
     tu = unit_of["time"]
     return indentation_recording_from_si(
         values["time"], values["force"], values.get("depth"), indenter=indenter, radius=radius, depth=depth,
-        ramp_time=None if ramp_time is None else _seconds(ramp_time, tu, "ramp_time"), speed=speed,
-        ramp_start=_seconds(ramp_start, tu, "ramp_start"), force_unit=unit_of["force"], source=str(path))
+        ramp_time=None if ramp_time is None else seconds(ramp_time, tu, "ramp_time"), speed=speed,
+        ramp_start=seconds(ramp_start, tu, "ramp_start"), force_unit=unit_of["force"], source=str(path))
 
 
 def write_indentation_recording(path: str | Path, time_s, force_n, depth_m=None, force_unit: str = "nN") -> Path:
     """Write an indentation CSV: time in s, force in ``force_unit``, optionally the depth in nm."""
-    cols = [np.asarray(time_s, float), units().Quantity(np.asarray(force_n, float), "N").to(force_unit).magnitude]
-    header = f"time [s],force [{force_unit}]"
+    cols = [("time [s]", time_s),
+            (f"force [{force_unit}]", units().Quantity(np.asarray(force_n, float), "N").to(force_unit).magnitude)]
     if depth_m is not None:
-        cols.append(np.asarray(depth_m, float) * 1e9)
-        header += ",depth [nm]"
-    path = Path(path)
-    np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.9g")
-    return path
+        cols.append(("depth [nm]", np.asarray(depth_m, float) * 1e9))
+    return write_columns(path, cols)
 
 
 # ---------------------------------------------------------------------------- AFM files (afmformats)
@@ -225,7 +211,7 @@ def indentation_recording_from_afm(data, *, indenter: str = "sphere", radius=Non
             raise ValueError(f"{source or 'the AFM curve'}: the force does not rise during the approach: no contact "
                              "to detect; give ramp_start")
         ramp_start = float(t[approach[below[-1]]])
-    t0 = _seconds(ramp_start, "s", "ramp_start")
+    t0 = seconds(ramp_start, "s", "ramp_start")
     if not t0 < t_end:
         raise ValueError(f"ramp_start={t0:.4g} s: after the approach ends ({t_end:.4g} s)")
     if depth is None:

@@ -465,13 +465,30 @@ def ramp_from_displacement(t: np.ndarray, x: np.ndarray) -> tuple[float, float, 
     return float(slope), D, float(-icpt / slope)
 
 
+def write_columns(path: str | Path, columns: list[tuple[str, object]]) -> Path:
+    """Write a CSV of ``(header cell, values)`` columns (``"time [s]"``, …), as the readers here read them."""
+    path = Path(path)
+    np.savetxt(path, np.column_stack([np.asarray(v, float) for _, v in columns]), delimiter=",",
+               header=",".join(h for h, _ in columns), comments="", fmt="%.9g")
+    return path
+
+
+def seconds(value, time_unit: str, name: str) -> float:
+    """A time in seconds from a quantity, or from a number (or a number's text, as a command line gives it) in
+    ``time_unit``."""
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(units().Quantity(float(value), time_unit).to("s").magnitude)
+    return float(quantity(value, name=name, dimension="[time]").to("s").magnitude)
+
+
 def write_recording(path: str | Path, time_s, force, force_unit: str = "pN", displacement_m=None) -> Path:
     """Write a CSV recording (time in s, force in ``force_unit``, optional displacement in nm)."""
-    cols = [np.asarray(time_s, float), np.asarray(force, float)]
-    header = f"time [s],force [{force_unit}]"
+    cols = [("time [s]", time_s), (f"force [{force_unit}]", force)]
     if displacement_m is not None:
-        cols.append(np.asarray(displacement_m, float) * 1e9)
-        header += ",displacement [nm]"
-    path = Path(path)
-    np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.9g")
-    return path
+        cols.append(("displacement [nm]", np.asarray(displacement_m, float) * 1e9))
+    return write_columns(path, cols)

@@ -246,3 +246,8 @@ def indentation_report(result) -> None:
                                          intervals={k: list(v) for k, v in prony.intervals.items()}, rss=prony.rss)
     result.indentation = out
     result.regime, result.regime_probability = "not assessed", {}
+    if rec.indenter == "sphere":  # measured: studies/bench_fit_indentation.py, docs/performance.md "Indentation fit"
+        result.warnings.append(
+            f"a sphere's fit carries its mesh's error beyond the intervals: against a truth at half the element size "
+            f"(h_bead {scene.h_bead:g} here) τ_pe read 18–30 % high and c 1–2 % low at 1 % noise; refit with "
+            f"fixed h_bead={scene.h_bead / 2:.3g} (about 4x the time) to see how far this recording's estimates move")
