@@ -235,3 +235,13 @@ def test_the_master_curve_times_a_prony_term_recovers_both_times():
     assert got.theta == pytest.approx(0.6, abs=0.03) and got.G == pytest.approx(true["G"], rel=0.05)
     plain = fit_master_curve(t, f, indenter="sphere", radius=5e-6, depth=0.5e-6)
     assert abs(math.log(plain.D / true["D"])) > abs(math.log(got.D / true["D"]))  # the relaxation read as drainage
+
+
+def test_an_indentation_fit_with_a_depth_column_drives_the_simulations_by_the_measured_depth(tmp_path):
+    """With a depth column the approach is measured and (bead_path 'auto') the simulations follow it as a trace; c
+    comes back from the recording simulated with the ideal approach (τ's fixed at the truth, only c free)."""
+    synthetic(tmp_path / "r.csv", depth_column=True)  # at h_bead 0.05; fitted at 0.1
+    r = fit(tmp_path / "r.csv", experiment="indentation", indenter="flat", indenter_radius="5 um", free=("scale",),
+            fixed={**TRUTH, "h_bead": 0.1})
+    assert r.scene.loading == "trace" and r.recording.depth == pytest.approx(0.5e-6, rel=1e-3)
+    assert r.dimensional["c"] == pytest.approx(C, rel=0.01)
