@@ -1,4 +1,6 @@
-"""Strict JSON for every file ngcyto writes (RFC 8259: no NaN or Infinity tokens, which strict readers reject).
+"""Strict JSON for every file ngcyto writes, and the TOML values of its scene and sweep files.
+
+JSON: strict (RFC 8259: no NaN or Infinity tokens, which strict readers reject).
 
 NaN (a metric that could not be measured) is written as ``null``; ±inf (an infinite τ, no relaxation or no pore
 flow) as the strings ``"inf"`` / ``"-inf"``, which scene loading reads back as infinity; NumPy scalars and arrays
@@ -32,3 +34,23 @@ def strict(value: Any) -> Any:
 def dumps(value: Any, **kwargs: Any) -> str:
     """``json.dumps`` of :func:`strict` ``(value)``, refusing any NaN left (``allow_nan=False``)."""
     return json.dumps(strict(value), allow_nan=False, **kwargs)
+
+
+def toml_value(v: Any) -> str:
+    """``v`` written as a TOML value (scene and sweep files): strings quoted, ±inf as TOML writes them, named
+    tuples (a Maxwell branch, a filament family) as inline tables, sequences as arrays."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, int):
+        return str(v)
+    if hasattr(v, "_asdict"):  # a named tuple as an inline table: {theta = 0.5, tau = 0.001}
+        return "{" + ", ".join(f"{k} = {toml_value(x)}" for k, x in v._asdict().items()) + "}"
+    if isinstance(v, (tuple, list)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")

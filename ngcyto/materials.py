@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import ngsolve as ngs
 
+from .filaments import families_of
 from .kinematics import isochoric_cauchy_green
 
 
@@ -114,11 +115,14 @@ class DirectionRule:
     pairs : the index pairs (i, j), i ≤ j, of C̄ that the stretches read (packed as C̄ᵢᵢ, and C̄ᵢⱼ + C̄ⱼᵢ for
         i < j: both entries, so that a derivative with respect to a general matrix C stays symmetric).
     matrix : (directions × pairs) rows a_i a_j of each direction.
-    weights : the quadrature weights (sum d)."""
+    weights : the quadrature weights (sum d; several families: each family's weights times its stiffness).
+    prestretch : α of each direction (several families, :func:`family_rule`), or None: one α for all, given
+        to the energy."""
 
     pairs: tuple[tuple[int, int], ...]
     matrix: tuple[tuple[float, ...], ...]
     weights: tuple[float, ...]
+    prestretch: tuple[float, ...] | None = None
 
     @property
     def size(self) -> int:
@@ -130,9 +134,45 @@ def direction_rule(d: int, degree: int, torsion_free: bool = False) -> Direction
     (axisymmetric kinematics), so those products are left out, and the folded rule is used."""
     tf = torsion_free and d == 3
     directions, weights = filament_direction_rule(d, degree, tf)
-    pairs = tuple((i, j) for i in range(d) for j in range(i, d) if not (tf and i != j and j == 2))
+    pairs = _pairs(d, tf)
     matrix = tuple(tuple(a[i] * a[j] for (i, j) in pairs) for a in directions)
     return DirectionRule(pairs, matrix, tuple(weights))
+
+
+def _pairs(d: int, torsion_free: bool) -> tuple[tuple[int, int], ...]:
+    return tuple((i, j) for i in range(d) for j in range(i, d) if not (torsion_free and i != j and j == 2))
+
+
+def family_rule(families, d: int, degree: int, torsion_free: bool = False) -> DirectionRule:
+    """The :class:`DirectionRule` of several filament families (:class:`ngcyto.filaments.FilamentFamily`), one
+    row per direction: ``"axes"`` the d coordinate axes (weight 1 each), ``"isotropic"`` the rule of
+    :func:`filament_direction_rule` at ``degree`` (weights summing to d), vectors weight 1 each; every weight
+    times the family's stiffness, every direction carrying its family's pre-stretch.  Vectors are in the scene's
+    frame: planar (x, y); axisymmetric (x, y, z) along the pull axis, which is the second component of (r, z, θ).
+    ``torsion_free`` (d = 3): C̄₁₃ = C̄₂₃ = 0, as :func:`direction_rule`."""
+    tf = torsion_free and d == 3
+    directions: list[tuple[float, ...]] = []
+    weights: list[float] = []
+    prestretch: list[float] = []
+    for fam in families:
+        if fam.directions == "axes":
+            dirs, w = filament_directions(d), [1.0] * d
+        elif fam.directions == "isotropic":
+            dirs, w = filament_direction_rule(d, degree, tf)
+        else:  # axisymmetric vectors lie along z (ngcyto.filaments.family_errors): (x, y, z) → (r, z, θ)
+            dirs = [v if d == 2 else (v[0], v[2], v[1]) for v in fam.directions]
+            w = [1.0] * len(dirs)
+        directions += dirs
+        weights += [fam.stiffness * x for x in w]
+        prestretch += [fam.prestretch] * len(dirs)
+    pairs = _pairs(d, tf)
+    matrix = tuple(tuple(a[i] * a[j] for (i, j) in pairs) for a in directions)
+    return DirectionRule(pairs, matrix, tuple(weights), tuple(prestretch))
+
+
+def scene_direction_rule(scene, d: int, torsion_free: bool) -> DirectionRule:
+    """The scene's network as a :class:`DirectionRule` (any network: the single one is one family)."""
+    return family_rule(families_of(scene), d, scene.network_quadrature, torsion_free)
 
 
 def packed_components(Cbar: ngs.CoefficientFunction, pairs) -> ngs.CoefficientFunction:
@@ -140,16 +180,27 @@ def packed_components(Cbar: ngs.CoefficientFunction, pairs) -> ngs.CoefficientFu
     return ngs.CF(tuple(Cbar[i, j] if i == j else Cbar[i, j] + Cbar[j, i] for (i, j) in pairs))
 
 
+def prestretch_groups(rule: DirectionRule, alpha: float | None = None):
+    """(α, row indices) of the directions sharing one pre-stretch: ``alpha`` for all rows of a single-α rule."""
+    if rule.prestretch is None:
+        return [(alpha, list(range(rule.size)))]
+    return [(a, [k for k, ak in enumerate(rule.prestretch) if ak == a]) for a in sorted(set(rule.prestretch))]
+
+
 def network_energy_of_components(c: ngs.CoefficientFunction, rule: DirectionRule,
-                                 alpha: float) -> ngs.CoefficientFunction:
-    """Σ_k w_k [ψ(I₄_k) − ψ(1)] with I₄ = rule.matrix · c (:func:`filament_energy` ψ): every direction's stretch in
-    one matrix–vector product rather than one expression tree per direction (the same numbers to round-off, cheaper
-    to linearize and to compile: docs/performance.md "Against the FEniCS peer")."""
+                                 alpha: float | None = None) -> ngs.CoefficientFunction:
+    """Σ_k w_k [ψ(I₄_k; α_k) − ψ(1; α_k)] with I₄ = rule.matrix · c (:func:`filament_energy` ψ): every direction's
+    stretch in one matrix–vector product per pre-stretch rather than one expression tree per direction (the same
+    numbers to round-off, cheaper to linearize and to compile: docs/performance.md "Against the FEniCS peer").
+    ``alpha``: the one pre-stretch of a rule without per-direction ones (``rule.prestretch`` None)."""
     import numpy as np
 
-    N, w = np.array(rule.matrix), np.array(rule.weights)
-    i4 = ngs.CF(tuple(N.ravel()), dims=N.shape) * c
-    return ngs.InnerProduct(ngs.CF(tuple(w)), filament_energy(i4, alpha)) - float(w.sum()) * filament_energy(1.0, alpha)
+    psi = 0
+    for a, rows in prestretch_groups(rule, alpha):
+        N, w = np.array(rule.matrix)[rows], np.array(rule.weights)[rows]
+        i4 = ngs.CF(tuple(N.ravel()), dims=N.shape) * c
+        psi = psi + ngs.InnerProduct(ngs.CF(tuple(w)), filament_energy(i4, a)) - float(w.sum()) * filament_energy(1.0, a)
+    return psi
 
 
 def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: int = 27,
@@ -164,12 +215,18 @@ def isotropic_network_energy(C: ngs.CoefficientFunction, alpha: float, degree: i
     return network_energy_of_components(packed_components(isochoric_cauchy_green(C), rule.pairs), rule, alpha)
 
 
-def scene_network_energy(C: ngs.CoefficientFunction, scene) -> ngs.CoefficientFunction:
-    """Ψ_hyp of the scene's network: the paper's coordinate-axis families (:func:`network_energy`) or the
-    isotropic network (:func:`isotropic_network_energy` with ``scene.network_quadrature``)."""
+def scene_network_energy(C: ngs.CoefficientFunction, scene, torsion_free: bool | None = None) -> ngs.CoefficientFunction:
+    """Ψ_hyp of the scene's network: the paper's coordinate-axis families (:func:`network_energy`), the
+    isotropic network (:func:`isotropic_network_energy` with ``scene.network_quadrature``) or the sum of the
+    scene's ``filament_families`` (:func:`family_rule`; docs/model.md "Filament families").  ``torsion_free``:
+    whether C has no r–θ or z–θ entries (default: an axisymmetric scene's C, whose folded rule is half the terms;
+    False for a C that may have them, e.g. the ellipticity check's perturbations)."""
+    tf = scene.geometry == "axisymmetric" if torsion_free is None else torsion_free
+    if scene.filament_families:
+        rule = family_rule(scene.filament_families, C.dims[0], scene.network_quadrature, tf)
+        return network_energy_of_components(packed_components(isochoric_cauchy_green(C), rule.pairs), rule)
     if scene.resolved_network == "isotropic":  # an axisymmetric C has no r–θ or z–θ entries: the folded rule
-        return isotropic_network_energy(C, scene.alpha, scene.network_quadrature,
-                                        torsion_free=scene.geometry == "axisymmetric")
+        return isotropic_network_energy(C, scene.alpha, scene.network_quadrature, torsion_free=tf)
     return network_energy(C, scene.alpha)
 
 

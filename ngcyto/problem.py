@@ -17,10 +17,11 @@ from ngsolve.comp import IntegrationRuleSpace
 
 from .boundary import BoundaryData, BoundarySpec, Prescribed, Traction
 from .coordinates import coordinates
+from .filaments import families_of
 from .formulations import FORMULATIONS, FormContext
 from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
-from .materials import direction_rule, scene_network_energy
+from .materials import direction_rule, scene_direction_rule, scene_network_energy
 from .network_points import PointwiseNetwork
 from .newton import (CONTACT_EXTRAPOLATION, CONTACT_GROWING_STEPS, CONTACT_GROWTH, ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
                      tangent_predictor)
@@ -86,12 +87,14 @@ class Problem:
                  network_evaluation: str = "auto", jacobian_across_steps: bool = True):
         if network_evaluation not in self.NETWORK_EVALUATIONS:
             raise ValueError(f"network_evaluation={network_evaluation!r}: allowed values {self.NETWORK_EVALUATIONS}")
-        if network_evaluation == "points" and scene.resolved_network != "isotropic":
-            raise ValueError(f"network_evaluation='points' needs the isotropic network (network="
-                             f"{scene.network!r} resolves to {scene.resolved_network!r}: two or three families, "
-                             "cheaper in the forms directly)")
+        if network_evaluation == "points" and scene.resolved_network == "axes":
+            raise ValueError(f"network_evaluation='points' needs the isotropic network or filament_families (network="
+                             f"{scene.network!r} resolves to 'axes': two or three directions, cheaper in the forms "
+                             "directly)")
         self.jacobian_across_steps = jacobian_across_steps
-        self.network_evaluation = ("points" if network_evaluation == "auto" and scene.resolved_network == "isotropic"
+        # auto: the point-held network where the direction sum is long (an isotropic network or family)
+        many = any(f.directions == "isotropic" for f in families_of(scene))
+        self.network_evaluation = ("points" if network_evaluation == "auto" and many
                                    else "direct" if network_evaluation == "auto" else network_evaluation)
         self.scene, self.mesh, self.bc = scene, mesh, bc
         self.linear_solver = resolve_linear_solver(scene.linear_solver)
@@ -148,7 +151,9 @@ class Problem:
         self.network = None  # the point-held isotropic network (docs/performance.md "Against the FEniCS peer")
         if self.network_evaluation == "points":
             C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
-            rule = direction_rule(self.d, s.network_quadrature, torsion_free=s.geometry == "axisymmetric")
+            axisymmetric = s.geometry == "axisymmetric"
+            rule = scene_direction_rule(s, self.d, axisymmetric) if s.filament_families else \
+                direction_rule(self.d, s.network_quadrature, torsion_free=axisymmetric)
             self.network = PointwiseNetwork(self.mesh, self.irs, rule, s.alpha, C_now,
                                             compile=lambda cf: _compiled(cf, s.compile, maxderiv=0))
         self.has_history = s.has_history

@@ -3,9 +3,9 @@
 A :class:`Scene` is eight frozen groups (:mod:`ngcyto.settings`): ``material``, ``flow``, ``protocol``,
 ``mesh``, ``numerics``, ``time``, ``solver`` and the optional physical ``scales``.  Every physical field
 defaults to the paper's value (Table 1, Sections 2.2–4) and every numerical one to the "standard" preset
-(E_A within 1 % of the converged value on the seven baselines; :data:`LEGACY_DEFAULTS` are those of 0.2,
-and :data:`PAPER_SETTING` the paper's discretization); ``Scene()`` is the regime-V bead pull (τ_ve = τ_pe = 1).  Fields are reached flat
-(``scene.tau_ve``) or through their group (``scene.material.tau_ve``), and given flat
+(E_A within 1 % of the converged value on the seven baselines; :data:`LEGACY_DEFAULTS` are those of 0.2, and
+:data:`PAPER_SETTING` the paper's discretization); ``Scene()`` is the regime-V bead pull (τ_ve = τ_pe = 1).  Fields
+are reached flat (``scene.tau_ve``) or through their group (``scene.material.tau_ve``), and given flat
 (``Scene(tau_ve=2.0)``) or as groups (``Scene(material=Material(tau_ve=2.0))``).  Invalid input raises
 ``ValueError`` naming the field, the value and the allowed range.  Scenes round-trip through TOML with one
 table per group (``[material]``, ``[flow]``, …); the flat ``[scene]`` table of earlier versions is read as
@@ -24,13 +24,15 @@ from typing import Any
 from .settings import (EXPERIMENTS, FIELDS, FORCE_LOADINGS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings,
                        Numerics, Protocol, Scales, Solver, TimeStepping, far_size_following_domain, field_names,
                        default, geometry_following_experiment, meaningless_options, meta)
+from .filaments import families_of, family_errors
+from .jsonio import toml_value
 from .indentation_scene import check_indentation
 from .relaxation import Viscoelasticity
 from .presets import AXISYMMETRIC_QUALITY_PRESETS, LEGACY_DEFAULTS, PAPER_SETTING, QUALITY_PRESETS, REDUCED_QUALITY_PRESETS
 
-__all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "AXISYMMETRIC_QUALITY_PRESETS", "PAPER_SETTING", "LEGACY_DEFAULTS", "EXPERIMENTS", "FORMULATIONS",
-           "load_scene", "builtin_scenes", "structure_key", "Material", "Flow", "Protocol", "MeshSettings",
-           "Numerics", "TimeStepping", "Solver", "Scales", "toml_tables"]
+__all__ = ["Scene", "QUALITY_PRESETS", "REDUCED_QUALITY_PRESETS", "AXISYMMETRIC_QUALITY_PRESETS", "PAPER_SETTING",
+           "LEGACY_DEFAULTS", "EXPERIMENTS", "FORMULATIONS", "load_scene", "builtin_scenes", "structure_key",
+           "Material", "Flow", "Protocol", "MeshSettings", "Numerics", "TimeStepping", "Solver", "Scales", "toml_tables"]
 
 #: Brinkman's no-slip layer δ = sqrt(τ_vis/τ_pe) (bead diameters) below which ``wall_layers = "auto"`` grows no
 #: rows at the bead: 1e-2 a is 10 nm for a 1 µm bead, below the network's pores (tens of nm), where a continuum
@@ -157,9 +159,11 @@ class Scene:
         elif self.outer_shape == "sphere":
             raise ValueError("outer_shape='sphere': a spherical container is for geometry='axisymmetric'; the planar "
                              "scene's outer boundary is the square ('box')")
+        if (why := family_errors(self)) is not None:
+            raise ValueError(why)
         if self.stabilization_modulus == "eq38" and self.resolved_network != "axes":
             raise ValueError("stabilization_modulus='eq38': μ_e of Eq. 38 is the coordinate-axis network's; use "
-                             "'filament' with network='isotropic'")
+                             f"'filament' with the {self.resolved_network} network")
         if self.experiment == "indentation":  # ngcyto.indentation_scene
             check_indentation(self)
         if self.loading in ("cycles", "oscillation", "creep") and self.experiment == "confined-compression":
@@ -226,10 +230,11 @@ class Scene:
 
     @property
     def resolved_network(self) -> str:
-        """The network built: ``network``, with ``"auto"`` → ``"axes"`` planar, ``"isotropic"`` axisymmetric."""
-        if self.network != "auto":
-            return self.network
-        return "isotropic" if self.geometry == "axisymmetric" else "axes"
+        """The network built: ``"families"`` when the scene lists ``filament_families``, else ``network`` with
+        ``"auto"`` → ``"axes"`` planar, ``"isotropic"`` axisymmetric."""
+        if self.filament_families:
+            return "families"
+        return self.network if self.network != "auto" else "isotropic" if self.geometry == "axisymmetric" else "axes"
 
     @property
     def resolved_bead_force(self) -> str:
@@ -257,7 +262,7 @@ class Scene:
         # five-field Jacobian is then singular at rest (measured: the first Newton step of a bead pull at
         # h_bead 0.025 took the residual from 1e-4 to 1e3), while the reduced form's pointwise pore shell
         # stiffens those modes; at α = 1.001 the five-field system converges
-        prestretched = self.alpha > 1.0
+        prestretched = any(f.prestretch > 1.0 for f in families_of(self))
         return "five-field" if self.has_fluid_flow and prestretched and self.discretization == "taylor-hood" \
             else "reduced"
 
@@ -504,7 +509,7 @@ class Scene:
         for group, values in self.to_dict(grouped=True).items():
             lines.append(f"[{group}]")
             # TOML has no null: an omitted key means the default (None)
-            lines += [f"{k} = {_toml_value(v)}" for k, v in values.items() if v is not None]
+            lines += [f"{k} = {toml_value(v)}" for k, v in values.items() if v is not None]
             lines.append("")
         text = "\n".join(lines)
         if path is not None:
@@ -558,24 +563,6 @@ def structure_key(scene: Scene) -> tuple:
     if not scene.has_history:
         extra += (("theta_ve", scene.theta_ve), ("maxwell_branches", scene.maxwell_branches))
     return fixed + extra
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, float):
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, int):
-        return str(v)
-    if hasattr(v, "_asdict"):  # a named tuple (a Maxwell branch) as an inline table: {theta = 0.5, tau = 0.001}
-        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v._asdict().items()) + "}"
-    if isinstance(v, (tuple, list)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r} to TOML")
 
 
 def builtin_scenes() -> list[str]:

@@ -21,10 +21,12 @@ from typing import Any, Callable
 
 from .indentation_scene import geometry_following_experiment, indentation_rules  # noqa: F401 (re-exported)
 from .loading import MAX_CREEP_FORCE, check_force_trace, check_trace
+from .filaments import check_filament_families, family_option_rules
 from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 
 # choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
-# checks of ngcyto.loading, ngcyto.relaxation and ngcyto.indentation_scene, which import nothing of ngcyto)
+# checks of ngcyto.loading, ngcyto.relaxation, ngcyto.filaments and ngcyto.indentation_scene, which import nothing
+# of ngcyto)
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")
@@ -231,6 +233,11 @@ class Material(Group):
         "auto", "filament families: 'axes' (the paper's, along the coordinate axes), 'isotropic' (directions uniform "
         "on the sphere/circle, weighted to d families; symmetric about any axis) or 'auto' (axes planar, isotropic "
         "axisymmetric)", check=choice(*NETWORKS))
+    filament_families: tuple = param(
+        (), "several filament families instead of the one network of `network`, `alpha`: a list of {directions, "
+        "prestretch, stiffness} tables (directions 'axes', 'isotropic' or a list of vectors; prestretch α_f, < 1 "
+        "pre-compressed; stiffness relative to c, default 1); the network energy is their sum (docs/model.md, "
+        "\"Filament families\"); omitted = the single network", check=check_filament_families)
     network_quadrature: int = param(
         27, "degree of the isotropic network's direction quadrature (Lebedev on the sphere: 27 = 133 directions, "
         "stress error < 1e-6 up to stretch 1.5; docs/model.md \"Isotropic network\")", check=lebedev_degree)
@@ -389,6 +396,11 @@ class Numerics(Group):
     quadrature_degree: int | None = param(
         None, "degree of the volume quadrature (even; omitted = 2 × the displacement order, the least on which the "
         "history's L2 projection is regular; docs/performance.md \"Quadrature\")", check=optional_degree)
+    ellipticity_check: str = param(
+        "auto", "report, per step, the fraction of quadrature points whose acoustic tensor is not positive definite "
+        "(series non_elliptic_fraction; a warning when any): 'on', 'off' or 'auto' (on where a filament family is "
+        "pre-compressed or the prescribed travel exceeds the paper's 0.1; docs/model.md \"Filament families\")",
+        check=choice("auto", "on", "off"))
 
 
 @dataclass(frozen=True)
@@ -536,11 +548,8 @@ def meaningless_options(scene) -> list[tuple[str, str]]:
          f"is the ramp's hold; loading={scene.loading!r} has none (its duration is its cycles, periods or table)"),
         ("creep_force", scene.loading != "creep", "is the force held by loading='creep'"),
         ("creep_ramp", scene.loading != "creep", "is the force ramp of loading='creep'"),
-        ("network_quadrature", scene.resolved_network == "axes",
-         "is the isotropic network's direction quadrature; the coordinate-axis network has three fixed families "
-         "— use network='isotropic' or leave it"),
     ]
-    rules += indentation_rules(scene)
+    rules += indentation_rules(scene) + family_option_rules(scene)
     return [(name, why) for name, meaningless, why in rules
             if meaningless and getattr(scene, name) != FIELDS[name][1].default]
 

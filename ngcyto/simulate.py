@@ -8,7 +8,9 @@ import time as _time
 import numpy as np
 import ngsolve as ngs
 
+from .ellipticity import EllipticityCheck
 from .experiments import EXPERIMENTS, Experiment
+from .filaments import checks_ellipticity
 from .problem import Problem
 from .result import Result
 from .scene import Scene
@@ -114,12 +116,19 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
                 spent["diagnostics_time"] += _time.perf_counter() - t_start
             return obs
 
-        def record(obs: dict[str, float]) -> None:
+        # the acoustic tensor's check (ngcyto.ellipticity), of an accepted state only: it never steers the step
+        ellipticity = EllipticityCheck(problem) if checks_ellipticity(scene) else None
+
+        def record(obs: dict[str, float], t: float) -> None:
+            if ellipticity is not None:
+                t_start = _time.perf_counter()
+                obs["non_elliptic_fraction"] = ellipticity.monitor(t)
+                spent["ellipticity_time"] = spent.get("ellipticity_time", 0.0) + _time.perf_counter() - t_start
             for k, v in obs.items():
                 rec.setdefault(k, []).append(v)
 
         obs0 = observe(0.0, 0)
-        record(diagnose(dict(obs0), 0.0))
+        record(diagnose(dict(obs0), 0.0), 0.0)
         if adaptive:
             stepper.start(0.0, obs0)
         fields_out = FieldSeries(problem, vtk_dir) if vtk_dir is not None and scene.output_times else None
@@ -145,7 +154,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
                 if adaptive and not stepper.judge(t0, t1, obs):
                     problem.rollback(cp)
                     continue
-                record(diagnose(obs, float(t1)))
+                record(diagnose(obs, float(t1)), float(t1))
                 times.append(float(t1))
                 jmin = min(jmin, problem.min_jacobian())
                 if callback is not None:
@@ -184,6 +193,8 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
         stats["rejected_steps"] = stepper.rejected
     if interrupted:
         stats["interrupted"] = True
+    if ellipticity is not None:
+        stats["non_elliptic_max"] = float(series["non_elliptic_fraction"].max())
     protocol_summary = {k: v for k, v in summary.items() if k != "apparent_modulus"}
     if "dynamic_stiffness_storage" in protocol_summary:
         protocol_summary.update(oscillation_moduli(scene, protocol_summary))

@@ -187,19 +187,19 @@ class Sweep:
 
     def to_toml(self) -> str:
         """The resolved sweep: the full base scene and every axis value (reloads to an equal Sweep)."""
-        from .scene import _toml_value
+        from .jsonio import toml_value
 
-        lines = ["[sweep]", f"compile = {_toml_value(self.compile)}"]
+        lines = ["[sweep]", f"compile = {toml_value(self.compile)}"]
         if self.dask_scheduler:
-            lines.append(f"dask_scheduler = {_toml_value(self.dask_scheduler)}")
+            lines.append(f"dask_scheduler = {toml_value(self.dask_scheduler)}")
         lines.append("\n[base]")
         for k, v in self.base.to_dict().items():
             if v is not None:
-                lines.append(f"{k} = {_toml_value(v)}")
+                lines.append(f"{k} = {toml_value(v)}")
         lines.append("\n[axes]")
         for ax in self.axes:
             vals = ["none" if v is None else v for v in ax.values]
-            lines.append(f"{ax.field} = {{values = {_toml_value(vals)}}}")
+            lines.append(f"{ax.field} = {{values = {toml_value(vals)}}}")
         return "\n".join(lines) + "\n"
 
 

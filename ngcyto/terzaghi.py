@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from .moduli import small_strain_moduli
 from .scene import Scene
 
 
@@ -26,6 +27,8 @@ def constrained_modulus(scene: Scene) -> float:
     """Drained constrained modulus M of the mixture (units of c) for τ_ve = ∞."""
     if scene.has_history:
         raise ValueError("constrained_modulus: tau_ve must be inf (no relaxation) for Terzaghi's solution")
+    if scene.filament_families:  # no closed form for a sum of families: M from the energies (ngcyto.moduli)
+        return small_strain_moduli(scene)["M"]
     k = scene.viscoelasticity.unrelaxed_factor
     return k * (2 - 1 / scene.alpha) / 2 + 4 * scene.h_over_r / 3
 

@@ -38,14 +38,14 @@ ROOT = Path(__file__).parent.parent
 #: bottom to top; a module may import only from its own layer or below (docs/architecture.md)
 LAYERS = [
     # 0: settings, pure physics and numerics with no ngcyto dependency
-    {"settings", "presets", "loading", "relaxation", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
+    {"settings", "presets", "loading", "relaxation", "filaments", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
      "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates", "force_control", "contact", "indentation_scene"},
     # 1: laws, the scene, recordings, solver helpers
     {"materials", "network_points", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
      "terzaghi", "moduli", "physical", "instruments", "creep_recording", "master_curves", "indentation_recording"},
     {"formulations"},  # 2
     {"problem"},  # 3: the composer
-    {"observables", "experiments", "stepping", "result", "plotting", "fields"},  # 4
+    {"observables", "ellipticity", "experiments", "stepping", "result", "plotting", "fields"},  # 4
     {"simulate", "workers"},  # 5
     {"sweeps", "diagram", "surrogate"},  # 6
     {"fitting"},  # 7

@@ -1,0 +1,119 @@
+"""Loss of ellipticity of the skeleton: the fraction of quadrature points whose acoustic tensor is not positive
+definite (issue 36 items 5 and 7; docs/model.md "Filament families").
+
+A compressed filament family (pre-stretch α_f < 1, or filaments pushed below 1/α by a large travel) pushes back
+with a negative geometric stiffness; where it outweighs the rest of the skeleton, the acoustic tensor
+
+    Q(N)ᵢₖ = Aᵢⱼₖₗ Nⱼ Nₗ,   A = ∂²Ψ/∂F∂F,   Ψ = k Ψ_hyp(C̄) + Ψ_fl(J)
+
+(the drained skeleton's energy at its unrelaxed scale k, as :func:`ngcyto.moduli.small_strain_moduli` takes it)
+has a non-positive eigenvalue for some direction N: the continuum admits a strain jump across a plane with
+normal N, the equations lose ellipticity and the finite-element answer depends on the mesh.  ngcyto does not
+model what follows (buckling, localization); it reports where it happens.
+
+Cost: A of the direction-sum network through the symbolic second derivative with respect to F took 42 s for the
+5286 points of the default axisymmetric mesh (the isotropic network's 133 directions, 81 entries of A).  Here
+NGSolve evaluates only the kinematics c(F) (the packed components of C̄: six) with its first and second
+derivatives, and ψ′, ψ″ of every direction's I₄ = N c (by ``Diff`` of :func:`ngcyto.materials.filament_energy`,
+as :class:`ngcyto.network_points.PointwiseNetwork` does); the chain rule
+
+    A = k [Dcᵀ H Dc + g · D²c] + ∂²Ψ_fl/∂F²,   g = Nᵀ diag(w) ψ′,   H = Nᵀ diag(w ψ″) N
+
+is numpy, and so are Q(N) over the test directions and their eigenvalues.  No stress is written by hand.
+
+The test directions N are the isotropic network's rule of :data:`TEST_DEGREE` (half the circle in 19 angles,
+half the sphere in 25 directions): a loss confined between them is missed, so the fraction is a lower bound.
+"""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import ngsolve as ngs
+
+from .kinematics import deformation_gradient, isochoric_cauchy_green, jacobian, right_cauchy_green
+from .materials import (filament_direction_rule, filament_energy, packed_components, pore_fluid_energy,
+                        prestretch_groups, scene_direction_rule)
+
+#: degree of the test directions' rule (planar: 19 angles over 180°; 3D: Lebedev 11, 25 directions over the
+#: half sphere)
+TEST_DEGREE = {2: 33, 3: 11}
+#: an eigenvalue of Q below this fraction of the largest |A| entry counts as not positive (round-off)
+RELATIVE_FLOOR = 1e-10
+
+
+class EllipticityWarning(UserWarning):
+    """Part of the skeleton lost ellipticity during a run."""
+
+
+class EllipticityCheck:
+    """The acoustic tensor of a :class:`~ngcyto.problem.Problem`'s skeleton at its volume quadrature points, in
+    the current state.  :meth:`fraction` is the fraction of points where Q(N) is not positive definite for some
+    test direction N; :meth:`smallest_eigenvalues` the smallest eigenvalue per point (over the test
+    directions), for plots and tests; :meth:`monitor` the fraction of a run's step, warning once (at the first
+    step with a loss, so that a run that then fails to converge has said why)."""
+
+    def __init__(self, problem, degree: int | None = None):
+        s, d = problem.scene, problem.d
+        self.d = d
+        # the full rule (no torsion-free folding): the perturbations m⊗N of the check may twist an axisymmetric C
+        rule = scene_direction_rule(s, d, torsion_free=False)
+        self._k = s.viscoelasticity.unrelaxed_factor
+        F = deformation_gradient(problem.coords.grad(problem.unknowns.current["u"]))
+        Fv = F.MakeVariable()
+        c = packed_components(isochoric_cauchy_green(right_cauchy_green(Fv)), rule.pairs)
+        Dc = c.Diff(Fv)
+        groups = prestretch_groups(rule, s.alpha)
+        order = [k for _, rows in groups for k in rows]
+        self._N, self._w = np.array(rule.matrix)[order], np.array(rule.weights)[order]
+        d1s, d2s, start = [], [], 0
+        for a, rows in groups:
+            N = self._N[start:start + len(rows)]
+            start += len(rows)
+            y = (ngs.CF(tuple(N.ravel()), dims=N.shape) * c).MakeVariable()
+            ones = ngs.CF(tuple([1.0] * len(rows)))
+            d1s.append(filament_energy(y, a).Diff(y, ones))
+            d2s.append(d1s[-1].Diff(y, ones))
+        fluid = pore_fluid_energy(jacobian(Fv), s.h_over_r).Diff(Fv).Diff(Fv)
+        self._m, self._n = len(rule.pairs), len(order)
+        parts = [Dc, Dc.Diff(Fv), *d1s, *d2s, fluid]
+        self._cf = ngs.CF(tuple(parts)).Compile()
+        self._mips = problem.mesh.MapToAllElements(problem.irs.GetIntegrationRules(), ngs.VOL)
+        self.directions = np.array(filament_direction_rule(d, degree or TEST_DEGREE[d])[0])
+        self.warned = False
+
+    def tangent(self) -> np.ndarray:
+        """A = ∂²Ψ/∂F∂F at every point, shape (points, d, d, d, d)."""
+        d, m, n = self.d, self._m, self._n
+        v = np.asarray(self._cf(self._mips))
+        sizes = [m * d * d, m * d ** 4, n, n, d ** 4]
+        Dc, D2c, d1, d2, fluid = np.split(v, np.cumsum(sizes)[:-1], axis=1)
+        Dc, D2c = Dc.reshape(-1, m, d * d), D2c.reshape(-1, m, d * d, d * d)
+        g = (d1 * self._w) @ self._N  # (points, m)
+        H = np.einsum("pk,ki,kj->pij", d2 * self._w, self._N, self._N)
+        A = np.einsum("pia,pij,pjb->pab", Dc, H, Dc) + np.einsum("pi,piab->pab", g, D2c)
+        return (self._k * A + fluid.reshape(-1, d * d, d * d)).reshape(-1, d, d, d, d)
+
+    def smallest_eigenvalues(self) -> tuple[np.ndarray, float]:
+        """(min over the test directions N of the smallest eigenvalue of Q(N) per point, the largest |A| entry)."""
+        A = self.tangent()
+        Q = np.einsum("piJkL,nJ,nL->pnik", A, self.directions, self.directions)
+        Q = 0.5 * (Q + np.swapaxes(Q, -1, -2))  # symmetric up to round-off (A has the major symmetry)
+        return np.linalg.eigvalsh(Q)[..., 0].min(axis=1), float(np.abs(A).max())
+
+    def fraction(self) -> float:
+        """The fraction of the volume quadrature points where the acoustic tensor is not positive definite."""
+        lam, scale = self.smallest_eigenvalues()
+        return float(np.mean(lam <= RELATIVE_FLOOR * scale))
+
+    def monitor(self, t: float) -> float:
+        """:meth:`fraction` at time ``t`` of a run, with an :class:`EllipticityWarning` the first time it is > 0."""
+        fraction = self.fraction()
+        if fraction > 0 and not self.warned:
+            self.warned = True
+            warnings.warn(EllipticityWarning(
+                f"the skeleton lost ellipticity at t = {t:.4g}: {100 * fraction:.3g} % of the quadrature points have "
+                "an acoustic tensor that is not positive definite (series non_elliptic_fraction): a compressed "
+                "filament family outweighs the rest of the skeleton there, and the answer depends on the mesh "
+                "(docs/model.md \"Filament families\")"), stacklevel=2)
+        return fraction
