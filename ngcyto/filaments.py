@@ -167,8 +167,10 @@ def family_option_rules(scene) -> list[tuple[str, bool, str]]:
                           "own prestretch — give the network one way"),
         ("network", listed, "names the single network's directions; the scene lists filament_families, each with "
                             "its own directions — give the network one way"),
-        ("network_quadrature", not isotropic, "is the isotropic network's direction quadrature; no family of this "
-                                              "scene is isotropic — use directions 'isotropic' or leave it"),
+        ("network_quadrature", not isotropic,
+         "is the isotropic network's direction quadrature; no family of this scene is isotropic — use directions "
+         "'isotropic' or leave it" if listed else "is the isotropic network's direction quadrature; the "
+         "coordinate-axis network has three fixed families — use network='isotropic' or leave it"),
     ]
 
 
