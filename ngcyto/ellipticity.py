@@ -59,52 +59,86 @@ class EllipticityCheck:
         # the full rule (no torsion-free folding): the perturbations m⊗N of the check may twist an axisymmetric C
         rule = scene_direction_rule(s, d, torsion_free=False)
         self._k = s.viscoelasticity.unrelaxed_factor
-        F = deformation_gradient(problem.coords.grad(problem.unknowns.current["u"]))
-        Fv = F.MakeVariable()
+        Fv = deformation_gradient(problem.coords.grad(problem.unknowns.current["u"])).MakeVariable()
+        # c = j C_p, j = J^(−2/d) (ngcyto.kinematics.isochoric_cauchy_green), C_p the packed components of C = FᵀF.
+        # D²c is assembled by the product and chain rules from NGSolve's derivatives of the pieces: NGSolve's own
+        # Hessian of c took 0.19 s of 0.29 s at the 4056 points of the axisymmetric "standard" mesh (j's power
+        # alone 0.075 s), the pieces 0.03 s.  C_p is quadratic in F, so D²C_p is a constant.
+        Cp = packed_components(right_cauchy_green(Fv), rule.pairs)
+        J = jacobian(Fv)
+        Jv = J.MakeVariable()
+        j = Jv ** (-2.0 / d)
         c = packed_components(isochoric_cauchy_green(right_cauchy_green(Fv)), rule.pairs)
-        Dc = c.Diff(Fv)
         groups = prestretch_groups(rule, s.alpha)
         order = [k for _, rows in groups for k in rows]
         self._N, self._w = np.array(rule.matrix)[order], np.array(rule.weights)[order]
         d1s, d2s, start = [], [], 0
-        for a, rows in groups:
+        for a, rows in groups:  # ψ′, ψ″ of every direction's I₄ = N c, one expression per pre-stretch
             N = self._N[start:start + len(rows)]
             start += len(rows)
             y = (ngs.CF(tuple(N.ravel()), dims=N.shape) * c).MakeVariable()
             ones = ngs.CF(tuple([1.0] * len(rows)))
             d1s.append(filament_energy(y, a).Diff(y, ones))
             d2s.append(d1s[-1].Diff(y, ones))
-        fluid = pore_fluid_energy(jacobian(Fv), s.h_over_r).Diff(Fv).Diff(Fv)
-        self._m, self._n = len(rule.pairs), len(order)
-        parts = [Dc, Dc.Diff(Fv), *d1s, *d2s, fluid]
+        fluid = pore_fluid_energy(J, s.h_over_r).Diff(Fv).Diff(Fv)
+        m, n, dd = len(rule.pairs), len(order), d * d
+        self._m, self._n = m, n
+        parts = [Cp, Cp.Diff(Fv), j, j.Diff(Jv), j.Diff(Jv).Diff(Jv), J.Diff(Fv), J.Diff(Fv).Diff(Fv), *d1s, *d2s, fluid]
+        self._sizes = [m, m * dd, 1, 1, 1, dd, dd * dd, n, n, dd * dd]
         self._cf = ngs.CF(tuple(parts)).Compile()
         self._mips = problem.mesh.MapToAllElements(problem.irs.GetIntegrationRules(), ngs.VOL)
+        self._D2Cp = np.asarray(Cp.Diff(Fv).Diff(Fv)(self._mips[:1])).reshape(m, dd, dd)
+        self._NN = np.einsum("ki,kj->kij", self._N, self._N).reshape(n, m * m)
         self.directions = np.array(filament_direction_rule(d, degree or TEST_DEGREE[d])[0])
+        # N_J N_L of every test direction, for Q(N)_ik = A_iJkL N_J N_L as one matrix product
+        self._test = np.einsum("nJ,nL->JLn", self.directions, self.directions).reshape(dd, -1)
         self.warned = False
 
     def tangent(self) -> np.ndarray:
         """A = ∂²Ψ/∂F∂F at every point, shape (points, d, d, d, d)."""
-        d, m, n = self.d, self._m, self._n
+        d, m, dd = self.d, self._m, self.d * self.d
         v = np.asarray(self._cf(self._mips))
-        sizes = [m * d * d, m * d ** 4, n, n, d ** 4]
-        Dc, D2c, d1, d2, fluid = np.split(v, np.cumsum(sizes)[:-1], axis=1)
-        Dc, D2c = Dc.reshape(-1, m, d * d), D2c.reshape(-1, m, d * d, d * d)
-        g = (d1 * self._w) @ self._N  # (points, m)
-        H = np.einsum("pk,ki,kj->pij", d2 * self._w, self._N, self._N)
-        A = np.einsum("pia,pij,pjb->pab", Dc, H, Dc) + np.einsum("pi,piab->pab", g, D2c)
-        return (self._k * A + fluid.reshape(-1, d * d, d * d)).reshape(-1, d, d, d, d)
+        Cp, DCp, j, j1, j2, DJ, D2J, d1, d2, fluid = np.split(v, np.cumsum(self._sizes)[:-1], axis=1)
+        DCp, D2J = DCp.reshape(-1, m, dd), D2J.reshape(-1, dd, dd)
+        Dj = j1 * DJ  # chain rule of j(J(F))
+        D2j = j2[:, :, None] * DJ[:, :, None] * DJ[:, None, :] + j1[:, :, None] * D2J
+        Dc = j[:, :, None] * DCp + Cp[:, :, None] * Dj[:, None, :]  # product rule of c = j C_p
+        g = (d1 * self._w) @ self._N  # (points, m): g = Nᵀ diag(w) ψ′
+        H = ((d2 * self._w) @ self._NN).reshape(-1, m, m)  # H = Nᵀ diag(w ψ″) N
+        # g · D²c with g contracted first (D²c itself would be points × m × d⁴):
+        # D²(j C_p) = D²j C_p + Dj ⊗ DC_p + DC_p ⊗ Dj + j D²C_p
+        gCp, gDCp = np.einsum("pi,pi->p", g, Cp), np.einsum("pi,pia->pa", g, DCp)
+        gD2c = (D2j * gCp[:, None, None] + Dj[:, :, None] * gDCp[:, None, :] + gDCp[:, :, None] * Dj[:, None, :]
+                + j[:, :, None] * (g @ self._D2Cp.reshape(m, dd * dd)).reshape(-1, dd, dd))
+        HDc = np.einsum("pij,pjb->pib", H, Dc)
+        A = np.einsum("pia,pib->pab", Dc, HDc) + gD2c
+        return (self._k * A + fluid.reshape(-1, dd, dd)).reshape(-1, d, d, d, d)
+
+    def acoustic_tensors(self) -> tuple[np.ndarray, float]:
+        """(Q(N) for every point and test direction, shape (points, directions, d, d); the largest |A| entry)."""
+        d = self.d
+        A = self.tangent()
+        Q = (A.transpose(0, 1, 3, 2, 4).reshape(-1, d * d) @ self._test).reshape(-1, d, d, self._test.shape[1])
+        Q = Q.transpose(0, 3, 1, 2)
+        return 0.5 * (Q + np.swapaxes(Q, -1, -2)), float(np.abs(A).max())  # symmetric to round-off (A: major)
 
     def smallest_eigenvalues(self) -> tuple[np.ndarray, float]:
         """(min over the test directions N of the smallest eigenvalue of Q(N) per point, the largest |A| entry)."""
-        A = self.tangent()
-        Q = np.einsum("piJkL,nJ,nL->pnik", A, self.directions, self.directions)
-        Q = 0.5 * (Q + np.swapaxes(Q, -1, -2))  # symmetric up to round-off (A has the major symmetry)
-        return np.linalg.eigvalsh(Q)[..., 0].min(axis=1), float(np.abs(A).max())
+        Q, scale = self.acoustic_tensors()
+        return np.linalg.eigvalsh(Q)[..., 0].min(axis=1), scale
 
     def fraction(self) -> float:
-        """The fraction of the volume quadrature points where the acoustic tensor is not positive definite."""
-        lam, scale = self.smallest_eigenvalues()
-        return float(np.mean(lam <= RELATIVE_FLOOR * scale))
+        """The fraction of the volume quadrature points where the acoustic tensor is not positive definite (by
+        its leading principal minors, Sylvester's criterion: cheaper than eigenvalues)."""
+        Q, scale = self.acoustic_tensors()
+        floor = RELATIVE_FLOOR * scale
+        minors = [Q[..., 0, 0], Q[..., 0, 0] * Q[..., 1, 1] - Q[..., 0, 1] ** 2]
+        if self.d == 3:
+            minors.append(np.linalg.det(Q))
+        bad = np.zeros(Q.shape[:2], bool)
+        for k, minor in enumerate(minors, start=1):
+            bad |= minor <= floor ** k
+        return float(np.mean(bad.any(axis=1)))
 
     def monitor(self, t: float) -> float:
         """:meth:`fraction` at time ``t`` of a run, with an :class:`EllipticityWarning` the first time it is > 0."""

@@ -21,7 +21,7 @@ def test_every_study_is_registered():
                             "regime_diagram.py", "extremes.py", "fit_synthetic.py", "presets.py",
                             "mesh_convergence.py", "quadrature.py", "regime_diagram_3d.py", "prony_series.py",
                             "dynamic_moduli.py", "large_travel.py", "creep_regimes.py",
-                            "cycles_regimes.py", "indentation_regimes.py"}
+                            "cycles_regimes.py", "indentation_regimes.py", "filament_families.py"}
 
 
 def _increasing(xs):
@@ -46,6 +46,23 @@ def check_prony_series(h):
     assert all(d["error"] <= h["tolerance"] and d["per_decade"] in (1, 2) for d in h["defaults"]), h
     assert all(abs(d["weight_sum"] - 1) <= h["tolerance"] for d in h["defaults"]), h
     assert h["worst_error"]["1"] > h["tolerance"] > h["worst_error"]["2"], h
+
+
+def check_filament_families(h):
+    # the paper's axes network, impermeable, loses ellipticity ahead of the bead during the ramp on both quick meshes
+    # (its shear stiffness along the axes is 0.0099 c); a diagonal pair stiffens the pull several-fold, less when
+    # pre-compressed than when pre-stretched, and neither loses ellipticity; the isotropic network does not either,
+    # and a family along the pull axis stiffens the sphere's pull even pre-compressed (its filaments' own stiffness)
+    c = h["cases"]
+    for row in h["paper_network_by_mesh"].values():
+        assert row["non_elliptic_max"] > 0 and row["first_loss"] <= 0.1, h
+    paper = c["planar, paper network, impermeable"]["E_A"]
+    stretched = c["planar, + stretched diagonal pair, impermeable"]
+    compressed = c["planar, + compressed diagonal pair, impermeable"]
+    assert stretched["E_A"] > compressed["E_A"] > 2 * paper, h
+    assert stretched["non_elliptic_max"] == compressed["non_elliptic_max"] == 0, h
+    iso, axial = c["axisymmetric, isotropic network"], c["axisymmetric, + compressed axial family"]
+    assert iso["non_elliptic_max"] == 0 and axial["E_A"] > iso["E_A"], h
 
 
 def check_large_travel(h):
