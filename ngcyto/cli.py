@@ -85,8 +85,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"indentation    : {what} of radius {scene.indenter_radius:g} a on a layer {scene.sample_thickness:g} a "
               f"thick, {scene.sample_radius:g} a wide; force = total force on the indenter (compressive positive)")
     else:
-        print(f"geometry       : {scene.geometry}, {scene.resolved_network} network, force = "
+        network = f"{len(scene.filament_families)} filament families" if scene.filament_families else \
+            f"{scene.resolved_network} network"
+        print(f"geometry       : {scene.geometry}, {network}, force = "
               f"{'total force on the bead' if scene.resolved_bead_force == 'total' else 'F_sk + F_pore (Eqs. 42-43)'}")
+    if "non_elliptic_max" in st:  # the acoustic tensor's check ran (ellipticity_check)
+        print(f"ellipticity    : {100 * st['non_elliptic_max']:.3g} % of the points lost it at most (series "
+              "non_elliptic_fraction; docs/model.md \"Filament families\")")
     form = scene.resolved_formulation + (" (auto)" if scene.formulation == "auto" else "")
     print(f"discretization : {scene.discretization}, {form} formulation, {st['nelements']} elements, {st['ndof']} DOFs")
     if scene.preset_note:

@@ -149,5 +149,5 @@ class EllipticityCheck:
                 f"the skeleton lost ellipticity at t = {t:.4g}: {100 * fraction:.3g} % of the quadrature points have "
                 "an acoustic tensor that is not positive definite (series non_elliptic_fraction): a compressed "
                 "filament family outweighs the rest of the skeleton there, and the answer depends on the mesh "
-                "(docs/model.md \"Filament families\")"), stacklevel=2)
+                "(docs/model.md \"Filament families\")"), stacklevel=5)  # at the caller of simulate()
         return fraction
