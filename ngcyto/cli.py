@@ -90,8 +90,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"geometry       : {scene.geometry}, {network}, force = "
               f"{'total force on the bead' if scene.resolved_bead_force == 'total' else 'F_sk + F_pore (Eqs. 42-43)'}")
     if "non_elliptic_max" in st:  # the acoustic tensor's check ran (ellipticity_check)
-        print(f"ellipticity    : {100 * st['non_elliptic_max']:.3g} % of the points lost it at most (series "
-              "non_elliptic_fraction; docs/model.md \"Filament families\")")
+        print(f"ellipticity    : lost at {100 * st['non_elliptic_max']:.3g} % of the points at most, a region of "
+              f"{st['non_elliptic_volume_max']:.3g} a^{3 if scene.geometry == 'axisymmetric' else 2} (series "
+              "non_elliptic_fraction, non_elliptic_volume; docs/model.md \"Filament families\")")
     form = scene.resolved_formulation + (" (auto)" if scene.formulation == "auto" else "")
     print(f"discretization : {scene.discretization}, {form} formulation, {st['nelements']} elements, {st['ndof']} DOFs")
     if scene.preset_note:

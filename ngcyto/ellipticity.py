@@ -92,6 +92,14 @@ class EllipticityCheck:
         self.directions = np.array(filament_direction_rule(d, degree or TEST_DEGREE[d])[0])
         # N_J N_L of every test direction, for Q(N)_ik = A_iJkL N_J N_L as one matrix product
         self._test = np.einsum("nJ,nL->JLn", self.directions, self.directions).reshape(dd, -1)
+        # the reference measure of each point (weight × mapped volume × 2πr axisymmetric), in irs order as the
+        # points: ∫ v over the IntegrationRuleSpace's own rule is the weight of v's point
+        v = problem.irs.TestFunction()
+        lf = ngs.LinearForm(problem.irs)
+        lf += problem.coords.weighted(ngs.CF(1.0)) * v * problem.dxq
+        lf.Assemble()
+        mirrored = s.geometry == "planar" and s.symmetric  # the half mesh: the full disc has twice the region
+        self.point_measures = (2.0 if mirrored else 1.0) * lf.vec.FV().NumPy().copy()
         self.warned = False
 
     def tangent(self) -> np.ndarray:
@@ -127,9 +135,9 @@ class EllipticityCheck:
         Q, scale = self.acoustic_tensors()
         return np.linalg.eigvalsh(Q)[..., 0].min(axis=1), scale
 
-    def fraction(self) -> float:
-        """The fraction of the volume quadrature points where the acoustic tensor is not positive definite (by
-        its leading principal minors, Sylvester's criterion: cheaper than eigenvalues)."""
+    def lost(self) -> np.ndarray:
+        """Per point: whether the acoustic tensor is not positive definite for some test direction (by its leading
+        principal minors, Sylvester's criterion: cheaper than eigenvalues)."""
         Q, scale = self.acoustic_tensors()
         floor = RELATIVE_FLOOR * scale
         minors = [Q[..., 0, 0], Q[..., 0, 0] * Q[..., 1, 1] - Q[..., 0, 1] ** 2]
@@ -138,16 +146,31 @@ class EllipticityCheck:
         bad = np.zeros(Q.shape[:2], bool)
         for k, minor in enumerate(minors, start=1):
             bad |= minor <= floor ** k
-        return float(np.mean(bad.any(axis=1)))
+        return bad.any(axis=1)
 
-    def monitor(self, t: float) -> float:
-        """:meth:`fraction` at time ``t`` of a run, with an :class:`EllipticityWarning` the first time it is > 0."""
-        fraction = self.fraction()
+    def fraction(self) -> float:
+        """The fraction of the volume quadrature points where the acoustic tensor is not positive definite."""
+        return float(np.mean(self.lost()))
+
+    def measures(self) -> dict[str, float]:
+        """``non_elliptic_fraction`` (of the points) and ``non_elliptic_volume``: the reference volume of those
+        points' quadrature cells (a³ axisymmetric; a² per unit depth planar, the whole disc where the mesh is half
+        of it) — the fraction follows the mesh's grading, the volume converges with the region."""
+        lost = self.lost()
+        return dict(non_elliptic_fraction=float(np.mean(lost)),
+                    non_elliptic_volume=float(self.point_measures[lost].sum()))
+
+    def monitor(self, t: float) -> dict[str, float]:
+        """:meth:`measures` at time ``t`` of a run, with an :class:`EllipticityWarning` the first time any point
+        lost ellipticity."""
+        out = self.measures()
+        fraction = out["non_elliptic_fraction"]
         if fraction > 0 and not self.warned:
             self.warned = True
             warnings.warn(EllipticityWarning(
-                f"the skeleton lost ellipticity at t = {t:.4g}: {100 * fraction:.3g} % of the quadrature points have "
+                f"the skeleton lost ellipticity at t = {t:.4g}: {100 * fraction:.3g} % of the quadrature points (a "
+                f"region of {out['non_elliptic_volume']:.3g} a^{self.d}) have "
                 "an acoustic tensor that is not positive definite (series non_elliptic_fraction): a compressed "
                 "filament family outweighs the rest of the skeleton there, and the answer depends on the mesh "
                 "(docs/model.md \"Filament families\")"), stacklevel=5)  # at the caller of simulate()
-        return fraction
+        return out

@@ -122,7 +122,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
         def record(obs: dict[str, float], t: float) -> None:
             if ellipticity is not None:
                 t_start = _time.perf_counter()
-                obs["non_elliptic_fraction"] = ellipticity.monitor(t)
+                obs.update(ellipticity.monitor(t))
                 spent["ellipticity_time"] = spent.get("ellipticity_time", 0.0) + _time.perf_counter() - t_start
             for k, v in obs.items():
                 rec.setdefault(k, []).append(v)
@@ -195,6 +195,7 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
         stats["interrupted"] = True
     if ellipticity is not None:
         stats["non_elliptic_max"] = float(series["non_elliptic_fraction"].max())
+        stats["non_elliptic_volume_max"] = float(series["non_elliptic_volume"].max())
     protocol_summary = {k: v for k, v in summary.items() if k != "apparent_modulus"}
     if "dynamic_stiffness_storage" in protocol_summary:
         protocol_summary.update(oscillation_moduli(scene, protocol_summary))

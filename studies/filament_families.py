@@ -65,6 +65,7 @@ def run(scene):
     f = r.series["non_elliptic_fraction"]
     lost = f > 0
     return r, dict(E_A=r.apparent_modulus, non_elliptic_max=float(f.max()),
+                   non_elliptic_volume=float(r.series["non_elliptic_volume"].max()),
                    first_loss=float(r.series["time"][lost.argmax()]) if lost.any() else None,
                    check_share=r.stats["ellipticity_time"] / r.stats["wall_time"], steps=r.stats["nsteps"])
 
@@ -78,7 +79,7 @@ for name, fields in CASES.items():
 mesh_rows = {H_PLANAR[0]: rows["planar, paper network, impermeable"]}
 for h in H_PLANAR[1:]:
     mesh_rows[h] = run(scene_of(dict(tau_pe=INF), h))[1]
-lines = ["case,h_bead,E_A,non_elliptic_max,first_loss,check_share"]
+lines = ["case,h_bead,E_A,non_elliptic_max,non_elliptic_volume,first_loss,check_share"]
 
 
 def when(t):
@@ -90,12 +91,14 @@ for name, row in rows.items():
     h = results[name].scene.h_bead
     print(f"{name:50} {row['E_A']:8.4f} {100 * row['non_elliptic_max']:16.3f}% {when(row['first_loss']):>13} "
           f"{100 * row['check_share']:11.1f}%")
-    lines.append(f"{name},{h},{row['E_A']:.6g},{row['non_elliptic_max']:.4g},{row['first_loss']},{row['check_share']:.3g}")
+    lines.append(f"{name},{h},{row['E_A']:.6g},{row['non_elliptic_max']:.4g},{row['non_elliptic_volume']:.4g},"
+                 f"{row['first_loss']},{row['check_share']:.3g}")
 for h, row in mesh_rows.items():
-    print(f"paper network, impermeable, at h_bead {h}: non-elliptic max {100 * row['non_elliptic_max']:.3f} %, "
-          f"first loss at t = {when(row['first_loss'])}, E_A {row['E_A']:.4f}")
-    lines.append(f"planar paper network (mesh),{h},{row['E_A']:.6g},{row['non_elliptic_max']:.4g},{row['first_loss']},"
-                 f"{row['check_share']:.3g}")
+    print(f"paper network, impermeable, at h_bead {h}: non-elliptic max {100 * row['non_elliptic_max']:.3f} % of "
+          f"the points, a region of {row['non_elliptic_volume']:.3g} a^2; first loss at t = {when(row['first_loss'])}, "
+          f"E_A {row['E_A']:.4f}")
+    lines.append(f"planar paper network (mesh),{h},{row['E_A']:.6g},{row['non_elliptic_max']:.4g},"
+                 f"{row['non_elliptic_volume']:.4g},{row['first_loss']},{row['check_share']:.3g}")
 (OUT / "filament_families.csv").write_text("\n".join(lines) + "\n")
 
 # %% [markdown]

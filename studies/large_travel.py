@@ -6,7 +6,8 @@
 #
 # **Method.** An elastic, impermeable skeleton (τ_ve = τ_pe = ∞: no relaxation, so F/Δx changes only by the finite
 # strain) and the default regime V (τ_ve = τ_pe = 1) are pulled at unit speed to `TRAVEL` on the default mesh with
-# adaptive steps; F/Δx and the smallest J at the quadrature points are recorded each step.  A run that stops is
+# adaptive steps; F/Δx, the smallest J at the quadrature points and the fraction of points whose acoustic tensor
+# is not positive definite (`ngcyto.ellipticity`; docs/model.md "Filament families") are recorded each step.  A run that stops is
 # caught: the travel reached and the error are the result.  The mesh is Lagrangian (the reference configuration), so
 # the elements at the bead shear with it.
 #
@@ -19,6 +20,7 @@ import sys
 import numpy as np
 
 from ngcyto import ConvergenceError, Scene, simulate
+from ngcyto.ellipticity import EllipticityCheck
 from ngcyto.experiments import BeadPull
 from ngcyto.plotting import subplots  # figures without pyplot: the backend is left alone
 from ngcyto.stepping import StepSizeError
@@ -43,12 +45,16 @@ CASES = {"elastic": dict(tau_ve=math.inf, tau_pe=math.inf), "regime V": dict(tau
 curves, reached = {}, {}
 for geometry in ("planar", "axisymmetric"):
     for case, physics in CASES.items():
-        scene = Scene(geometry=geometry, displacement=TRAVEL, hold_time=0.0, output_times=(), **physics, **MESH)
-        steps = []  # (travel, force, smallest J) of every accepted step, kept when a later step fails
+        # the check is made here, step by step, so that a run that stops keeps it (the scene's own is off)
+        scene = Scene(geometry=geometry, displacement=TRAVEL, hold_time=0.0, output_times=(), ellipticity_check="off",
+                      **physics, **MESH)
+        steps = []  # (travel, force, smallest J, non-elliptic fraction) of every accepted step, kept when one fails
+        checks = {}
 
-        def record(problem, t, steps=steps, scene=scene):
+        def record(problem, t, steps=steps, scene=scene, checks=checks):
             force = BeadPull().observe(problem, scene, t)["force"]
-            steps.append((scene.bead_path.position(t), force, problem.min_jacobian()))
+            check = checks.setdefault("check", EllipticityCheck(problem))
+            steps.append((scene.bead_path.position(t), force, problem.min_jacobian(), check.fraction()))
 
         key = f"{geometry}/{case}"
         try:
@@ -56,11 +62,15 @@ for geometry in ("planar", "axisymmetric"):
             reached[key] = dict(travel=steps[-1][0], stopped=None)
         except (ConvergenceError, StepSizeError) as exc:  # the travel it reached is the answer
             reached[key] = dict(travel=steps[-1][0] if steps else 0.0, stopped=str(exc).split(";")[0])
-        x, F, jmin = (np.array(c) for c in zip(*steps))
+        x, F, jmin, lost = (np.array(c) for c in zip(*steps))
         curves[key] = (x, F / x, jmin)
+        reached[key].update(non_elliptic_max=float(lost.max()),
+                            first_loss_travel=float(x[lost > 0][0]) if (lost > 0).any() else None)
         print(f"{key}: travel {x[-1]:.3f} in {len(x)} steps" + (f" (then: {reached[key]['stopped']})"
               if reached[key]["stopped"] else "") + f"; F/x from {F[0] / x[0]:.4g} to {F[-1] / x[-1]:.4g} "
-              f"({F[-1] / x[-1] / np.interp(0.1, x, F / x) - 1:+.1%} against 0.1 a); min J {jmin.min():.3f}", flush=True)
+              f"({F[-1] / x[-1] / np.interp(0.1, x, F / x) - 1:+.1%} against 0.1 a); min J {jmin.min():.3f}; "
+              f"non-elliptic points: at most {lost.max():.3%}" + (f", from travel {x[lost > 0][0]:.3f}"
+                                                                   if (lost > 0).any() else ""), flush=True)
 
 with open(OUT / "large_travel.csv", "w") as fh:
     fh.write("case,travel,force_per_travel,min_jacobian\n")

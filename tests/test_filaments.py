@@ -191,8 +191,9 @@ def test_the_papers_network_loses_ellipticity_ahead_of_the_bead_and_the_run_says
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r = simulate(scene)
-    fraction = r.series["non_elliptic_fraction"]
+    fraction, volume = r.series["non_elliptic_fraction"], r.series["non_elliptic_volume"]
     assert fraction[0] == 0.0 and fraction.max() > 0 and r.stats["non_elliptic_max"] == fraction.max()
+    assert volume[0] == 0.0 and 0 < volume.max() < 1.0 and np.all((volume > 0) == (fraction > 0))
     assert sum(issubclass(w.category, EllipticityWarning) for w in caught) == 1
     assert "non_elliptic_fraction" not in simulate(Scene(tau_pe=INF, h_bead=0.2, hold_time=0.1)).series
 
@@ -233,3 +234,14 @@ def test_families_round_trip_through_toml_and_enter_the_scene_identity():
     assert again == scene and again.filament_families[1].directions == ((0.0, 0.0, 1.0),)
     assert scene.identity() != Scene(geometry="axisymmetric").identity()
     assert Scene.from_dict(scene.to_dict()) == scene  # JSON records write families as lists
+
+
+@pytest.mark.parametrize("geometry", ["planar", "axisymmetric"])
+def test_the_points_measures_add_up_to_the_body(geometry):
+    """The reference measure the non-elliptic volume sums: over all points, the body — the square (planar, the
+    half mesh mirrored) or the cylinder (axisymmetric, diameter and height L) less the bead of diameter 1."""
+    scene = Scene(geometry=geometry, tau_pe=INF, h_bead=0.2)
+    check = EllipticityCheck(homogeneous_problem(scene, np.eye(2 if geometry == "planar" else 3)))
+    L = scene.domain_size
+    body = L * L - math.pi / 4 if geometry == "planar" else math.pi * L ** 3 / 4 - math.pi / 6
+    assert check.point_measures.sum() == pytest.approx(body, rel=1e-3)
