@@ -35,6 +35,7 @@ OUT = output_folder(out) / ("quick-filament-families" if QUICK else "filament-fa
 OUT.mkdir(parents=True, exist_ok=True)
 H_PLANAR = (0.2, 0.1) if QUICK else (0.1, 0.05)  # the paper's network on two meshes; the families on the first
 AXIS = dict(h_bead=0.2, h_far=4.0) if QUICK else {}
+HOLD = dict(hold_time=0.2) if QUICK else {}  # E_A is read at the ramp's end; the hold only shows the relaxation
 DIAGONAL = [[1, 1], [1, -1]]
 PAPER = {"directions": "axes", "prestretch": 1.012}
 INF = float("inf")
@@ -54,8 +55,8 @@ CASES = {
 
 def scene_of(fields, h):
     if fields.get("geometry") == "axisymmetric":
-        return Scene.preset("standard", ellipticity_check="on", **{**fields, **AXIS})
-    return Scene(ellipticity_check="on", h_bead=h, **fields)
+        return Scene.preset("standard", ellipticity_check="on", **{**fields, **AXIS, **HOLD})
+    return Scene(ellipticity_check="on", h_bead=h, **fields, **HOLD)
 
 
 def run(scene):

@@ -54,7 +54,9 @@ for geometry in ("planar", "axisymmetric"):
         def record(problem, t, steps=steps, scene=scene, checks=checks):
             force = BeadPull().observe(problem, scene, t)["force"]
             check = checks.setdefault("check", EllipticityCheck(problem))
-            steps.append((scene.bead_path.position(t), force, problem.min_jacobian(), check.fraction()))
+            lost = check.measures()
+            steps.append((scene.bead_path.position(t), force, problem.min_jacobian(), lost["non_elliptic_fraction"],
+                          lost["non_elliptic_volume"]))
 
         key = f"{geometry}/{case}"
         try:
@@ -62,14 +64,15 @@ for geometry in ("planar", "axisymmetric"):
             reached[key] = dict(travel=steps[-1][0], stopped=None)
         except (ConvergenceError, StepSizeError) as exc:  # the travel it reached is the answer
             reached[key] = dict(travel=steps[-1][0] if steps else 0.0, stopped=str(exc).split(";")[0])
-        x, F, jmin, lost = (np.array(c) for c in zip(*steps))
+        x, F, jmin, lost, region = (np.array(c) for c in zip(*steps))
         curves[key] = (x, F / x, jmin)
-        reached[key].update(non_elliptic_max=float(lost.max()),
+        reached[key].update(non_elliptic_max=float(lost.max()), non_elliptic_volume=float(region.max()),
                             first_loss_travel=float(x[lost > 0][0]) if (lost > 0).any() else None)
         print(f"{key}: travel {x[-1]:.3f} in {len(x)} steps" + (f" (then: {reached[key]['stopped']})"
               if reached[key]["stopped"] else "") + f"; F/x from {F[0] / x[0]:.4g} to {F[-1] / x[-1]:.4g} "
               f"({F[-1] / x[-1] / np.interp(0.1, x, F / x) - 1:+.1%} against 0.1 a); min J {jmin.min():.3f}; "
-              f"non-elliptic points: at most {lost.max():.3%}" + (f", from travel {x[lost > 0][0]:.3f}"
+              f"non-elliptic points: at most {lost.max():.3%} (a region of {region.max():.3g} a^"
+              f"{3 if geometry == 'axisymmetric' else 2})" + (f", from travel {x[lost > 0][0]:.3f}"
                                                                    if (lost > 0).any() else ""), flush=True)
 
 with open(OUT / "large_travel.csv", "w") as fh:
