@@ -4,7 +4,7 @@ definite (issue 36 items 5 and 7; docs/model.md "Filament families").
 A compressed filament family (pre-stretch α_f < 1, or filaments pushed below 1/α by a large travel) pushes back
 with a negative geometric stiffness; where it outweighs the rest of the skeleton, the acoustic tensor
 
-    Q(N)ᵢₖ = Aᵢⱼₖₗ Nⱼ Nₗ,   A = ∂²Ψ/∂F∂F,   Ψ = k Ψ_hyp(C̄) + Ψ_fl(J)
+    Q(N)ᵢₖ = Aᵢⱼₖₗ Nⱼ Nₗ,   A = ∂²Ψ/∂F∂F,   Ψ = k Ψ_hyp(C̄) + Ψ_fl(J) + Ψ_matrix(C, J)
 
 (the drained skeleton's energy at its unrelaxed scale k, as :func:`ngcyto.moduli.small_strain_moduli` takes it)
 has a non-positive eigenvalue for some direction N: the continuum admits a strain jump across a plane with
@@ -32,6 +32,7 @@ import numpy as np
 import ngsolve as ngs
 
 from .kinematics import deformation_gradient, isochoric_cauchy_green, jacobian, right_cauchy_green
+from .laws import matrix_energy
 from .materials import (filament_direction_rule, filament_energy, packed_components, pore_fluid_energy,
                         prestretch_groups, scene_direction_rule)
 
@@ -80,7 +81,8 @@ class EllipticityCheck:
             ones = ngs.CF(tuple([1.0] * len(rows)))
             d1s.append(filament_energy(y, a).Diff(y, ones))
             d2s.append(d1s[-1].Diff(y, ones))
-        fluid = pore_fluid_energy(J, s.h_over_r).Diff(Fv).Diff(Fv)
+        # the pore shell and the matrix laws (ngcyto.laws): small expressions, differentiated by NGSolve directly
+        fluid = (pore_fluid_energy(J, s.h_over_r) + matrix_energy(s, right_cauchy_green(Fv), J)).Diff(Fv).Diff(Fv)
         m, n, dd = len(rule.pairs), len(order), d * d
         self._m, self._n = m, n
         parts = [Cp, Cp.Diff(Fv), j, j.Diff(Jv), j.Diff(Jv).Diff(Jv), J.Diff(Fv), J.Diff(Fv).Diff(Fv), *d1s, *d2s, fluid]

@@ -49,8 +49,12 @@ def toml_value(v: Any) -> str:
         return repr(v)
     if isinstance(v, int):
         return str(v)
+    if hasattr(v, "toml_table"):  # a value that says how it is written (a matrix law: its parameters flat)
+        return toml_value(v.toml_table())
     if hasattr(v, "_asdict"):  # a named tuple as an inline table: {theta = 0.5, tau = 0.001}
-        return "{" + ", ".join(f"{k} = {toml_value(x)}" for k, x in v._asdict().items()) + "}"
+        return toml_value(v._asdict())
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + "}"
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} to TOML")

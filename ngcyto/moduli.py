@@ -16,6 +16,7 @@ from __future__ import annotations
 import ngsolve as ngs
 
 from .kinematics import jacobian, right_cauchy_green
+from .laws import matrix_energy
 from .materials import pore_fluid_energy, scene_network_energy
 
 
@@ -34,7 +35,8 @@ def small_strain_moduli(scene, dim: int | None = None) -> dict[str, float]:
     k = scene.viscoelasticity.unrelaxed_factor
 
     def energy(F):
-        return k * scene_network_energy(right_cauchy_green(F), scene) + pore_fluid_energy(jacobian(F), scene.h_over_r)
+        C, J = right_cauchy_green(F), jacobian(F)
+        return k * scene_network_energy(C, scene) + pore_fluid_energy(J, scene.h_over_r) + matrix_energy(scene, C, J)
 
     def shear(t):
         rows = [[1.0 if i == j else 0.0 for j in range(d)] for i in range(d)]

@@ -22,11 +22,12 @@ from typing import Any, Callable
 from .indentation_scene import geometry_following_experiment, indentation_rules  # noqa: F401 (re-exported)
 from .loading import MAX_CREEP_FORCE, check_force_trace, check_trace
 from .filaments import check_filament_families, family_option_rules
+from .laws import check_matrix_laws
 from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 
 # choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
-# checks of ngcyto.loading, ngcyto.relaxation, ngcyto.filaments and ngcyto.indentation_scene, which import nothing
-# of ngcyto)
+# checks of ngcyto.loading, ngcyto.relaxation, ngcyto.filaments, ngcyto.laws and ngcyto.indentation_scene, which
+# import nothing of ngcyto but the kinematics)
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")
@@ -238,6 +239,10 @@ class Material(Group):
         "prestretch, stiffness} tables (directions 'axes', 'isotropic' or a list of vectors; prestretch α_f, < 1 "
         "pre-compressed; stiffness relative to c, default 1); the network energy is their sum (docs/model.md, "
         "\"Filament families\"); omitted = the single network", check=check_filament_families)
+    matrix_laws: tuple = param(
+        (), "elastic matrix energies beside the filaments, outside the Maxwell branches: a list of {law, parameters} "
+        "tables of registered laws (ngcyto.laws.MATRIX_LAWS, e.g. {law = 'neo-hookean', mu = 0.05}; docs/model.md, "
+        "\"Adding a law\"); omitted = none", check=check_matrix_laws)
     network_quadrature: int = param(
         27, "degree of the isotropic network's direction quadrature (Lebedev on the sphere: 27 = 133 directions, "
         "stress error < 1e-6 up to stretch 1.5; docs/model.md \"Isotropic network\")", check=lebedev_degree)

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import ngsolve as ngs
 
 from ..kinematics import jacobian, right_cauchy_green
+from ..laws import matrix_energy
 from ..materials import pore_fluid_energy, scene_network_energy
 from ..scene import Scene
 from ..viscoelastic import step_energy
@@ -16,7 +17,8 @@ def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell:
                          network=None) -> ngs.CoefficientFunction:
     """Ψ_skel,step(C) + Ψ_fl(J − 1): the part of the step energy that depends on the deformation alone.
 
-    Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) and Ψ_fl is Eq. 19 with
+    Ψ_skel,step is :func:`ngcyto.viscoelastic.step_energy` (Eqs. 16, 17, 40) plus the scene's elastic
+    ``matrix_laws`` (:mod:`ngcyto.laws`), and Ψ_fl is Eq. 19 with
     ΔV_f = J − 1 (Eq. 26).  ``pore_shell=False`` leaves Ψ_fl out: the seven- and five-field systems carry
     ΔV_f as an unknown and p_fl through Eq. 36d instead.  ``network``: Ψ_hyp as a function of C (the
     problem's :class:`~ngcyto.network_points.PointwiseNetwork` model); default the scene's network energy.
@@ -25,6 +27,8 @@ def skeleton_step_energy(F, scene: Scene, history=None, wtheta=None, pore_shell:
     C = right_cauchy_green(F)
     psi_hyp = scene_network_energy(C, scene) if network is None else network(C)
     psi_skel = step_energy(psi_hyp, C, history, wtheta, scene.viscoelastic_arrangement)
+    if scene.matrix_laws:  # elastic, beside the branches (ngcyto.laws)
+        psi_skel = psi_skel + matrix_energy(scene, C, jacobian(F))
     return psi_skel + pore_fluid_energy(jacobian(F), scene.h_over_r) if pore_shell else psi_skel
 
 
