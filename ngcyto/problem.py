@@ -18,6 +18,7 @@ from ngsolve.comp import IntegrationRuleSpace
 from .boundary import BoundaryData, BoundarySpec, Prescribed, Traction
 from .coordinates import coordinates
 from .filaments import families_of
+from .damage import NetworkDamage
 from .formulations import FORMULATIONS, FormContext
 from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
@@ -158,6 +159,12 @@ class Problem:
                                             compile=lambda cf: _compiled(cf, s.compile, maxderiv=0))
         self.has_history = s.has_history
         self.history = MaxwellHistory(self.irs, self.d) if self.has_history else None
+        self.damage = None  # filament breakage (ngcyto.damage): 1 − d scales the network energy, frozen in a step
+        if s.damage_threshold is not None:
+            C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
+            self.damage = NetworkDamage(s, self.mesh, self.irs, self.coords, self.dxq, C_now, self.d)
+            undamaged = self.psi_hyp
+            self.psi_hyp = lambda Cx: self.damage.factor * undamaged(Cx)
 
     def _form_context(self) -> FormContext:
         un, grad = self.unknowns, self.coords.grad
@@ -168,7 +175,16 @@ class Problem:
                            J_old=jacobian(deformation_gradient(grad_u_old)),
                            history=self.history.tensor if self.has_history else None,
                            wtheta=self.p_wtheta, dt=self.p_dt, dt_tau=self.p_dt_tau, theta=self.theta,
-                           network_energy=self.network.energy if self.network is not None else None)
+                           network_energy=self._network_energy())
+
+    def _network_energy(self):
+        """Ψ_hyp(C) for the forms: the point-held model, the damaged energy, or None (the scene's own)."""
+        base = self.network.energy if self.network is not None else None
+        if self.damage is None:
+            return base
+        s = self.scene
+        base = base or (lambda C: scene_network_energy(C, s))
+        return lambda C: self.damage.factor * base(C)
 
     def _build_form(self, extra_residual: Callable | None) -> None:
         """Σ Variation(energy) + residual terms + element-boundary terms + dead loads, on one BilinearForm."""
@@ -238,6 +254,8 @@ class Problem:
         if self.has_history:
             # the history reads S_hyp at converged states, where the point-held network is already refreshed
             S_hyp = self.network.stress(self.C_cf) if self.network is not None else self.S_hyp_cf
+            if self.network is not None and self.damage is not None:  # (S_hyp_cf carries it through psi_hyp)
+                S_hyp = self.damage.factor * S_hyp
             self.history.S_hyp_flat = _compiled(S_hyp.Reshape((self.d * self.d,)), self.scene.compile, maxderiv=0)
             self.Sve_old, self.Shyp_old, self.history_tensor = (self.history.Sve_old, self.history.Shyp_old,
                                                                 self.history.history_tensor)
@@ -328,14 +346,17 @@ class Problem:
     def checkpoint(self) -> tuple:
         """Everything a step changes (fields, previous fields, history) for :meth:`rollback`."""
         hist = self.history.checkpoint() if self.has_history else ()
-        return (self.snapshot(), self.gf_old.vec.FV().NumPy().copy()) + hist
+        damage = self.damage.checkpoint() if self.damage is not None else None
+        return (self.snapshot(), self.gf_old.vec.FV().NumPy().copy(), damage) + hist
 
     def rollback(self, cp: tuple) -> None:
         """Return to a :meth:`checkpoint` (a rejected adaptive step)."""
         self.restore(cp[0])
         self.gf_old.vec.FV().NumPy()[:] = cp[1]
+        if self.damage is not None:
+            self.damage.restore(cp[2])
         if self.has_history:
-            self.history.restore(cp[2:], self.decays, self.wthetas)
+            self.history.restore(cp[3:], self.decays, self.wthetas)
 
     def set_step(self, dt: float) -> None:
         """Δt into the Parameters of Eq. 40 and of the Darcy term.  A new Δt makes the Jacobian stale; with the
@@ -364,6 +385,8 @@ class Problem:
         if self.has_history:
             self._refresh_points()
             self.history.commit(self.decays, self.wthetas)
+        if self.damage is not None:  # after the history, which the step's damage drove
+            self.damage.advance(self.p_dt.Get())
         self.gf_old.vec.data = self.gf.vec
 
     def initialize(self) -> None:
@@ -374,6 +397,8 @@ class Problem:
         self.jacobian.dt = None
         if self.network is not None:
             self.network.reset()
+        if self.damage is not None:
+            self.damage.reset()
         self.gf.vec[:] = 0
         self._increment = None  # (the last step's change of the fields, its Δt): a contact's predictor
         for contact in self.bc.contacts:  # a reused problem's indenter stands where the last run left it until moved
@@ -437,7 +462,8 @@ class Problem:
         self.restore(state)
         if depth >= self.scene.max_step_halvings:
             path = save_failed_state(failure_dir, t0, self.snapshot(), self.scene.to_toml(),
-                                     **(self.history.arrays() if self.has_history else {}))
+                                     **(self.history.arrays() if self.has_history else {}),
+                                     **({"damage": self.damage.values} if self.damage is not None else {}))
             raise ConvergenceError(t0, t1 - t0, hist, path, hint=self.failure_hint)
         self.stats["step_halvings"] += 1
         tm = 0.5 * (t0 + t1)

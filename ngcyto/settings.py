@@ -127,6 +127,19 @@ def optional_positive(omitted: str, allowed: str) -> Callable[[str, Any], float 
     return check
 
 
+def optional_range(lo: float, hi: float, omitted: str) -> Callable[[str, Any], float | None]:
+    """A number in [lo, hi], or None (``omitted`` says what None means)."""
+    def check(name: str, v: Any) -> float | None:
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+            raise ValueError(f"{name}={v!r}: allowed range [{lo:g}, {hi:g}], or omit it ({omitted})")
+        return float(v)
+
+    check.allowed = f"[{lo:g}, {hi:g}], or omitted ({omitted})"
+    return check
+
+
 def optional_exponent(name: str, v: Any) -> float | None:
     """A power law's exponent β in the open interval POWER_LAW_RANGE, or None (no power law)."""
     if v is None:
@@ -243,6 +256,15 @@ class Material(Group):
         (), "elastic matrix energies beside the filaments, outside the Maxwell branches: a list of {law, parameters} "
         "tables of registered laws (ngcyto.laws.MATRIX_LAWS, e.g. {law = 'neo-hookean', mu = 0.05}; docs/model.md, "
         "\"Adding a law\"); omitted = none", check=check_matrix_laws)
+    damage_threshold: float | None = param(
+        None, "filament breakage: the largest filament stretch λ_c ≥ 1 beyond which the network is damaged (docs/model.md, "
+        "\"Filament breakage\"); omitted = no damage", check=optional_range(1.0, 10.0, "no damage"))
+    damage_breadth: float = param(0.05, "breakage: the stretch beyond λ_c over which the damage approaches its cap "
+                                  "(d_eq = 0.99 (1 − exp(−(λ − λ_c)/breadth)))", check=number(0, 10, lo_open=True))
+    damage_time: float = param(0.05, "breakage: the damage's delay time τ_d (its rate regularization)", unit="a/V",
+                               check=number(0, 1e6, lo_open=True))
+    healing_time: float = param(inf, "breakage: the healing time toward the current stretch's damage; inf = none",
+                                unit="a/V", check=number(0, inf, lo_open=True, allow_inf=True))
     network_quadrature: int = param(
         27, "degree of the isotropic network's direction quadrature (Lebedev on the sphere: 27 = 133 directions, "
         "stress error < 1e-6 up to stretch 1.5; docs/model.md \"Isotropic network\")", check=lebedev_degree)
@@ -554,6 +576,9 @@ def meaningless_options(scene) -> list[tuple[str, str]]:
         ("creep_force", scene.loading != "creep", "is the force held by loading='creep'"),
         ("creep_ramp", scene.loading != "creep", "is the force ramp of loading='creep'"),
     ]
+    rules += [(name, scene.damage_threshold is None, "shapes the filament breakage of damage_threshold, which is "
+               "omitted (no damage) — give damage_threshold or leave it") for name in ("damage_breadth", "damage_time",
+                                                                                   "healing_time")]
     rules += indentation_rules(scene) + family_option_rules(scene)
     return [(name, why) for name, meaningless, why in rules
             if meaningless and getattr(scene, name) != FIELDS[name][1].default]

@@ -124,6 +124,8 @@ def _simulate(scene, experiment, progress, mesh, vtk_dir, callback, problem, kee
                 t_start = _time.perf_counter()
                 obs.update(ellipticity.monitor(t))
                 spent["ellipticity_time"] = spent.get("ellipticity_time", 0.0) + _time.perf_counter() - t_start
+            if problem.damage is not None:  # filament breakage (ngcyto.damage): the state after the step
+                obs.update(problem.damage.measures())
             for k, v in obs.items():
                 rec.setdefault(k, []).append(v)
 

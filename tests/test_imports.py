@@ -41,7 +41,7 @@ LAYERS = [
     {"settings", "presets", "loading", "relaxation", "filaments", "laws", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
      "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates", "force_control", "contact", "indentation_scene"},
     # 1: laws, the scene, recordings, solver helpers
-    {"materials", "network_points", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
+    {"materials", "damage", "network_points", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
      "terzaghi", "moduli", "physical", "instruments", "creep_recording", "master_curves", "indentation_recording"},
     {"formulations"},  # 2
     {"problem"},  # 3: the composer
