@@ -12,12 +12,16 @@ not instantly but at a bounded rate (a delay-damage regularization: ḋ = (d_eq 
 unloaded (ḋ = (d_eq − d)/τ_h while d > d_eq).  The rate bound is what makes the force–displacement curve converge
 under mesh refinement: a local, rate-independent softening law localizes into one row of elements.
 
-Time integration: staggered.  d is frozen while Newton solves a step (the step is an elastic problem with a
-given damage field); after it converges, d is advanced exactly for the step's Δt at the converged stretch,
+Time integration: explicit and staggered.  At the start of a step from t₀ to t₁ the damage is advanced exactly
+over Δt = t₁ − t₀ at the stretch of t₀,
 
-    d_{n+1} = d_eq + (d_n − d_eq) exp(−Δt/τ),   τ = τ_d (growth) or τ_h (healing),
+    d₁ = d_eq + (d₀ − d_eq) exp(−Δt/τ),   τ = τ_d (growth) or τ_h (healing),
 
-which is stable for any Δt and first-order accurate in the lag between d and the stretch.
+and then frozen while Newton solves the step (an elastic problem with a given damage field).  Stable for any Δt,
+first-order accurate in the lag between d and the stretch, and continuous in Δt: as Δt → 0 the step's force
+tends to the last recorded one, which the adaptive step size needs (advancing d after the step instead made the
+next force jump by ∂F/∂d Δd whatever the step, and the adaptive steps shrank to their floor).  A step Newton
+fails or the adaptive steps reject takes its damage back with it (:meth:`Problem.advance`, ``checkpoint``).
 
 Dissipation: the damage's is D = −∂Ψ/∂d ḋ = Ψ_hyp ḋ; growth (ḋ ≥ 0) dissipates where Ψ_hyp ≥ 0, which every step
 checks at every point (:attr:`NetworkDamage.dissipation_min`, the smallest Ψ_hyp Δd over the points; the

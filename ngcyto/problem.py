@@ -385,8 +385,6 @@ class Problem:
         if self.has_history:
             self._refresh_points()
             self.history.commit(self.decays, self.wthetas)
-        if self.damage is not None:  # after the history, which the step's damage drove
-            self.damage.advance(self.p_dt.Get())
         self.gf_old.vec.data = self.gf.vec
 
     def initialize(self) -> None:
@@ -452,6 +450,9 @@ class Problem:
         Newton fails; past ``max_step_halvings`` the state is saved and :class:`ConvergenceError` raised."""
         state = self.snapshot()
         self.set_step(t1 - t0)
+        if self.damage is not None:  # the step's damage, from the stretch at t0 (ngcyto.damage), then frozen
+            damage_state = self.damage.checkpoint()
+            self.damage.advance(t1 - t0)
         ok, hist = self.newton(self.predict(t1, t0))
         if ok:
             if self.bc.contacts:  # the increment of a step that moved the indenter, for the next one's predictor
@@ -460,6 +461,8 @@ class Problem:
             self.commit()
             return
         self.restore(state)
+        if self.damage is not None:
+            self.damage.restore(damage_state)
         if depth >= self.scene.max_step_halvings:
             path = save_failed_state(failure_dir, t0, self.snapshot(), self.scene.to_toml(),
                                      **(self.history.arrays() if self.has_history else {}),
