@@ -118,4 +118,4 @@ def test_the_broken_pull_converges_under_mesh_refinement():
 
 
 #: log2 of the ratio of successive differences measured (docs/verification.md "Filament breakage")
-MEASURED_RATES = np.array([2.32, 7.10, 4.77])
+MEASURED_RATES = np.array([2.32, 7.10, 4.91])

@@ -72,6 +72,9 @@ def check_large_travel(h):
     assert all(r["stopped"] is None and r["travel"] >= 0.999 * h["travel"] for r in h["reached"].values()), h
     assert h["secant_change"]["axisymmetric/elastic"] > 0 and abs(h["secant_change"]["planar/elastic"]) < 0.05, h
     assert all(h["secant_change"][f"{g}/regime V"] < -0.05 for g in ("planar", "axisymmetric")), h
+    # the planar axes network loses ellipticity ahead of the bead past the paper's travel, the isotropic sphere's does not
+    assert all(h["reached"][f"planar/{c}"]["non_elliptic_max"] > 0 for c in ("elastic", "regime V")), h
+    assert all(h["reached"][f"axisymmetric/{c}"]["non_elliptic_max"] == 0 for c in ("elastic", "regime V")), h
 
 
 def check_dynamic_moduli(h):
