@@ -157,7 +157,8 @@ class EllipticityCheck:
     def measures(self) -> dict[str, float]:
         """``non_elliptic_fraction`` (of the points) and ``non_elliptic_volume``: the reference volume of those
         points' quadrature cells (a³ axisymmetric; a² per unit depth planar, the whole disc where the mesh is half
-        of it): the fraction counts points, and so follows the mesh's grading; the volume measures the region."""
+        of it): the fraction counts points, and so follows the mesh's grading; the volume measures the region (the
+        paper network's zone ahead of the bead: 0.0107 a² at h_bead 0.1, 0.0105 a² at 0.05)."""
         lost = self.lost()
         return dict(non_elliptic_fraction=float(np.mean(lost)),
                     non_elliptic_volume=float(self.point_measures[lost].sum()))
