@@ -33,8 +33,8 @@ import ngsolve as ngs
 
 from .kinematics import deformation_gradient, isochoric_cauchy_green, jacobian, right_cauchy_green
 from .laws import matrix_energy
-from .materials import (filament_direction_rule, filament_energy, packed_components, pore_fluid_energy,
-                        prestretch_groups, scene_direction_rule)
+from .materials import (filament_direction_rule, packed_components, pore_fluid_energy, scene_direction_rule,
+                        stretch_derivatives)
 
 #: degree of the test directions' rule (planar: 19 angles over 180°; 3D: Lebedev 11, 25 directions over the
 #: half sphere)
@@ -70,22 +70,12 @@ class EllipticityCheck:
         Jv = J.MakeVariable()
         j = Jv ** (-2.0 / d)
         c = packed_components(isochoric_cauchy_green(right_cauchy_green(Fv)), rule.pairs)
-        groups = prestretch_groups(rule, s.alpha)
-        order = [k for _, rows in groups for k in rows]
-        self._N, self._w = np.array(rule.matrix)[order], np.array(rule.weights)[order]
-        d1s, d2s, start = [], [], 0
-        for a, rows in groups:  # ψ′, ψ″ of every direction's I₄ = N c, one expression per pre-stretch
-            N = self._N[start:start + len(rows)]
-            start += len(rows)
-            y = (ngs.CF(tuple(N.ravel()), dims=N.shape) * c).MakeVariable()
-            ones = ngs.CF(tuple([1.0] * len(rows)))
-            d1s.append(filament_energy(y, a).Diff(y, ones))
-            d2s.append(d1s[-1].Diff(y, ones))
+        order, self._N, self._w, d1, d2 = stretch_derivatives(rule, c, s.alpha)  # ψ′, ψ″ of every direction's I₄
         # the pore shell and the matrix laws (ngcyto.laws): small expressions, differentiated by NGSolve directly
         fluid = (pore_fluid_energy(J, s.h_over_r) + matrix_energy(s, right_cauchy_green(Fv), J)).Diff(Fv).Diff(Fv)
         m, n, dd = len(rule.pairs), len(order), d * d
         self._m, self._n = m, n
-        parts = [Cp, Cp.Diff(Fv), j, j.Diff(Jv), j.Diff(Jv).Diff(Jv), J.Diff(Fv), J.Diff(Fv).Diff(Fv), *d1s, *d2s, fluid]
+        parts = [Cp, Cp.Diff(Fv), j, j.Diff(Jv), j.Diff(Jv).Diff(Jv), J.Diff(Fv), J.Diff(Fv).Diff(Fv), d1, d2, fluid]
         self._sizes = [m, m * dd, 1, 1, 1, dd, dd * dd, n, n, dd * dd]
         self._cf = ngs.CF(tuple(parts)).Compile()
         self._mips = problem.mesh.MapToAllElements(problem.irs.GetIntegrationRules(), ngs.VOL)

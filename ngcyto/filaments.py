@@ -13,12 +13,14 @@ microtubules); compressed filaments can make the continuum lose ellipticity, whi
 (:mod:`ngcyto.ellipticity`).  Today's network is one family: ``network`` and ``alpha`` are that family's
 ``directions`` and ``prestretch``, with stiffness 1.
 
-Of ngcyto this module imports nothing (:mod:`ngcyto.settings` validates the field with it).
+Of ngcyto this module imports only :mod:`ngcyto.entries` (:mod:`ngcyto.settings` validates the field with it).
 """
 from __future__ import annotations
 
 import math
 from typing import NamedTuple
+
+from .entries import table_entries
 
 #: the most families a scene may list, and the most vectors a family may list
 MAX_FAMILIES = 16
@@ -80,15 +82,9 @@ def check_filament_families(name: str, value) -> tuple[FilamentFamily, ...]:
     """A scene's ``filament_families``: a list of ``{directions, prestretch, stiffness}`` tables (``stiffness``
     optional, default 1; or ``[directions, prestretch, stiffness]`` triples, as JSON records write them);
     ``()`` when there are none (the single network of ``network`` and ``alpha``)."""
-    if value is None:
-        return ()
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
-        raise ValueError(f"{name}={value!r}: expected a list of {{directions, prestretch, stiffness}} tables, e.g. "
-                         "[{directions = 'isotropic', prestretch = 1.012}, {directions = [[0, 0, 1]], prestretch = "
-                         "0.95, stiffness = 0.5}]")
-    value = list(value)
-    if len(value) > MAX_FAMILIES:
-        raise ValueError(f"{name}: {len(value)} families; allowed at most {MAX_FAMILIES}")
+    value = table_entries(name, value, most=MAX_FAMILIES, noun="families",
+                          example="[{directions = 'isotropic', prestretch = 1.012}, {directions = [[0, 0, 1]], "
+                                  "prestretch = 0.95, stiffness = 0.5}]")
     out = []
     for i, entry in enumerate(value, start=1):
         if isinstance(entry, dict):

@@ -8,7 +8,7 @@ the forms differentiate the sum.  A new law is its function and one :func:`regis
 nothing in the composer, the scene validation or the time loop changes: the scene's field validates any
 registered law from its :class:`Law` entry, and the energies are summed wherever the skeleton's are.
 
-Of ngcyto this module imports only the kinematics (:mod:`ngcyto.settings` validates the field with it).
+Of ngcyto this module imports only the kinematics and :mod:`ngcyto.entries` (:mod:`ngcyto.settings` validates the field with it).
 """
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from typing import Callable, NamedTuple
 
 import ngsolve as ngs
 
+from .entries import table_entries
 from .kinematics import isochoric_cauchy_green
 
 
@@ -68,10 +69,7 @@ def matrix_energy(scene, C, J) -> ngs.CoefficientFunction | float:
 def check_matrix_laws(name: str, value) -> tuple[MatrixLaw, ...]:
     """A scene's ``matrix_laws``: a list of ``{law = "...", <parameter> = value, …}`` tables (JSON records write
     ``[law, [[parameter, value], …]]``), each law registered and each parameter given once and within its range."""
-    if value is None:
-        return ()
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
-        raise ValueError(f"{name}={value!r}: expected a list of tables, e.g. [{{law = \"neo-hookean\", mu = 0.05}}]")
+    value = table_entries(name, value, example='[{law = "neo-hookean", mu = 0.05}]')
     out = []
     for i, entry in enumerate(value, start=1):
         if isinstance(entry, dict):

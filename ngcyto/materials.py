@@ -187,6 +187,28 @@ def prestretch_groups(rule: DirectionRule, alpha: float | None = None):
     return [(a, [k for k, ak in enumerate(rule.prestretch) if ak == a]) for a in sorted(set(rule.prestretch))]
 
 
+def stretch_derivatives(rule: DirectionRule, c: ngs.CoefficientFunction, alpha: float | None = None):
+    """(order, N, w, ψ′, ψ″): the rule's rows grouped by pre-stretch (``order``, and the matrix N and weights w in
+    that order), and ψ′(I₄), ψ″(I₄) of every row's I₄ = N c as vector CFs in the same order (one expression per
+    pre-stretch), by NGSolve's ``Diff`` of :func:`filament_energy`: ψ acts componentwise, so its derivative in the
+    direction (1, …, 1) is the vector of ψ′(I₄_k).  For the point-held network and the ellipticity check."""
+    import numpy as np
+
+    groups = prestretch_groups(rule, alpha)
+    order = [k for _, rows in groups for k in rows]
+    N_all, w = np.array(rule.matrix)[order], np.array(rule.weights)[order]
+    d1s, d2s, start = [], [], 0
+    for a, rows in groups:
+        N = N_all[start:start + len(rows)]
+        start += len(rows)
+        y = (ngs.CF(tuple(N.ravel()), dims=N.shape) * c).MakeVariable()
+        ones = ngs.CF(tuple([1.0] * len(rows)))
+        d1s.append(filament_energy(y, a).Diff(y, ones))
+        d2s.append(d1s[-1].Diff(y, ones))
+    d1, d2 = (d1s[0], d2s[0]) if len(groups) == 1 else (ngs.CF(tuple(d1s)), ngs.CF(tuple(d2s)))
+    return order, N_all, w, d1, d2
+
+
 def network_energy_of_components(c: ngs.CoefficientFunction, rule: DirectionRule,
                                  alpha: float | None = None) -> ngs.CoefficientFunction:
     """Σ_k w_k [ψ(I₄_k; α_k) − ψ(1; α_k)] with I₄ = rule.matrix · c (:func:`filament_energy` ψ): every direction's

@@ -34,7 +34,7 @@ import numpy as np
 import ngsolve as ngs
 
 from .kinematics import isochoric_cauchy_green
-from .materials import DirectionRule, filament_energy, packed_components, prestretch_groups
+from .materials import DirectionRule, packed_components, stretch_derivatives
 
 
 class PointwiseNetwork:
@@ -56,27 +56,15 @@ class PointwiseNetwork:
         self.rule, self.alpha = rule, alpha
         self.m = m = len(rule.pairs)
         # several filament families: the directions grouped by pre-stretch, each group's ψ′, ψ″ one expression
-        groups = prestretch_groups(rule, alpha)
-        order = [k for _, rows in groups for k in rows]
-        self._N, self._w = np.array(rule.matrix)[order], np.array(rule.weights)[order]
+        c_now = packed_components(isochoric_cauchy_green(C_current), rule.pairs)
+        # Evaluated from the displacement itself: an IntegrationRuleSpace GridFunction read at ``MapToAllElements``
+        # points under a TaskManager gave wrong values (NGSolve 6.2.2608; measured 2e-5 off), so no point-held
+        # quantity enters these expressions
+        _, self._N, self._w, d1, d2 = stretch_derivatives(rule, c_now, alpha)
         # the chain rule's linear maps with the weights folded in: g = G ψ′, H (flattened) = K ψ″
         self._G = (self._N * self._w[:, None]).T.copy()  # (m × n)
         self._K = np.einsum("ki,kj,k->ijk", self._N, self._N, self._w).reshape(m * m, rule.size)
         self._mips = mesh.MapToAllElements(irs.GetIntegrationRules(), ngs.VOL)  # the points, in irs order
-        c_now = packed_components(isochoric_cauchy_green(C_current), rule.pairs)
-        # every direction's I₄ = N c as one variable; ψ acts componentwise, so its derivative in the direction
-        # (1, …, 1) is the vector of ψ′(I₄_k).  Evaluated from the displacement itself: an IntegrationRuleSpace
-        # GridFunction read at ``MapToAllElements`` points under a TaskManager gave wrong values (NGSolve 6.2.2608;
-        # measured 2e-5 off), so no point-held quantity enters these expressions
-        d1s, d2s, start = [], [], 0
-        for a, rows in groups:
-            N = self._N[start:start + len(rows)]
-            start += len(rows)
-            y = (ngs.CF(tuple(N.ravel()), dims=N.shape) * c_now).MakeVariable()
-            ones = ngs.CF(tuple([1.0] * len(rows)))
-            d1s.append(filament_energy(y, a).Diff(y, ones))
-            d2s.append(d1s[-1].Diff(y, ones))
-        d1, d2 = (d1s[0], d2s[0]) if len(groups) == 1 else (ngs.CF(tuple(d1s)), ngs.CF(tuple(d2s)))
         self._c_cf, self._d1_cf, self._d2_cf = compile(c_now), compile(d1), compile(d2)
         # one vector-valued GridFunction per quantity: the forms read each with one evaluation
         self.b_points = ngs.GridFunction(ngs.VectorValued(irs, m))

@@ -17,7 +17,7 @@ A scene gives its branches in one of three ways (:meth:`Viscoelasticity.from_sce
   over the times the run can see (:func:`power_law_prony`), so that θ_ve keeps its meaning (Σ g_i = φ(0) = 1
   to the series' error) and the relaxation is a power law t^(−β) for t ≫ τ_ve.
 
-This module imports nothing of ngcyto (the scene is read by its attribute names).
+Of ngcyto this module imports only :mod:`ngcyto.entries` (the scene is read by its attribute names).
 """
 from __future__ import annotations
 
@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+
+from .entries import table_entries
 
 #: the largest relative error of a power law's Prony series over the run's times (issue 36 item 3)
 PRONY_TOLERANCE = 0.01
@@ -54,14 +56,8 @@ class MaxwellBranch(NamedTuple):
 def check_maxwell_branches(name: str, value) -> tuple[MaxwellBranch, ...]:
     """A scene's ``maxwell_branches``: a list of ``{theta, tau}`` tables (or ``[theta, tau]`` pairs, as JSON
     records write them), θ in (0, 1000], τ in (0, inf]; ``()`` when there are none."""
-    if value is None:
-        return ()
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
-        raise ValueError(f"{name}={value!r}: expected a list of {{theta, tau}} tables, "
-                         "e.g. [{theta = 0.5, tau = 1e-3}, {theta = 0.3, tau = 1.0}]")
-    value = list(value)
-    if len(value) > MAX_MAXWELL_BRANCHES:
-        raise ValueError(f"{name}: {len(value)} branches; allowed at most {MAX_MAXWELL_BRANCHES}")
+    value = table_entries(name, value, most=MAX_MAXWELL_BRANCHES, noun="branches",
+                          example="[{theta = 0.5, tau = 1e-3}, {theta = 0.3, tau = 1.0}]")
     out = []
     for i, entry in enumerate(value, start=1):
         if isinstance(entry, dict):

@@ -27,7 +27,7 @@ from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 
 # choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
 # checks of ngcyto.loading, ngcyto.relaxation, ngcyto.filaments, ngcyto.laws and ngcyto.indentation_scene, which
-# import nothing of ngcyto but the kinematics)
+# import nothing of ngcyto but the kinematics and ngcyto.entries)
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")

@@ -38,7 +38,7 @@ ROOT = Path(__file__).parent.parent
 #: bottom to top; a module may import only from its own layer or below (docs/architecture.md)
 LAYERS = [
     # 0: settings, pure physics and numerics with no ngcyto dependency
-    {"settings", "presets", "loading", "relaxation", "filaments", "laws", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
+    {"settings", "presets", "loading", "relaxation", "filaments", "laws", "entries", "extras", "version", "jsonio", "kinematics", "viscoelastic", "darcy", "brinkman", "boundary", "history",
      "newton", "unknowns", "lumped", "analysis", "geometry", "coordinates", "force_control", "contact", "indentation_scene"},
     # 1: laws, the scene, recordings, solver helpers
     {"materials", "damage", "network_points", "seven_field", "stabilization", "scene", "solvers", "pressure_level", "reactions", "recording",
