@@ -86,7 +86,7 @@ def test_tangent_predictor_same_answer_fewer_iterations(monkeypatch):
     # predictor saves iterations overall (measured 89 against 119, 0.75×)
     with_pred, with_pred_kept = run(False), run(True)
     with monkeypatch.context() as m:  # the plain start, built here: the old state with the boundary values moved
-        m.setattr(Problem, "predict", lambda self, t1: self.set_time(t1))
+        m.setattr(Problem, "predict", lambda self, t1, t0=None: self.set_time(t1))
         without, without_kept = run(False), run(True)
     np.testing.assert_allclose(with_pred.force, without.force, rtol=1e-6, atol=1e-12)
     np.testing.assert_allclose(with_pred_kept.force, without_kept.force, rtol=1e-6, atol=1e-12)
