@@ -32,7 +32,11 @@ PHYSICAL_INPUTS: dict[str, tuple[str, str]] = {
     "mu": ("[pressure] * [time]", "pore-fluid viscosity μ for Brinkman flow (τ_vis = V μ / (c a))"),
     "hold_time": ("[time]", "duration of the hold (hold_time = t_hold V / a)"),
     "depth": ("[length]", "indentation depth h (indentation_depth = h / a; experiment = 'indentation')"),
+    "t_damage": ("[time]", "filament breakage's delay time (damage_time = V t_damage / a)"),
+    "t_heal": ("[time]", "filament breakage's healing time (healing_time = V t_heal / a); 'inf' for none"),
 }
+#: the inputs that may be infinite (a time that never comes)
+INFINITE_ALLOWED = ("t_ve", "t_heal")
 REQUIRED = ("speed", "stiffness")
 
 #: series of a result (the names the experiments observe) → (kind, SI unit, what it is); the factor of a kind is
@@ -72,17 +76,17 @@ NONDIMENSIONAL_UNITS: dict[str, tuple[str, str]] = {
 
 def _quantity(name: str, value: Any, si_unit: str):
     """``value`` as a pint Quantity: a quantity string or Quantity of the dimension of ``name``, or a number
-    taken in ``si_unit``; 'inf' allowed for t_ve."""
+    taken in ``si_unit``; 'inf' allowed for :data:`INFINITE_ALLOWED`."""
     ureg = units()
     dim, meaning = PHYSICAL_INPUTS[name]
-    if isinstance(value, str) and value.strip().lower() in ("inf", "infinity") and name == "t_ve":
+    if isinstance(value, str) and value.strip().lower() in ("inf", "infinity") and name in INFINITE_ALLOWED:
         return ureg.Quantity(math.inf, si_unit)
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         q = ureg.Quantity(float(value), si_unit)
     else:
         q = quantity(value, name=name, dimension=dim)
     m = q.to(si_unit).magnitude
-    if not (m >= 0) or (math.isinf(m) and name != "t_ve"):
+    if not (m >= 0) or (math.isinf(m) and name not in INFINITE_ALLOWED):
         raise ValueError(f"{name}={value!r}: must be a non-negative finite quantity ({meaning})")
     return q
 
@@ -111,7 +115,8 @@ def nondimensional_fields(physical: dict[str, Any]) -> dict[str, Any]:
         a = 2 * _quantity("bead_radius", physical["bead_radius"], "m")
     q = {k: _quantity(k, v, unit) for k, unit in (("speed", "m/s"), ("stiffness", "Pa"), ("travel", "m"),
                                                   ("hold_time", "s"), ("t_ve", "s"), ("k", "m**4/(N*s)"),
-                                                  ("mu", "Pa*s"), ("depth", "m")) if (v := physical.get(k)) is not None}
+                                                  ("mu", "Pa*s"), ("depth", "m"), ("t_damage", "s"), ("t_heal", "s"))
+         if (v := physical.get(k)) is not None}
     V, c = q["speed"], q["stiffness"]
     for name in ("speed", "stiffness"):
         if not q[name].magnitude > 0:
@@ -130,6 +135,10 @@ def nondimensional_fields(physical: dict[str, Any]) -> dict[str, Any]:
         out["tau_pe"] = _ratio(V * a / (c * q["k"])) if q["k"].magnitude > 0 else math.inf
     if "mu" in q:
         out["tau_vis"] = _ratio(V * q["mu"] / (c * a))
+    if "t_damage" in q:
+        out["damage_time"] = _ratio(V * q["t_damage"] / a)
+    if "t_heal" in q:
+        out["healing_time"] = math.inf if math.isinf(q["t_heal"].magnitude) else _ratio(V * q["t_heal"] / a)
     return out
 
 
@@ -156,6 +165,8 @@ def physical_values(scene) -> dict[str, float]:
         out["t_ve"] = scene.tau_ve * a / V
     if scene.tau_vis is not None:
         out["mu"] = scene.tau_vis * c * a / V
+    if scene.damage_threshold is not None:
+        out.update(t_damage=scene.damage_time * a / V, t_heal=scene.healing_time * a / V)
     out["drained_modulus"] = small_strain_moduli(scene)["M"] * c
     out["D_p"] = out["k"] * out["drained_modulus"]
     return out
@@ -170,6 +181,7 @@ PHYSICAL_UNITS: dict[str, tuple[str, str]] = {
     "k": ("m^4/(N s)", "permeability k"), "mu": ("Pa s", "pore-fluid viscosity"),
     "drained_modulus": ("Pa", "drained constrained modulus M at rest"),
     "D_p": ("m^2/s", "poroelastic diffusivity k M"),
+    "t_damage": ("s", "filament breakage's delay time"), "t_heal": ("s", "filament breakage's healing time"),
     **{f"t_ve_{i}": ("s", f"relaxation time of Maxwell branch {i}") for i in range(1, MAX_MAXWELL_BRANCHES + 1)},
 }
 

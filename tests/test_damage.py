@@ -119,3 +119,13 @@ def test_the_broken_pull_converges_under_mesh_refinement():
 
 #: log2 of the ratio of successive differences measured (docs/verification.md "Filament breakage")
 MEASURED_RATES = np.array([2.32, 7.10, 4.91])
+
+
+def test_the_damage_times_in_physical_units():
+    scene = Scene.from_physical(bead_diameter="1 um", speed="2 um/s", stiffness="100 Pa", damage_threshold=1.05,
+                                t_damage="0.25 s", t_heal="inf")
+    assert scene.damage_time == pytest.approx(0.5) and scene.healing_time == INF  # V t / a
+    assert scene.physical()["t_damage"] == pytest.approx(0.25) and scene.physical()["t_heal"] == INF
+    with pytest.raises(ValueError, match="t_damage"):
+        Scene.from_physical(bead_diameter="1 um", speed="2 um/s", stiffness="100 Pa", damage_threshold=1.05,
+                            t_damage="inf")
