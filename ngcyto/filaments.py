@@ -117,6 +117,16 @@ def families_of(scene) -> tuple[FilamentFamily, ...]:
     return (FilamentFamily(scene.resolved_network, scene.alpha, 1.0),)
 
 
+def uses_direction_quadrature(families) -> bool:
+    """Whether a ``filament_families`` value (as given; None or empty: the single network) needs
+    ``network_quadrature``: a preset sets it only then (an invalid value is left to the scene's own check)."""
+    try:
+        listed = check_filament_families("filament_families", families)
+    except ValueError:
+        return True
+    return not listed or any(f.directions == "isotropic" for f in listed)
+
+
 def is_compressed(scene) -> bool:
     """Whether some family is pre-compressed (α_f < 1): its filaments push at rest."""
     return any(f.prestretch < 1.0 for f in families_of(scene))

@@ -24,7 +24,7 @@ from typing import Any
 from .settings import (EXPERIMENTS, FIELDS, FORCE_LOADINGS, FORMULATIONS, GROUPS, Flow, Material, MeshSettings,
                        Numerics, Protocol, Scales, Solver, TimeStepping, far_size_following_domain, field_names,
                        default, geometry_following_experiment, meaningless_options, meta)
-from .filaments import families_of, family_errors
+from .filaments import families_of, family_errors, uses_direction_quadrature
 from .jsonio import toml_value
 from .indentation_scene import check_indentation
 from .relaxation import Viscoelasticity
@@ -373,6 +373,8 @@ class Scene:
         def at(preset: dict[str, Any]) -> "Scene":
             # a preset's far-field size follows a small container it does not know of (h_far ≤ domain_size/4)
             base = dict(preset)
+            if not uses_direction_quadrature(fields_.get("filament_families")):  # families with no isotropic one
+                base.pop("network_quadrature", None)
             size = fields_.get("domain_size")
             if "h_far" in base and "h_far" not in fields_ and isinstance(size, (int, float)) and size > 0:
                 base["h_far"] = min(base["h_far"], size / 4)
@@ -387,7 +389,8 @@ class Scene:
             which = f"the reduced form's preset, not the five-field one ({_why_reduced(scene)})"
         # a preset that switched table or capped h_far because of the scene says so (issue 40 item 5): ngcyto run
         # prints it and summary.json carries it; not a field (a scene's identity is its fields)
-        taken = ", ".join(f"{k} {getattr(scene, k)}" for k in ("h_bead", "h_far", "network_quadrature")
+        quadrature = ("network_quadrature",) if uses_direction_quadrature(fields_.get("filament_families")) else ()
+        taken = ", ".join(f"{k} {getattr(scene, k)}" for k in ("h_bead", "h_far") + quadrature
                           if k in table and k not in fields_)
         capped = " (h_far capped at domain_size/4)" if "h_far" in table and scene.h_far < table["h_far"] \
             and "h_far" not in fields_ else ""

@@ -245,3 +245,12 @@ def test_the_points_measures_add_up_to_the_body(geometry):
     L = scene.domain_size
     body = L * L - math.pi / 4 if geometry == "planar" else math.pi * L ** 3 / 4 - math.pi / 6
     assert check.point_measures.sum() == pytest.approx(body, rel=1e-3)
+
+
+def test_a_preset_leaves_out_the_direction_quadrature_families_do_not_use():
+    axial = [{"directions": [[0, 0, 1]], "prestretch": 1.05}]
+    scene = Scene.preset("standard", geometry="axisymmetric", filament_families=axial)
+    assert scene.network_quadrature == 27 and "network_quadrature" not in scene.preset_note  # left at its default
+    iso = Scene.preset("standard", geometry="axisymmetric", filament_families=[{"directions": "isotropic",
+                                                                                "prestretch": 1.05}])
+    assert iso.network_quadrature == 15 and "network_quadrature 15" in iso.preset_note
