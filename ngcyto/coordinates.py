@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import ngsolve as ngs
 
 
@@ -99,3 +100,14 @@ def coordinates(geometry: str, mesh: ngs.Mesh):
     if geometry not in COORDINATES:
         raise ValueError(f"geometry={geometry!r}: allowed values {tuple(COORDINATES)}")
     return COORDINATES[geometry](mesh)
+
+
+def point_measures(coords, irs, dxq) -> np.ndarray:
+    """The reference measure of each point of the IntegrationRuleSpace ``irs`` (its rule's weight × the mapped
+    volume × the coordinate weight, 2πr axisymmetric), in the order of its points, which is that of
+    ``mesh.MapToAllElements`` over its rules: ∫ v over the space's own rule ``dxq`` is the weight of v's point."""
+    v = irs.TestFunction()
+    lf = ngs.LinearForm(irs)
+    lf += coords.weighted(ngs.CF(1.0)) * v * dxq
+    lf.Assemble()
+    return lf.vec.FV().NumPy().copy()

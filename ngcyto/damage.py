@@ -35,6 +35,7 @@ import math
 import numpy as np
 import ngsolve as ngs
 
+from .coordinates import point_measures
 from .kinematics import isochoric_cauchy_green
 from .materials import packed_components, scene_direction_rule, scene_network_energy
 
@@ -47,7 +48,6 @@ class NetworkDamage:
     forms), :meth:`advance` after a converged step, :meth:`checkpoint` / :meth:`restore` for rejected steps."""
 
     def __init__(self, scene, mesh: ngs.Mesh, irs, coords, dxq, C_current: ngs.CoefficientFunction, d: int):
-        self.scene = scene
         self.threshold, self.breadth = scene.damage_threshold, scene.damage_breadth
         self.growth_time, self.healing_time = scene.damage_time, scene.healing_time
         self.gf = ngs.GridFunction(irs)
@@ -59,11 +59,7 @@ class NetworkDamage:
         c = packed_components(isochoric_cauchy_green(C_current), rule.pairs)
         i4 = ngs.CF(tuple(N.ravel()), dims=N.shape) * c
         self._cf = ngs.CF((scene_network_energy(C_current, scene), i4)).Compile()
-        v = irs.TestFunction()  # each point's reference measure (weight × volume × 2πr), in the points' order
-        lf = ngs.LinearForm(irs)
-        lf += coords.weighted(ngs.CF(1.0)) * v * dxq
-        lf.Assemble()
-        self.point_measures = lf.vec.FV().NumPy().copy()
+        self.point_measures = point_measures(coords, irs, dxq)  # each point's reference measure
         self.reset()
 
     @property

@@ -31,6 +31,7 @@ import warnings
 import numpy as np
 import ngsolve as ngs
 
+from .coordinates import point_measures
 from .kinematics import deformation_gradient, isochoric_cauchy_green, jacobian, right_cauchy_green
 from .laws import matrix_energy
 from .materials import (filament_direction_rule, packed_components, pore_fluid_energy, scene_direction_rule,
@@ -70,10 +71,10 @@ class EllipticityCheck:
         Jv = J.MakeVariable()
         j = Jv ** (-2.0 / d)
         c = packed_components(isochoric_cauchy_green(right_cauchy_green(Fv)), rule.pairs)
-        order, self._N, self._w, d1, d2 = stretch_derivatives(rule, c, s.alpha)  # ψ′, ψ″ of every direction's I₄
+        self._N, self._w, d1, d2 = stretch_derivatives(rule, c, s.alpha)  # ψ′, ψ″ of every direction's I₄
         # the pore shell and the matrix laws (ngcyto.laws): small expressions, differentiated by NGSolve directly
         fluid = (pore_fluid_energy(J, s.h_over_r) + matrix_energy(s, right_cauchy_green(Fv), J)).Diff(Fv).Diff(Fv)
-        m, n, dd = len(rule.pairs), len(order), d * d
+        m, n, dd = len(rule.pairs), rule.size, d * d
         self._m, self._n = m, n
         parts = [Cp, Cp.Diff(Fv), j, j.Diff(Jv), j.Diff(Jv).Diff(Jv), J.Diff(Fv), J.Diff(Fv).Diff(Fv), d1, d2, fluid]
         self._sizes = [m, m * dd, 1, 1, 1, dd, dd * dd, n, n, dd * dd]
@@ -84,14 +85,8 @@ class EllipticityCheck:
         self.directions = np.array(filament_direction_rule(d, degree or TEST_DEGREE[d])[0])
         # N_J N_L of every test direction, for Q(N)_ik = A_iJkL N_J N_L as one matrix product
         self._test = np.einsum("nJ,nL->JLn", self.directions, self.directions).reshape(dd, -1)
-        # the reference measure of each point (weight × mapped volume × 2πr axisymmetric), in irs order as the
-        # points: ∫ v over the IntegrationRuleSpace's own rule is the weight of v's point
-        v = problem.irs.TestFunction()
-        lf = ngs.LinearForm(problem.irs)
-        lf += problem.coords.weighted(ngs.CF(1.0)) * v * problem.dxq
-        lf.Assemble()
         mirrored = s.geometry == "planar" and s.symmetric  # the half mesh: the full disc has twice the region
-        self.point_measures = (2.0 if mirrored else 1.0) * lf.vec.FV().NumPy().copy()
+        self.point_measures = (2.0 if mirrored else 1.0) * point_measures(problem.coords, problem.irs, problem.dxq)
         self.warned = False
 
     def tangent(self) -> np.ndarray:

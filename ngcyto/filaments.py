@@ -124,7 +124,13 @@ def uses_direction_quadrature(families) -> bool:
         listed = check_filament_families("filament_families", families)
     except ValueError:
         return True
-    return not listed or any(f.directions == "isotropic" for f in listed)
+    return not listed or has_isotropic_family(listed)
+
+
+def has_isotropic_family(families) -> bool:
+    """Whether some family's directions are the isotropic quadrature (its sum is long: ``network_quadrature``
+    matters, and the network is point-held)."""
+    return any(f.directions == "isotropic" for f in families)
 
 
 def is_compressed(scene) -> bool:
@@ -167,7 +173,7 @@ def family_errors(scene) -> str | None:
 def family_option_rules(scene) -> list[tuple[str, bool, str]]:
     """(field, meaningless, why) for the single-network fields when the scene lists its families."""
     listed = bool(scene.filament_families)
-    isotropic = any(f.directions == "isotropic" for f in families_of(scene))
+    isotropic = has_isotropic_family(families_of(scene))
     return [
         ("alpha", listed, "is the single network's pre-stretch; the scene lists filament_families, each with its "
                           "own prestretch — give the network one way"),
@@ -192,9 +198,9 @@ def checks_ellipticity(scene) -> bool:
         return scene.ellipticity_check == "on"
     if is_compressed(scene):
         return True
-    if scene.experiment != "bead-pull" or scene.loading in ("creep", "force-trace"):
-        return False
     path = scene.bead_path
+    if scene.experiment != "bead-pull" or path.force_driven:  # a held force: the travel is computed, not given
+        return False
     n = 200
     times = [path.duration * i / n for i in range(n + 1)] + [path.loading_end]
     return max(abs(path.position(t)) for t in times) > CHECKED_TRAVEL

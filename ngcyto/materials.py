@@ -188,8 +188,8 @@ def prestretch_groups(rule: DirectionRule, alpha: float | None = None):
 
 
 def stretch_derivatives(rule: DirectionRule, c: ngs.CoefficientFunction, alpha: float | None = None):
-    """(order, N, w, ψ′, ψ″): the rule's rows grouped by pre-stretch (``order``, and the matrix N and weights w in
-    that order), and ψ′(I₄), ψ″(I₄) of every row's I₄ = N c as vector CFs in the same order (one expression per
+    """(N, w, ψ′, ψ″): the rule's rows grouped by pre-stretch (its matrix N and weights w in that order), and
+    ψ′(I₄), ψ″(I₄) of every row's I₄ = N c as vector CFs in the same order (one expression per
     pre-stretch), by NGSolve's ``Diff`` of :func:`filament_energy`: ψ acts componentwise, so its derivative in the
     direction (1, …, 1) is the vector of ψ′(I₄_k).  For the point-held network and the ellipticity check."""
     import numpy as np
@@ -206,7 +206,7 @@ def stretch_derivatives(rule: DirectionRule, c: ngs.CoefficientFunction, alpha: 
         d1s.append(filament_energy(y, a).Diff(y, ones))
         d2s.append(d1s[-1].Diff(y, ones))
     d1, d2 = (d1s[0], d2s[0]) if len(groups) == 1 else (ngs.CF(tuple(d1s)), ngs.CF(tuple(d2s)))
-    return order, N_all, w, d1, d2
+    return N_all, w, d1, d2
 
 
 def network_energy_of_components(c: ngs.CoefficientFunction, rule: DirectionRule,

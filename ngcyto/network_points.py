@@ -60,7 +60,7 @@ class PointwiseNetwork:
         # Evaluated from the displacement itself: an IntegrationRuleSpace GridFunction read at ``MapToAllElements``
         # points under a TaskManager gave wrong values (NGSolve 6.2.2608; measured 2e-5 off), so no point-held
         # quantity enters these expressions
-        _, self._N, self._w, d1, d2 = stretch_derivatives(rule, c_now, alpha)
+        self._N, self._w, d1, d2 = stretch_derivatives(rule, c_now, alpha)
         # the chain rule's linear maps with the weights folded in: g = G ψ′, H (flattened) = K ψ″
         self._G = (self._N * self._w[:, None]).T.copy()  # (m × n)
         self._K = np.einsum("ki,kj,k->ijk", self._N, self._N, self._w).reshape(m * m, rule.size)

@@ -17,12 +17,12 @@ from ngsolve.comp import IntegrationRuleSpace
 
 from .boundary import BoundaryData, BoundarySpec, Prescribed, Traction
 from .coordinates import coordinates
-from .filaments import families_of
+from .filaments import families_of, has_isotropic_family
 from .damage import NetworkDamage
 from .formulations import FORMULATIONS, FormContext
 from .history import MaxwellHistory
 from .kinematics import deformation_gradient, jacobian, porosity, right_cauchy_green
-from .materials import direction_rule, scene_direction_rule, scene_network_energy
+from .materials import scene_direction_rule, scene_network_energy
 from .network_points import PointwiseNetwork
 from .newton import (CONTACT_EXTRAPOLATION, CONTACT_GROWING_STEPS, CONTACT_GROWTH, ConvergenceError, Jacobian, NewtonControls, Residual, fresh_stats, newton, save_failed_state,
                      tangent_predictor)
@@ -94,7 +94,7 @@ class Problem:
                              "directly)")
         self.jacobian_across_steps = jacobian_across_steps
         # auto: the point-held network where the direction sum is long (an isotropic network or family)
-        many = any(f.directions == "isotropic" for f in families_of(scene))
+        many = has_isotropic_family(families_of(scene))
         self.network_evaluation = ("points" if network_evaluation == "auto" and many
                                    else "direct" if network_evaluation == "auto" else network_evaluation)
         self.scene, self.mesh, self.bc = scene, mesh, bc
@@ -150,18 +150,15 @@ class Problem:
         self.theta = 0.5 if s.time_integrator == "midpoint" else 1.0
         self.psi_hyp = lambda Cx: scene_network_energy(Cx, s)
         self.network = None  # the point-held isotropic network (docs/performance.md "Against the FEniCS peer")
+        C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
         if self.network_evaluation == "points":
-            C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
-            axisymmetric = s.geometry == "axisymmetric"
-            rule = scene_direction_rule(s, self.d, axisymmetric) if s.filament_families else \
-                direction_rule(self.d, s.network_quadrature, torsion_free=axisymmetric)
+            rule = scene_direction_rule(s, self.d, torsion_free=s.geometry == "axisymmetric")
             self.network = PointwiseNetwork(self.mesh, self.irs, rule, s.alpha, C_now,
                                             compile=lambda cf: _compiled(cf, s.compile, maxderiv=0))
         self.has_history = s.has_history
         self.history = MaxwellHistory(self.irs, self.d) if self.has_history else None
         self.damage = None  # filament breakage (ngcyto.damage): 1 − d scales the network energy, frozen in a step
         if s.damage_threshold is not None:
-            C_now = right_cauchy_green(deformation_gradient(self.coords.grad(self.unknowns.current["u"])))
             self.damage = NetworkDamage(s, self.mesh, self.irs, self.coords, self.dxq, C_now, self.d)
             undamaged = self.psi_hyp
             self.psi_hyp = lambda Cx: self.damage.factor * undamaged(Cx)
@@ -178,13 +175,13 @@ class Problem:
                            network_energy=self._network_energy())
 
     def _network_energy(self):
-        """Ψ_hyp(C) for the forms: the point-held model, the damaged energy, or None (the scene's own)."""
-        base = self.network.energy if self.network is not None else None
+        """Ψ_hyp(C) for the forms: the point-held model (damaged if the network breaks), the damaged
+        :attr:`psi_hyp`, or None (the scene's own energy)."""
+        if self.network is None:
+            return self.psi_hyp if self.damage is not None else None
         if self.damage is None:
-            return base
-        s = self.scene
-        base = base or (lambda C: scene_network_energy(C, s))
-        return lambda C: self.damage.factor * base(C)
+            return self.network.energy
+        return lambda C: self.damage.factor * self.network.energy(C)
 
     def _build_form(self, extra_residual: Callable | None) -> None:
         """Σ Variation(energy) + residual terms + element-boundary terms + dead loads, on one BilinearForm."""
