@@ -370,10 +370,13 @@ class Scene:
             return scene
         if quality not in QUALITY_PRESETS:
             raise ValueError(f"quality={quality!r}: allowed values {tuple(QUALITY_PRESETS) + ('paper',)}")
+        # families with no isotropic one have no direction quadrature: a preset leaves network_quadrature alone
+        quadrature = ("network_quadrature",) if uses_direction_quadrature(fields_.get("filament_families")) else ()
+
         def at(preset: dict[str, Any]) -> "Scene":
             # a preset's far-field size follows a small container it does not know of (h_far ≤ domain_size/4)
             base = dict(preset)
-            if not uses_direction_quadrature(fields_.get("filament_families")):  # families with no isotropic one
+            if not quadrature:
                 base.pop("network_quadrature", None)
             size = fields_.get("domain_size")
             if "h_far" in base and "h_far" not in fields_ and isinstance(size, (int, float)) and size > 0:
@@ -389,7 +392,6 @@ class Scene:
             which = f"the reduced form's preset, not the five-field one ({_why_reduced(scene)})"
         # a preset that switched table or capped h_far because of the scene says so (issue 40 item 5): ngcyto run
         # prints it and summary.json carries it; not a field (a scene's identity is its fields)
-        quadrature = ("network_quadrature",) if uses_direction_quadrature(fields_.get("filament_families")) else ()
         taken = ", ".join(f"{k} {getattr(scene, k)}" for k in ("h_bead", "h_far") + quadrature
                           if k in table and k not in fields_)
         capped = " (h_far capped at domain_size/4)" if "h_far" in table and scene.h_far < table["h_far"] \
