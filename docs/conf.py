@@ -2,17 +2,23 @@
 
 The studies are rendered from their jupytext sources: before the build, each ``studies/*.py`` (not the
 benchmarks) is converted, unexecuted, into ``docs/studies/<name>.ipynb`` (generated, not in git), which MyST-NB
-renders with its code and text; run a study to see its output (``python studies/<name>.py``).
+renders with its code and text; run a study to see its output (``python studies/<name>.py``).  The tables
+that print what the code owns (the asserted convergence orders) are written into ``docs/generated/`` by
+``docs/_tables.py`` (generated, not in git) and included where they are discussed.
 """
+import sys
 from pathlib import Path
 
 import jupytext
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _tables import write_tables  # noqa: E402  (docs/_tables.py: the tables printed from the code)
 
 project = "ngcyto"
 author = "the ngcyto developers"
 extensions = ["myst_nb"]
 source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb"}
-exclude_patterns = ["_build", "jupyter_execute"]
+exclude_patterns = ["_build", "jupyter_execute", "generated"]
 myst_heading_anchors = 3
 html_theme = "alabaster"
 suppress_warnings = ["myst.xref_missing", "mystnb.unknown_mime_type"]
@@ -34,6 +40,11 @@ def _render_studies(app) -> None:
             jupytext.write(nb, target)
 
 
+def _write_tables(app) -> None:
+    write_tables(_HERE / "generated")
+
+
 def setup(app):
     app.connect("builder-inited", _render_studies)
+    app.connect("builder-inited", _write_tables)
     return {"parallel_read_safe": True}

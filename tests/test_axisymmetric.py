@@ -269,14 +269,15 @@ def _manufactured(scene, maxh):
             math.sqrt(ngs.Integrate(w * (pb.p_pore_cf - p_ex) ** 2, mesh, order=8)))
 
 
-@pytest.mark.parametrize("disc, meshes, rates", [
-    # measured: 2.46, 2.06, 2.13 (Taylor–Hood); 2.04, 1.00, 2.02 (P1-stabilized) — the planar orders
-    ("taylor-hood", (0.5, 0.25, 0.125), (2.0, 2.0, 2.0)),
-    ("p1-stabilized", (0.25, 0.125, 0.0625), (2.0, 1.0, 2.0)),
+@pytest.mark.parametrize("disc, meshes", [
+    # the planar orders (measured and asserted: tests/orders.py)
+    ("taylor-hood", (0.5, 0.25, 0.125)),
+    ("p1-stabilized", (0.25, 0.125, 0.0625)),
 ])
 @pytest.mark.slow
-def test_axisymmetric_manufactured_solution_orders(disc, meshes, rates):
+def test_axisymmetric_manufactured_solution_orders(disc, meshes):
     from conftest import fitted_order
+    from orders import MMS_FIELDS, assert_order
 
     # network_quadrature 3: the Lebedev rule of degree 3 is the three axes — any energy verifies the
     # discretization, and this one keeps the differentiated source tree small
@@ -285,9 +286,8 @@ def test_axisymmetric_manufactured_solution_orders(disc, meshes, rates):
     with ngs.TaskManager():
         rows = [_manufactured(scene, h) for h in meshes]
     hs = [row[0] for row in rows]
-    for k, name, theory in zip((1, 2, 3), ("u L2", "u H1", "p L2"), rates):
-        observed = fitted_order(hs, [row[k] for row in rows])
-        assert observed > theory - 0.25, f"{disc}: {name} order {observed:.2f} below {theory}"
+    for k, name in zip((1, 2, 3), MMS_FIELDS):
+        assert_order(f"axisymmetric mms {disc}: {name}", fitted_order(hs, [row[k] for row in rows]))
 
 
 def test_axisymmetric_p1_needs_interior_quadrature_points():

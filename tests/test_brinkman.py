@@ -8,6 +8,7 @@ import pytest
 from netgen.occ import OCCGeometry, Rectangle, X
 
 from conftest import fitted_order
+from orders import BRINKMAN_FIELDS, assert_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene, simulate
 from ngcyto.scene import LEGACY_DEFAULTS
 from ngcyto.formulations import mixture_step_energy
@@ -99,15 +100,15 @@ def test_darcy_flux_is_a_darcy_scene_field():
 
 @pytest.mark.parametrize("no_slip", ["strong", "nitsche"])
 def test_channel_error_falls_with_refinement(no_slip):
-    """P2 velocity: L2 order 3 with either wall condition (Nitsche's symmetric form is adjoint-consistent);
-    measured 3.0 (strong) and 3.0 (Nitsche)."""
+    """P2 velocity in L2 against the cosh profile: measured 2.90 (strong, theory 3) and 2.81 (Nitsche's symmetric
+    form, adjoint-consistent: 3 in the limit, not yet on h 0.2 … 0.05) — asserted as tests/orders.py says."""
     errs, hs = [], (0.2, 0.1, 0.05)
     for h in hs:
         pb, mesh = channel(0.01, "taylor-hood", h=h, no_slip=no_slip)
         e = pb.w_cf[0] - G * (1 - ngs.cosh(ngs.y / 0.1) / math.cosh(5.0))
         errs.append(math.sqrt(ngs.Integrate(e * e, mesh, order=8)))
     print(no_slip, "channel L2 errors", errs, "order", fitted_order(hs, errs))
-    assert fitted_order(hs, errs) > 2.5, errs
+    assert_order(f"brinkman channel {no_slip}: w L2", fitted_order(hs, errs))
 
 
 WALLS = "bottom|right|top|left"
@@ -178,8 +179,8 @@ def test_manufactured_solution_coupled_brinkman_orders(no_slip, formulation):
     print("Brinkman MMS", no_slip, formulation, rows, "orders (u L2, w L2, w H1, p L2):", orders)
     # measured 3.55, 3.45, 2.70, 2.52: w (P2) reaches its L2 order 3; u and p are capped at 2 as in the
     # Darcy manufactured solution (P1 pressure in a diffusion-type equation)
-    for name, obs, theory in zip(("u L2", "w L2", "w H1", "p L2"), orders, (2.0, 3.0, 2.0, 2.0)):
-        assert obs > theory - 0.25, (name, obs)
+    for name, obs in zip(BRINKMAN_FIELDS, orders):
+        assert_order(f"brinkman mms {no_slip} {formulation}: {name}", obs)
 
 
 def test_bead_approaches_darcy_as_tau_vis_vanishes():

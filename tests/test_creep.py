@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from conftest import fitted_order
+from orders import assert_order
 from ngcyto import Scene, simulate
 from ngcyto.loading import Creep, ForceTrace, check_force_trace
 from ngcyto.moduli import small_strain_moduli
@@ -116,12 +118,12 @@ def test_the_creep_error_converges_in_the_time_step():
     """Axisymmetric SLS creep at Δt 0.004, 0.002, 0.001: the largest error against the closed form falls at least
     at order 1.2 per halving (measured 4.4e-5, 1.7e-5, 5.2e-6: orders 1.4, 1.7 — the force ramp's kink sits on a
     step, the strain history is not linear within the first steps, so the exact-linear update is not exact)."""
-    errors = []
-    for dt in (0.004, 0.002, 0.001):
+    errors, steps = [], (0.004, 0.002, 0.001)
+    for dt in steps:
         r, exact = _sls_creep("axisymmetric", dt)
         errors.append(np.max(np.abs(r.bead_displacement - exact)) / np.max(exact))
-    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert np.all(rates > 1.2), (errors, rates)
+    assert errors[0] > errors[1] > errors[2], errors
+    assert_order("sls creep, axisymmetric: displacement", fitted_order(steps, errors))
 
 
 def test_a_recorded_force_trace_gives_back_the_displacement_driven_path():

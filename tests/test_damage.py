@@ -6,6 +6,7 @@ import numpy as np
 import ngsolve as ngs
 import pytest
 
+from orders import assert_order
 from ngcyto.damage import DAMAGE_CAP
 from ngcyto.experiments import EXPERIMENTS
 from ngcyto.problem import Problem
@@ -103,7 +104,7 @@ def test_bad_damage_input_is_a_named_error(fields, fragment):
 def test_the_broken_pull_converges_under_mesh_refinement():
     """The delay damage regularizes the softening: the force at the end of the ramp and of the hold, and the
     dissipated energy, on three meshes (h_bead 0.2, 0.1, 0.05), with differences falling at the measured rate
-    (docs/verification.md "Filament breakage") minus a margin."""
+    (docs/verification.md "Filament breakage"; tests/orders.py) minus the margin."""
     out = []
     for h in (0.2, 0.1, 0.05):
         r = simulate(Scene(geometry="axisymmetric", tau_pe=INF, tau_ve=INF, h_bead=h, displacement=0.2,
@@ -113,12 +114,12 @@ def test_the_broken_pull_converges_under_mesh_refinement():
         out.append((s["force"][r.loading_end], s["force"][-1], s["damage_dissipated"][-1]))
     out = np.array(out)
     e = np.abs(np.diff(out, axis=0))
-    rates = np.log2(e[0] / e[1])
-    assert np.all(rates > MEASURED_RATES - 0.3), (out, rates)
+    print("breakage pull: values per mesh", out)
+    for name, rate in zip(BREAKAGE_QUANTITIES, np.log2(e[0] / e[1])):
+        assert_order(f"breakage pull: {name}", float(rate))
 
 
-#: log2 of the ratio of successive differences measured (docs/verification.md "Filament breakage")
-MEASURED_RATES = np.array([2.32, 7.10, 4.91])
+BREAKAGE_QUANTITIES = ("force at the ramp's end", "force at the hold's end", "dissipated energy")
 
 
 def test_the_damage_times_in_physical_units():

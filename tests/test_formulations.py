@@ -15,7 +15,9 @@ from ngcyto.scene import LEGACY_DEFAULTS
 from ngcyto.experiments import EXPERIMENTS
 from ngcyto.problem import Problem
 
-from test_terzaghi import TIMES, base_scene, pressure_profile
+from conftest import fitted_order
+from orders import assert_order
+from test_terzaghi import MESHES, TIMES, base_scene, pressure_profile
 
 # the 0.2 default numerics (reduced form unless a test names another, plain grading) these tests compare on
 BEAD = dict({k: v for k, v in LEGACY_DEFAULTS.items() if k != "formulation"}, domain_size=10.0, h_far=1.0, hold_time=0.0, output_times=(), dt=0.02)
@@ -83,7 +85,7 @@ def test_linearization_is_the_derivative_of_the_residual(experiment, discretizat
 def terzaghi_runs():
     runs = {}
     for form, disc in CASES:
-        for h, dt in ((0.1, 0.01), (0.05, 0.0025)):
+        for h, dt in MESHES:
             sc = base_scene(h, dt, formulation=form, discretization=disc)
             runs[(form, disc, h)] = pressure_profile(sc, h, dt)
     return runs
@@ -91,20 +93,24 @@ def terzaghi_runs():
 
 @pytest.mark.parametrize("formulation, discretization", CASES)
 def test_converges_to_terzaghi(terzaghi_runs, discretization, formulation):
-    """Settlement within 2 % and pore pressure within 1 % of the series at h = 0.05, both improving from h = 0.1.
+    """Settlement within 2 % and pore pressure within 1 % of the series at h = 0.05, both falling on h 0.2, 0.1,
+    0.05 at the orders of tests/orders.py.
 
     (The reduced form: 0.4 % and 0.5 %, tests/test_terzaghi.py; the seven-field system's drained top drains
     through the projected w of Eq. 36e.)"""
     s_err, p_err = [], []
-    for h in (0.1, 0.05):
+    for h, _ in MESHES:
         r, samples = terzaghi_runs[(formulation, discretization, h)]
         sc = r.scene
         s_inf = sc.load * sc.column_height / terzaghi.constrained_modulus(sc)
         s_err.append(np.abs(r.settlement - terzaghi.settlement(r.time, sc))[1:].max() / s_inf)
         ys = np.linspace(0.0, sc.column_height * 0.999, 21)
         p_err.append(max(np.abs(samples[T] - terzaghi.pore_pressure(ys, T, sc)).max() / sc.load for T in TIMES))
-    assert s_err[1] < 0.02 and s_err[1] < 0.75 * s_err[0], s_err
-    assert p_err[1] < 0.01 and p_err[1] < 0.5 * p_err[0], p_err
+    assert s_err[-1] < 0.02 and s_err[0] > s_err[1] > s_err[2], s_err
+    assert p_err[-1] < 0.01 and p_err[0] > p_err[1] > p_err[2], p_err
+    hs = [h for h, _ in MESHES]
+    assert_order(f"terzaghi {formulation} {discretization}: settlement", fitted_order(hs, s_err))
+    assert_order(f"terzaghi {formulation} {discretization}: pore pressure", fitted_order(hs, p_err))
 
 
 @pytest.mark.slow

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from orders import assert_order
 from ngcyto import Scene, simulate
 from ngcyto.master_curves import (flat_punch_relaxation, master_curve, skeleton_constants, sphere_relaxation,
                                   undrained_force)
@@ -92,8 +93,7 @@ def test_flat_punch_force_converges_under_refinement_at_the_rate_of_its_edge_sin
         s = indentation(tau_pe=INF, indentation_depth=1e-3, hold_time=0.0, dt=2.5e-4, h_bead=h)
         forces.append(total_force(simulate(s))[-1])
     d = np.abs(np.diff(forces))
-    rate = np.polyfit(np.log([0.05, 0.025, 0.0125]), np.log(d), 1)[0]
-    assert rate >= 1.0 - 0.2, (forces, rate)
+    assert_order("flat punch, undrained: force differences", float(np.polyfit(np.log([0.05, 0.025, 0.0125]), np.log(d), 1)[0]))
 
 
 def test_sphere_meets_hertz_undrained_and_its_contact_radius_is_sqrt_rh():

@@ -12,6 +12,7 @@ import pytest
 from netgen.geom2d import unit_square
 
 from conftest import fitted_order
+from orders import MMS_FIELDS, assert_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene
 from ngcyto.darcy import mobility
 from ngcyto.formulations import mixture_step_energy
@@ -76,19 +77,19 @@ SCENE = dict(tau_ve=math.inf, tau_pe=1.0, dt=1.0, alpha=1.1, time_integrator="ba
              viscoelastic_arrangement="sls", h_bead=0.1, h_far=1.0)
 
 
-@pytest.mark.parametrize("disc,meshes,rates", [
+@pytest.mark.parametrize("disc,meshes", [
     # P2/P1 with a pore-pressure diffusion equation: the P1 pressure's H^-1 error is only O(h^2),
-    # which caps the displacement L2 rate at 2 (unlike Stokes, where it would be 3)
-    ("taylor-hood", (0.25, 0.125, 0.0625), (2.0, 2.0, 2.0)),
-    ("p1-stabilized", (0.125, 0.0625, 0.03125), (2.0, 1.0, 2.0)),
+    # which caps the displacement L2 rate at 2 (unlike Stokes, where it would be 3); rates: tests/orders.py
+    ("taylor-hood", (0.25, 0.125, 0.0625)),
+    ("p1-stabilized", (0.125, 0.0625, 0.03125)),
 ])
 @pytest.mark.slow
-def test_manufactured_solution_orders(disc, meshes, rates):
+def test_manufactured_solution_orders(disc, meshes):
     scene = Scene(discretization=disc, **SCENE)
     with ngs.TaskManager():
         rows = [solve(scene, h) for h in meshes]
     hs = [r[0] for r in rows]
     observed = [fitted_order(hs, [r[k] for r in rows]) for k in (1, 2, 3)]
     print(disc, rows, "orders (u L2, u H1, p L2):", observed)
-    for name, obs, theory in zip(("u L2", "u H1", "p L2"), observed, rates):
-        assert obs > theory - 0.25, f"{disc}: {name} order {obs:.2f} below theory {theory}"
+    for name, obs in zip(MMS_FIELDS, observed):
+        assert_order(f"mms {disc}: {name}", obs)  # the theory's rates: tests/orders.py

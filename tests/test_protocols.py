@@ -6,6 +6,8 @@ import math
 import numpy as np
 import pytest
 
+from conftest import fitted_order
+from orders import assert_order
 from ngcyto import Scene, simulate
 from ngcyto.loading import Cycles, Oscillation
 from ngcyto.moduli import small_strain_moduli
@@ -272,6 +274,7 @@ def test_the_cycles_work_is_stored_plus_dissipated_and_converges_in_the_step():
     dissipated, the imbalance falling with Δt at second order (the trapezoidal work and dissipation against the
     step's exact-linear update): measured 1.26e-2, 3.14e-3, 7.7e-4 of the work at Δt = A/10, A/20, A/40 — orders
     2.00, 2.02 (the medium ends each cycle holding a quarter of the work in the branch, the rest dissipated)."""
-    errors = [_cycle_energy_imbalance(f)[0] for f in (0.1, 0.05, 0.025)]
-    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert errors[-1] < 1e-3 and np.all(rates > 1.8), (errors, rates)
+    steps = (0.1, 0.05, 0.025)
+    errors = [_cycle_energy_imbalance(f)[0] for f in steps]
+    assert errors[-1] < 1e-3 and errors[0] > errors[1] > errors[2], errors
+    assert_order("two cycles: energy imbalance", fitted_order(steps, errors))

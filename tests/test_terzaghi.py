@@ -11,12 +11,16 @@ import numpy as np
 import ngsolve as ngs
 import pytest
 
+from conftest import fitted_order
+from orders import assert_order
 from ngcyto import Scene, simulate, terzaghi
 from ngcyto.experiments import ConfinedCompression
 from ngcyto.kinematics import jacobian
 from ngcyto.materials import network_energy, pore_fluid_energy
 
 TIMES = (0.05, 0.2, 0.5)
+# h and Δt refined together (Δt ∝ h², so the backward-Euler error keeps pace with the mesh's)
+MESHES = ((0.2, 0.04), (0.1, 0.01), (0.05, 0.0025))
 
 
 def base_scene(h, dt, **kw):
@@ -45,8 +49,8 @@ def pressure_profile(scene, h, dt):
 
 @pytest.fixture(scope="module", params=["primal", "mixed"])
 def runs(request):
-    return [(h, dt, *pressure_profile(base_scene(h, dt, darcy_flux=request.param), h, dt))
-            for h, dt in ((0.1, 0.01), (0.05, 0.0025))]
+    return request.param, [(h, dt, *pressure_profile(base_scene(h, dt, darcy_flux=request.param), h, dt))
+                           for h, dt in MESHES]
 
 
 def test_constrained_modulus_matches_energy_second_derivative():
@@ -65,7 +69,8 @@ def test_constrained_modulus_matches_energy_second_derivative():
     assert d2 == pytest.approx(terzaghi.constrained_modulus(s), rel=1e-5)
 
 
-def test_settlement_within_one_percent_and_improving(runs):
+def test_settlement_within_one_percent_and_converging(runs):
+    flux, runs = runs
     errs = []
     for h, dt, r, _ in runs:
         scene = r.scene
@@ -80,10 +85,12 @@ def test_settlement_within_one_percent_and_improving(runs):
         i = int(np.argmin(abs(r.time - T)))
         assert abs(r.settlement[i] - s_ex[i]) / s_ex[i] < 0.01, (h, T)
     print("settlement: max error / final settlement per mesh", errs)
-    assert errs[-1] < 0.01 and errs[-1] < errs[0], errs
+    assert errs[-1] < 0.01 and errs[0] > errs[1] > errs[2], errs
+    assert_order(f"terzaghi {flux}: settlement", fitted_order([h for h, *_ in runs], errs))
 
 
-def test_pore_pressure_profile_within_one_percent_and_improving(runs):
+def test_pore_pressure_profile_within_one_percent_and_converging(runs):
+    flux, runs = runs
     errs = []
     for h, dt, r, samples in runs:
         ys = np.linspace(0.0, r.scene.column_height * 0.999, 21)
@@ -93,4 +100,5 @@ def test_pore_pressure_profile_within_one_percent_and_improving(runs):
             worst = max(worst, np.abs(samples[T] - p_ex).max() / r.scene.load)
         errs.append(worst)
     print("pore pressure: max error / load per mesh", errs)
-    assert errs[-1] < 0.01 and errs[-1] < errs[0], errs
+    assert errs[-1] < 0.01 and errs[0] > errs[1] > errs[2], errs
+    assert_order(f"terzaghi {flux}: pore pressure", fitted_order([h for h, *_ in runs], errs))

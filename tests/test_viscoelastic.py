@@ -14,6 +14,7 @@ import pytest
 from netgen.geom2d import unit_square
 
 from conftest import fitted_order
+from orders import assert_order
 from ngcyto import BoundarySpec, Prescribed, Problem, Scene
 from ngcyto.materials import network_energy
 from ngcyto.relaxation import increment_weight
@@ -97,8 +98,7 @@ def test_update_is_second_order_in_dt(weight):
         times, pxy, mesh = run("maxwell", dt, weight)
         ref = reference(times, "maxwell", mesh)
         errs.append(np.abs(pxy - ref).max())
-    order = fitted_order(dts, errs)
-    assert order > 1.8, (order, errs)
+    assert_order(f"maxwell update, {weight} weight: stress", fitted_order(dts, errs))
 
 
 def test_exact_linear_weight_is_robust_for_large_steps():
@@ -135,8 +135,7 @@ def test_two_branches_are_second_order_in_dt():
     for dt in dts:
         times, pxy, mesh = run("maxwell", dt, "exact-linear", maxwell_branches=BRANCHES)
         errs.append(np.abs(pxy - reference(times, "maxwell", mesh, kernel=two_branch_kernel)).max())
-    order = fitted_order(dts, errs)
-    assert order > 1.8, (order, errs)
+    assert_order("two maxwell branches: stress", fitted_order(dts, errs))
 
 
 def test_one_entry_list_is_the_scalar_branch():
