@@ -49,10 +49,18 @@ def tiny_surrogate(tmp_path_factory):
     return tiny_surrogate_of(Scene(**TINY), tmp_path_factory.mktemp("surrogate"))
 
 
-def synthetic(scene: Scene, noise: float = 0.02, seed: int = 0, offset: float = 2e-12, n: int = 200) -> Recording:
-    """A recording of ``scene`` (a = 1 µm, V = 1 µm/s, c = 100 Pa) with Gaussian noise of
-    ``noise`` × peak force and a force offset."""
-    r = simulate(scene)
+#: the truth of a synthetic recording is simulated on meshes this much finer than the scene the fit uses
+#: (h_bead and h_far both): a fit is never tested on its own discretization
+TRUTH_REFINEMENT = 2.0
+
+
+def synthetic(scene: Scene, noise: float = 0.02, seed: int = 0, offset: float = 2e-12, n: int = 200,
+              refinement: float = TRUTH_REFINEMENT) -> Recording:
+    """A recording of ``scene`` (a = 1 µm, V = 1 µm/s, c = 100 Pa), simulated on meshes ``refinement`` times
+    finer than the scene's, with Gaussian noise of ``noise`` × peak force and a force offset.  ``refinement=1``
+    only where a test says why (the scene is already finer than the fit's, or the test is of the machinery on the
+    fit's own discretization)."""
+    r = simulate(scene.replace(h_bead=scene.h_bead / refinement, h_far=scene.h_far / refinement))
     t = np.linspace(-0.05, scene.displacement + scene.hold_time, n)  # a/V = 1 s, so t* = t
     F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(D, C)
     y = F + np.random.default_rng(seed).normal(0, noise * F.max(), t.size) + offset
@@ -252,6 +260,10 @@ def test_surrogate_protocol_mismatch_is_an_error(tiny_surrogate):
 # ---------------------------------------------------------------------------- recovery
 @pytest.mark.slow
 def test_fit_recovers_a_poroviscoelastic_scene(tiny_surrogate):
+    """The truth simulated on meshes twice as fine as the fit's: τ_ve and τ_pe inside their intervals; c off by
+    the fit mesh's own discretization error, which its interval (noise only) does not include — on TINY's coarse
+    mesh E_A moves 4.0 % from h_bead 0.25 to 0.125 (measured), so c comes back low by that ratio (within 1.5 %);
+    the production meshes' coverage of c is tested in test_fit_trust.py."""
     truth = Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0)
     rec = synthetic(truth, noise=0.02, seed=1)
     res = fit(rec, surrogate=tiny_surrogate, workers=2)
@@ -262,8 +274,9 @@ def test_fit_recovers_a_poroviscoelastic_scene(tiny_surrogate):
         assert math.log10(iv["high"] / iv["low"]) < 1.0, (k, iv)  # not absurdly wide
     c = res.dimensional["c"]
     assert c == pytest.approx(C, rel=0.05)
-    iv = res.intervals["scale"]
-    assert iv["c_low"] <= C <= iv["c_high"]
+    fine = truth.replace(h_bead=truth.h_bead / TRUTH_REFINEMENT, h_far=truth.h_far / TRUTH_REFINEMENT)
+    mesh_ratio = simulate(fine).apparent_modulus / simulate(truth).apparent_modulus
+    assert c / C == pytest.approx(mesh_ratio, rel=0.015), (c, mesh_ratio)
     assert res.estimates["offset"] == pytest.approx(2e-12, abs=0.1 * rec.force.max())
     assert res.regime == "V" and res.regime_probability["V"] > 0.9
     assert {f.model for f in res.lumped} == set(MODELS)
@@ -272,9 +285,12 @@ def test_fit_recovers_a_poroviscoelastic_scene(tiny_surrogate):
 
 
 def test_unidentifiable_timescale_gets_a_bound(tiny_surrogate):
-    # tau_ve = 100 >> hold: the Maxwell branch never relaxes, so the curve only bounds tau_ve below
+    """τ_ve = 100 ≫ hold: the Maxwell branch never relaxes, so the curve only bounds τ_ve below.  A test of the
+    machinery on the fit's own discretization (``refinement=1``): with the truth on a twice finer mesh, TINY's 4 %
+    mesh error is read as relaxation and τ_ve comes back identified in [7, 27] (measured) — a coarse fit mesh
+    mistakes its own discretization error for a time constant."""
     truth = Scene(**TINY).replace(tau_ve=100.0, tau_pe=1.0)
-    rec = synthetic(truth, noise=0.02, seed=2)
+    rec = synthetic(truth, noise=0.02, seed=2, refinement=1.0)
     res = fit(rec, surrogate=tiny_surrogate, workers=2)
     iv = res.intervals["tau_ve"]
     assert iv["status"] == "lower bound", iv
@@ -315,8 +331,10 @@ def test_fit_figure_labels_every_axis(tiny_surrogate):
 def test_free_alpha_gets_a_wald_interval(tiny_surrogate):
     # alpha is not an axis of the surrogate: held in the global stage, fitted by direct simulations,
     # Wald interval from the Jacobian
+    # the fit's own discretization (refinement=1): α sets the stiffness, so a finer truth's 4 % mesh error moves
+    # it (measured [1.021, 1.038] against 1.05); the interval's method is what this test checks
     truth = Scene(**TINY).replace(tau_ve=0.3, tau_pe=3.0, alpha=1.05)
-    rec = synthetic(truth, noise=0.01, seed=5)
+    rec = synthetic(truth, noise=0.01, seed=5, refinement=1.0)
     res = fit(rec, surrogate=tiny_surrogate, free=("alpha", "scale"), fixed={"tau_ve": 0.3, "tau_pe": 3.0},
               initial={"alpha": 1.02}, workers=1, lumped=False)
     iv = res.intervals["alpha"]
@@ -956,7 +974,7 @@ def test_a_power_law_recording_is_fitted_with_its_model_and_chosen_over_one_time
 
     fit_base = Scene(**{**TINY, "h_bead": 0.15})
     truth = fit_base.replace(h_bead=0.1, tau_ve=0.03, tau_pe=3.0, relaxation="power-law", power_law_exponent=0.3)
-    rec = synthetic(truth, noise=0.01, seed=2, n=2000)
+    rec = synthetic(truth, noise=0.01, seed=2, n=2000, refinement=1.0)  # h_bead 0.1: finer than the fit's already
     cmp = compare_relaxation(rec, models=("single", "power-law"), surrogate=tiny_surrogate, base=fit_base,
                              workers=2, compile="fast")
     print(cmp.table())
@@ -999,7 +1017,8 @@ def test_two_branch_and_single_time_recordings_choose_their_models(tiny_surrogat
     fit_base = Scene(**{**TINY, "h_bead": 0.15})
     two = fit_base.replace(h_bead=0.1, tau_pe=3.0, maxwell_branches=[{"theta": 0.6, "tau": 0.02},
                                                                     {"theta": 0.4, "tau": 0.5}])
-    cmp = compare_relaxation(synthetic(two, noise=0.01, seed=2, n=2000), models=("single", "two-branch"),
+    # the truths are simulated at h_bead 0.1, finer than the fit's 0.15 already (refinement=1)
+    cmp = compare_relaxation(synthetic(two, noise=0.01, seed=2, n=2000, refinement=1.0), models=("single", "two-branch"),
                              surrogate=tiny_surrogate, base=fit_base, workers=2, compile="fast")
     print(cmp.table())
     est = cmp.fits["two-branch"].estimates
@@ -1008,7 +1027,8 @@ def test_two_branch_and_single_time_recordings_choose_their_models(tiny_surrogat
     assert fast[0] == pytest.approx(0.02, rel=0.15) and slow[0] == pytest.approx(0.5, rel=0.15)
     assert fast[1] / slow[1] == pytest.approx(1.5, rel=0.10)
     one = fit_base.replace(h_bead=0.1, tau_ve=0.3, tau_pe=3.0)
-    cmp = compare_relaxation(synthetic(one, noise=0.01, seed=2, n=2000), models=("single", "two-branch"),
+    cmp = compare_relaxation(synthetic(one, noise=0.01, seed=2, n=2000, refinement=1.0),
+                             models=("single", "two-branch"),
                              surrogate=tiny_surrogate, base=fit_base, workers=2, compile="fast")
     assert cmp.chosen == "single" or next(r for r in cmp.rows if r["model"] == "single")["delta_aic"] < 10
     assert cmp.fits["single"].model_adequate
