@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from .extras import MissingExtra
-from .settings import LINEAR_SOLVERS
+from .settings import BATCH_COMPILE_MODES, COMPILE_MODES, GEOMETRIES, INDENTERS, LINEAR_SOLVERS
 from .scene import Scene
 from .version import __version__
 
@@ -393,7 +393,7 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("scene", nargs="?", help="scene TOML file (fields of ngcyto.Scene; see docs/user-guide.md) or "
                                                "the name of a shipped scene (regime-I … regime-VII)")
     run.add_argument("--out", default="ngcyto-out", help="output directory (default: ngcyto-out)")
-    run.add_argument("--compile", choices=("none", "fast", "real"),
+    run.add_argument("--compile", choices=COMPILE_MODES,
                      help="compile the forms (real needs ngscxx on PATH; default: the scene's [solver] compile, "
                           "fast if it says none)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -418,7 +418,7 @@ def main(argv: list[str] | None = None) -> int:
     sw.add_argument("--threads", type=int, help="NGSolve threads per worker (default: cores // workers)")
     sw.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask scheduler (tcp://host:8786)")
     sw.add_argument("--dask-local", type=int, metavar="N", help="start a Dask LocalCluster with N workers")
-    sw.add_argument("--compile", choices=("none", "fast", "real", "auto"), help="override the file's compile mode")
+    sw.add_argument("--compile", choices=BATCH_COMPILE_MODES, help="override the file's compile mode")
     sw.add_argument("--retry-failed", action="store_true", help="recompute points recorded as failed")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=_sweep)
@@ -445,7 +445,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="bead-pull (default) or indentation: an AFM force relaxation at held depth (CSV 'time [s], "
                          "force [nN]' and optional 'depth [nm]'; give --indenter, --indenter-radius and, without a "
                          "depth column, --depth and --ramp-time or --speed)")
-    ft.add_argument("--indenter", choices=("sphere", "flat"), help="indentation: the indenter (default sphere)")
+    ft.add_argument("--indenter", choices=INDENTERS, help="indentation: the indenter (default sphere)")
     ft.add_argument("--indenter-radius", help="indentation: the indenter's radius, e.g. 5um (its diameter is the "
                                               "model's unit of length)")
     ft.add_argument("--depth", help="indentation: the held depth, e.g. 1um (measured from a depth column if present)")
@@ -501,7 +501,7 @@ def main(argv: list[str] | None = None) -> int:
                          "surrogate .nc file")
     ft.add_argument("--no-local", action="store_true", help="surrogate only: no direct simulations (fast, approximate)")
     ft.add_argument("--max-simulations", type=int, default=60, help="budget of direct simulations (default 60)")
-    ft.add_argument("--geometry", choices=("planar", "axisymmetric"),
+    ft.add_argument("--geometry", choices=GEOMETRIES,
                     help="the model fitted: axisymmetric (default: a spherical bead in 3D; c in Pa) or planar "
                          "(the paper's 2D disc; c up to the factor g); default: that of --surrogate if given")
     ft.add_argument("--drift", action="store_true",
@@ -542,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
     fc.add_argument("--fix", action="append", metavar="NAME=VALUE",
                     help="fix a scene field (nondimensional), e.g. --fix theta_ve=0.5 --fix tau_pe=inf")
     fc.add_argument("--stiffness", help="filament stiffness c when scale is not free, e.g. 100Pa")
-    fc.add_argument("--geometry", choices=("planar", "axisymmetric"), default="axisymmetric",
+    fc.add_argument("--geometry", choices=GEOMETRIES, default="axisymmetric",
                     help="the model fitted: axisymmetric (default: a spherical bead, c in Pa) or planar")
     fc.add_argument("--geometry-factor", type=float, default=1.0, help="2D-to-3D factor g of --geometry planar")
     fc.add_argument("--noise", choices=("auto", "iid", "ar1"), default="auto", help="noise model of the intervals")
@@ -567,7 +567,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="force noise (standard deviation) as a fraction of the peak force (default 0.02)")
     ds.add_argument("--noise-correlation", type=float, default=0.0,
                     help="lag-1 autocorrelation of the noise, [0, 1) (default 0: independent samples)")
-    ds.add_argument("--geometry", choices=("planar", "axisymmetric"), default="axisymmetric",
+    ds.add_argument("--geometry", choices=GEOMETRIES, default="axisymmetric",
                     help="the model (default axisymmetric, as ngcyto fit)")
     ds.add_argument("--out", default="ngcyto-design", help="output directory (default: ngcyto-design)")
     ds.add_argument("--quiet", action="store_true", help="no progress output")

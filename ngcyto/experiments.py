@@ -29,6 +29,7 @@ from .boundary import BoundarySpec, HeldForce, Prescribed, Traction
 from .contact import SphereContact
 from .coordinates import COORDINATES
 from .loading import MAX_CREEP_TRAVEL
+from .settings import EXPERIMENTS as EXPERIMENT_NAMES
 from .problem import Problem
 from .scene import Scene
 
@@ -312,4 +313,6 @@ class Indentation(Experiment):
         return out
 
 
-EXPERIMENTS = {e.name: e for e in (BeadPull(), ConfinedCompression(), Indentation())}
+_IMPLEMENTED = {e.name: e for e in (BeadPull(), ConfinedCompression(), Indentation())}
+#: name → experiment; the names are those a scene accepts (``ngcyto.settings.EXPERIMENTS``, the one list of them)
+EXPERIMENTS = {name: _IMPLEMENTED[name] for name in EXPERIMENT_NAMES}

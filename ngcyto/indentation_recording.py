@@ -32,8 +32,8 @@ import numpy as np
 from .extras import require
 from .recording import (Recording, length_scale, quantity, ramp_from_displacement, read_columns, seconds, units,
                         write_columns)
+from .settings import INDENTERS
 
-INDENTERS = ("sphere", "flat")
 #: AFM force files read through afmformats (JPK Instruments; its stress-relaxation modality)
 AFM_SUFFIXES = (".jpk-force", ".jpk-force-map", ".jpk-qi-data")
 

@@ -22,18 +22,20 @@ from typing import Any, Callable
 from .indentation_scene import geometry_following_experiment, indentation_rules  # noqa: F401 (re-exported)
 from .loading import MAX_CREEP_FORCE, check_force_trace, check_trace
 from .filaments import check_filament_families, family_option_rules
+from .coordinates import COORDINATES
 from .laws import check_matrix_laws
 from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 
-# choices shared with the modules that act on them (they import these; of ngcyto this module imports only the
-# checks of ngcyto.loading, ngcyto.relaxation, ngcyto.filaments, ngcyto.laws and ngcyto.indentation_scene, which
+# choices shared with the modules that act on them (they import these; of ngcyto this module imports the checks of
+# ngcyto.loading, .relaxation, .filaments, .laws, .indentation_scene and the names of ngcyto.coordinates, which
 # import nothing of ngcyto but the kinematics and ngcyto.entries)
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")
+BATCH_COMPILE_MODES = COMPILE_MODES + ("auto",)
 EXPERIMENTS = ("bead-pull", "confined-compression", "indentation")
-INDENTERS = ("flat", "sphere")
-GEOMETRIES = ("planar", "axisymmetric")
+INDENTERS = ("flat", "sphere")  # BATCH_COMPILE_MODES: a sweep's or a fit's, "auto" = real from enough points
+GEOMETRIES = tuple(COORDINATES)  # the coordinate systems ngcyto.coordinates implements
 OUTER_SHAPES = ("box", "sphere")
 NETWORKS = ("auto", "axes", "isotropic")
 #: the degrees scipy's Lebedev rules exist for (the isotropic network's direction quadrature)

@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from .scene import Scene, load_scene
-from .settings import FIELDS, default
+from .settings import BATCH_COMPILE_MODES, FIELDS, default
 from .extras import require
 from .jsonio import dumps
 from .workers import cached_problem, die_with_parent, forget_problem, main_hidden, resolve_compile, worker_threads
@@ -58,7 +58,7 @@ METRICS = ("apparent_modulus", "force_end_loading", "force_end_hold", "force_ske
            "loading_linearity", "stiffness_fraction", "pore_force_fraction", "pore_pressure_ratio",
            "fluid_pressure_ratio", "newton_iterations", "chord_iterations", "nsteps", "step_halvings", "ndof",
            "min_jacobian", "wall_time")
-COMPILE_MODES = ("none", "fast", "real", "auto")
+COMPILE_MODES = BATCH_COMPILE_MODES  # ngcyto.settings
 
 
 # ---------------------------------------------------------------------------- definition

@@ -32,7 +32,7 @@ from ..jsonio import dumps
 from ..loading import MAX_CREEP_TRAVEL, hold_growth  # noqa: F401 (hold_growth: also this module's)
 from ..lumped import power_law_basis, sls_basis
 from ..scene import Scene
-from ..settings import FIELDS
+from ..settings import FIELDS, GEOMETRIES
 from .intervals import _wald_variances
 from .guardrails import NOISE_MODELS, adequacy, correlated_noise, correlation_warnings, information_criteria
 from .objective import DEFAULT_BOUNDS, FitError
@@ -284,8 +284,8 @@ def fit_creep(data: CreepRecording | str | Path, *, diameter=None, radius=None, 
 
     if base is not None and geometry is not None and geometry != base.geometry:
         raise FitError(f"geometry={geometry!r} contradicts the base scene's geometry {base.geometry!r}: give one")
-    if geometry is not None and geometry not in ("planar", "axisymmetric"):
-        raise FitError(f"geometry={geometry!r}: allowed 'planar', 'axisymmetric'")
+    if geometry is not None and geometry not in GEOMETRIES:
+        raise FitError(f"geometry={geometry!r}: allowed {GEOMETRIES}")
     base = Scene(geometry=geometry or DEFAULT_GEOMETRY) if base is None else base
     if base.geometry == "axisymmetric" and geometry_factor != 1.0:
         raise FitError(f"geometry_factor={geometry_factor!r}: must be 1 with the axisymmetric geometry (a sphere's "

@@ -16,12 +16,16 @@ module with a :class:`Formulation` subclass, registered in :data:`FORMULATIONS`.
 """
 from __future__ import annotations
 
+from ..settings import FORMULATIONS as FORMULATION_NAMES
 from .base import FormContext, Formulation, Terms, constraint_energy, mixture_step_energy, skeleton_step_energy
 from .five_field import FiveField
 from .reduced import Reduced
 from .seven_field import SevenField
 
-FORMULATIONS: dict[str, type[Formulation]] = {f.name: f for f in (Reduced, FiveField, SevenField)}
+_IMPLEMENTED = {f.name: f for f in (Reduced, FiveField, SevenField)}
+#: name → formulation; the names are those a scene accepts (``ngcyto.settings.FORMULATIONS``; "auto" resolves to one)
+FORMULATIONS: dict[str, type[Formulation]] = {name: _IMPLEMENTED[name] for name in FORMULATION_NAMES
+                                              if name != "auto"}
 
 __all__ = ["FORMULATIONS", "FormContext", "Formulation", "Terms", "Reduced", "FiveField", "SevenField",
            "skeleton_step_energy", "constraint_energy", "mixture_step_energy"]
