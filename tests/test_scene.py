@@ -268,51 +268,89 @@ def test_far_size_follows_a_small_container():
         Scene(domain_size=10.0, h_far=5.0)
 
 
-def test_the_user_guide_field_table_states_the_code_defaults():
-    """docs/user-guide.md "Scene fields": every default the table states is the field's default (issue 35 item 7:
-    the table had drifted on layer_refinement, dt and viscoelastic_weight)."""
+def _docs_tables():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parent.parent / "docs" / "_tables.py"
+    spec = importlib.util.spec_from_file_location("docs_tables", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _as_code(value):
+    """A field default as TOML reads it back (tuples as lists, named tuples as tables)."""
+    import tomllib
+
+    from ngcyto.jsonio import toml_value
+
+    return tomllib.loads(f"x = {toml_value(value)}")["x"]
+
+
+def test_the_user_guide_field_table_is_every_field_with_its_code_default():
+    """docs/user-guide.md "Scene fields" includes the table generated from the field metadata (issue 35 item 6: the
+    hand-written table had drifted on layer_refinement, dt and viscoelastic_weight and lacked 14 fields); every row
+    of it reads back as the field's default."""
     import re
+    import tomllib
     from pathlib import Path
 
     from ngcyto.settings import FIELDS
 
-    def normal(text: str):
-        text = text.strip().strip("`")
-        if text == "omitted":
-            return None
-        if text in ("true", "false"):
-            return text == "true"
-        if text.startswith('"'):
-            return text.strip('"')
-        if text.startswith("["):
-            return tuple(float(x) for x in text.strip("[]").split(","))
-        return float(text)
-
-    def code(v):
-        if v == ():
-            return None
-        if isinstance(v, tuple):
-            return tuple(float(x) for x in v)
-        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
-
     guide = (Path(__file__).parent.parent / "docs" / "user-guide.md").read_text()
-    table = guide[guide.index("## Scene fields"):]
-    checked = 0
-    for line in table.splitlines():
-        m = re.match(r"\| (\w+) \| (.+?) \| (.+?) \| ", line)
-        if not m or m.group(1) == "group":
-            continue
-        names = re.findall(r"`(\w+)`", m.group(2))
-        values = [m.group(3)] if len(names) == 1 else re.split(r",\s*(?![^\[]*\])", m.group(3))
-        if m.group(3).startswith("2 ×"):  # quadrature_degree: a rule, not a number
-            assert FIELDS[names[0]][1].default is None
-            continue
-        assert len(values) == len(names), line
-        for name, value in zip(names, values):
-            assert name in FIELDS, f"the table lists {name!r}, not a scene field"
-            assert normal(value) == code(FIELDS[name][1].default), (name, value, FIELDS[name][1].default)
-            checked += 1
-    assert checked >= 40
+    assert "{include} generated/scene-fields.md" in guide[guide.index("## Scene fields"):]
+    rows = _docs_tables().scene_fields_table().splitlines()[2:]
+    assert [re.match(r"\| \w+ \| `(\w+)` \|", r).group(1) for r in rows] == list(FIELDS)
+    for row, (name, (group, field)) in zip(rows, FIELDS.items()):
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", row)[1:-1]]
+        assert cells[0] == group, row
+        if field.default is None or field.default == ():
+            assert cells[2] == "omitted", row
+        else:
+            assert tomllib.loads(f"x = {cells[2].strip('`')}")["x"] == _as_code(field.default), row
+
+
+#: names the docs set in `name = value` form that are not scene fields: physical inputs (``[physical]``), the
+#: preset key, the options removed in 0.2, a fit result's attribute and a sweep constant
+DOCS_NON_FIELDS = {"quality", "model_adequate", "REAL_COMPILE_MIN_POINTS"}
+
+
+def test_every_option_value_the_docs_name_is_one_the_code_accepts():
+    """Each `name = value` in docs/*.md and README.md names a scene field (or a known other key) and a value its
+    field accepts; a sweep's `compile` may also be "auto"."""
+    import re
+    import tomllib
+    from pathlib import Path
+
+    from ngcyto.physical import PHYSICAL_INPUTS
+    from ngcyto.scene import REMOVED_FIELDS
+    from ngcyto.settings import BATCH_COMPILE_MODES, FIELDS, meta, plain
+
+    root = Path(__file__).parent.parent
+    known = DOCS_NON_FIELDS | set(PHYSICAL_INPUTS) | set(REMOVED_FIELDS)
+    checked, wrong = 0, []
+    for path in [*sorted((root / "docs").glob("*.md")), root / "README.md"]:
+        for m in re.finditer(r"`(\w+) = ([^`]+)`", path.read_text()):
+            name, text = m.groups()
+            if name not in FIELDS:
+                if name not in known:
+                    wrong.append((path.name, name, "not a scene field"))
+                continue
+            try:
+                value = plain(tomllib.loads(f"x = {text}")["x"])
+            except tomllib.TOMLDecodeError:
+                continue  # a symbol, not a value (`alpha = α`)
+            if name == "compile" and value in BATCH_COMPILE_MODES:
+                checked += 1
+                continue
+            try:
+                meta(name).check(name, value) if meta(name).check else None
+                checked += 1
+            except ValueError as err:
+                wrong.append((path.name, name, str(err)))
+    assert not wrong, wrong
+    assert checked >= 60
 
 
 def test_maxwell_branches_and_power_law_fields():
