@@ -67,6 +67,9 @@ ORDERS: dict[str, Order] = {
     "two cycles: energy imbalance": Order(2.00, "dt A/10, A/20, A/40", 2.0),
     # tests/test_bead.py — P1-stabilized against Taylor–Hood: first order in the pressure
     "bead p1 against taylor-hood: E_A": Order(1.11, "h_bead 0.2, 0.1, 0.05", 1.0),
+    # tests/test_formulations.py — the volume-change systems' E_A against the reduced form's on the bead pull
+    "bead seven-field against reduced: E_A": Order(1.86, "h_bead 0.1, 0.07, 0.05"),
+    "bead five-field against reduced: E_A": Order(1.37, "h_bead 0.1, 0.07, 0.05"),
     # tests/test_indentation.py — differences of successive meshes (h 0.05 … 0.00625)
     "flat punch, undrained: force differences": Order(1.58, "h_bead 0.05, 0.025, 0.0125, 0.00625", 1.0),
     # tests/test_damage.py — log2 of the ratio of the two successive differences (pre-asymptotic above 2: the

@@ -116,11 +116,12 @@ def test_converges_to_terzaghi(terzaghi_runs, discretization, formulation):
 @pytest.mark.slow
 @pytest.mark.parametrize("formulation", ["seven-field", "five-field"])
 def test_approaches_the_reduced_form_on_refinement(formulation):
-    """Same model, two discretizations: the E_A gap shrinks with h (seven-field: 2.1 % → 0.6 %; on a coarser
-    mesh still, h_bead 0.2, it is −1.5 %: not yet asymptotic); the seven-field system's mean-zero multiplier is 0
-    at the solution (its column sits on the left null vector of the Jacobian: consistent, not a source)."""
-    gaps = []
-    for h in (0.1, 0.05):
+    """Same model, two discretizations: the E_A gap shrinks with h on h_bead 0.1, 0.07, 0.05 at the order of
+    tests/orders.py (seven-field: 2.1 % → 0.6 %; on a coarser mesh still, h_bead 0.2, it is −1.5 %: not yet
+    asymptotic, so not one of the three); the seven-field system's mean-zero multiplier is 0 at the solution (its
+    column sits on the left null vector of the Jacobian: consistent, not a source)."""
+    gaps, sizes = [], (0.1, 0.07, 0.05)
+    for h in sizes:
         mesh = dict(BEAD, h_bead=h, h_far=10 * h)
         red = simulate(Scene(formulation="reduced", **mesh))
         kept = {}
@@ -133,11 +134,13 @@ def test_approaches_the_reduced_form_on_refinement(formulation):
             p = x[pb.unknowns.range("p_pore")]
             assert abs(x[-1]) < 1e-8 * np.abs(p).max()
         assert np.all(np.abs(sev.force - red.force) < 0.1 * np.abs(red.force).max())
-    # the gap is the two forms' discretization errors together; it halves (at least) with h for both
-    # (five-field: 2.7 % → 1.0 %, larger: it removes the reduced form's pore-shell stiffening, docs/performance.md "Quality presets")
-    assert gaps[1] < 0.5 * gaps[0], gaps
+    # the gap is the two forms' discretization errors together; it falls with h for both (five-field: 2.7 % →
+    # 1.0 %, larger: it removes the reduced form's pore-shell stiffening, docs/performance.md "Quality presets")
+    print(formulation, "gaps", gaps)
+    assert gaps[0] > gaps[1] > gaps[2], gaps
+    assert_order(f"bead {formulation} against reduced: E_A", fitted_order(sizes, gaps))
     if formulation == "seven-field":
-        assert gaps[1] < 0.01, gaps
+        assert gaps[-1] < 0.01, gaps
 
 
 @pytest.mark.parametrize("discretization", ["taylor-hood", "p1-stabilized"])
