@@ -115,8 +115,8 @@ def test_a_standard_linear_solid_creeps_with_its_closed_form_compliance(geometry
 
 @pytest.mark.slow
 def test_the_creep_error_converges_in_the_time_step():
-    """Axisymmetric SLS creep at Δt 0.004, 0.002, 0.001: the largest error against the closed form falls at least
-    at order 1.2 per halving (measured 4.4e-5, 1.7e-5, 5.2e-6: orders 1.4, 1.7 — the force ramp's kink sits on a
+    """Axisymmetric SLS creep at Δt 0.004, 0.002, 0.001: the largest error against the closed form falls at the order
+    of tests/orders.py (measured 4.4e-5, 1.7e-5, 5.2e-6: 1.4, 1.7 per halving — the force ramp's kink sits on a
     step, the strain history is not linear within the first steps, so the exact-linear update is not exact)."""
     errors, steps = [], (0.004, 0.002, 0.001)
     for dt in steps:
