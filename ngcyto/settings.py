@@ -32,9 +32,9 @@ from .relaxation import POWER_LAW_RANGE, check_maxwell_branches
 LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "sparsecholesky")
 PRESSURE_LEVELS = ("auto", "shift", "multiplier")
 COMPILE_MODES = ("none", "fast", "real")
-BATCH_COMPILE_MODES = COMPILE_MODES + ("auto",)
+BATCH_COMPILE_MODES = COMPILE_MODES + ("auto",)  # a sweep's or a fit's: "auto" = real from enough points
 EXPERIMENTS = ("bead-pull", "confined-compression", "indentation")
-INDENTERS = ("flat", "sphere")  # BATCH_COMPILE_MODES: a sweep's or a fit's, "auto" = real from enough points
+INDENTERS = ("flat", "sphere")
 GEOMETRIES = tuple(COORDINATES)  # the coordinate systems ngcyto.coordinates implements
 OUTER_SHAPES = ("box", "sphere")
 NETWORKS = ("auto", "axes", "isotropic")

@@ -58,7 +58,6 @@ METRICS = ("apparent_modulus", "force_end_loading", "force_end_hold", "force_ske
            "loading_linearity", "stiffness_fraction", "pore_force_fraction", "pore_pressure_ratio",
            "fluid_pressure_ratio", "newton_iterations", "chord_iterations", "nsteps", "step_halvings", "ndof",
            "min_jacobian", "wall_time")
-COMPILE_MODES = BATCH_COMPILE_MODES  # ngcyto.settings
 
 
 # ---------------------------------------------------------------------------- definition
@@ -125,8 +124,8 @@ class Sweep:
         names = [a.field for a in self.axes]
         if len(set(names)) != len(names):
             raise ValueError(f"sweep: repeated axis in {names}")
-        if self.compile not in COMPILE_MODES:
-            raise ValueError(f"compile={self.compile!r}: allowed values {COMPILE_MODES}")
+        if self.compile not in BATCH_COMPILE_MODES:
+            raise ValueError(f"compile={self.compile!r}: allowed values {BATCH_COMPILE_MODES}")
         # every value on its own first, so the error names the axis that is wrong
         for ax in self.axes:
             for v in ax.values:

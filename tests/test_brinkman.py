@@ -177,8 +177,8 @@ def test_manufactured_solution_coupled_brinkman_orders(no_slip, formulation):
     hs = [r[0] for r in rows]
     orders = [fitted_order(hs, [r[k] for r in rows]) for k in (1, 2, 3, 4)]
     print("Brinkman MMS", no_slip, formulation, rows, "orders (u L2, w L2, w H1, p L2):", orders)
-    # measured 3.55, 3.45, 2.70, 2.52: w (P2) reaches its L2 order 3; u and p are capped at 2 as in the
-    # Darcy manufactured solution (P1 pressure in a diffusion-type equation)
+    # w (P2) reaches its L2 order 3; u and p are capped at 2 as in the Darcy manufactured solution (P1 pressure in
+    # a diffusion-type equation); the measured orders and their bounds: tests/orders.py
     for name, obs in zip(BRINKMAN_FIELDS, orders):
         assert_order(f"brinkman mms {no_slip} {formulation}: {name}", obs)
 

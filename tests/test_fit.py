@@ -54,13 +54,18 @@ def tiny_surrogate(tmp_path_factory):
 TRUTH_REFINEMENT = 2.0
 
 
+def refined(scene: Scene, refinement: float = TRUTH_REFINEMENT) -> Scene:
+    """``scene`` on meshes ``refinement`` times finer (h_bead and h_far)."""
+    return scene.replace(h_bead=scene.h_bead / refinement, h_far=scene.h_far / refinement)
+
+
 def synthetic(scene: Scene, noise: float = 0.02, seed: int = 0, offset: float = 2e-12, n: int = 200,
               refinement: float = TRUTH_REFINEMENT) -> Recording:
     """A recording of ``scene`` (a = 1 µm, V = 1 µm/s, c = 100 Pa), simulated on meshes ``refinement`` times
     finer than the scene's, with Gaussian noise of ``noise`` × peak force and a force offset.  ``refinement=1``
     only where a test says why (the scene is already finer than the fit's, or the test is of the machinery on the
     fit's own discretization)."""
-    r = simulate(scene.replace(h_bead=scene.h_bead / refinement, h_far=scene.h_far / refinement))
+    r = simulate(refined(scene, refinement))
     t = np.linspace(-0.05, scene.displacement + scene.hold_time, n)  # a/V = 1 s, so t* = t
     F = np.where(t > 0, PchipInterpolator(r.time, r.force)(np.clip(t, 0, r.time[-1])), 0.0) * force_scale(D, C)
     y = F + np.random.default_rng(seed).normal(0, noise * F.max(), t.size) + offset
@@ -274,8 +279,7 @@ def test_fit_recovers_a_poroviscoelastic_scene(tiny_surrogate):
         assert math.log10(iv["high"] / iv["low"]) < 1.0, (k, iv)  # not absurdly wide
     c = res.dimensional["c"]
     assert c == pytest.approx(C, rel=0.05)
-    fine = truth.replace(h_bead=truth.h_bead / TRUTH_REFINEMENT, h_far=truth.h_far / TRUTH_REFINEMENT)
-    mesh_ratio = simulate(fine).apparent_modulus / simulate(truth).apparent_modulus
+    mesh_ratio = simulate(refined(truth)).apparent_modulus / simulate(truth).apparent_modulus
     assert c / C == pytest.approx(mesh_ratio, rel=0.015), (c, mesh_ratio)
     assert res.estimates["offset"] == pytest.approx(2e-12, abs=0.1 * rec.force.max())
     assert res.regime == "V" and res.regime_probability["V"] > 0.9

@@ -1,17 +1,10 @@
 """The asserted convergence orders (tests/orders.py) are the ones the docs print."""
-import importlib.util
 from pathlib import Path
 
+from conftest import docs_tables
 from orders import MARGIN, ORDERS
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
-
-
-def _tables():
-    spec = importlib.util.spec_from_file_location("docs_tables", DOCS / "_tables.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_no_order_claims_a_theory_rate_its_measurement_does_not_reach():
@@ -22,7 +15,7 @@ def test_no_order_claims_a_theory_rate_its_measurement_does_not_reach():
 
 
 def test_the_docs_print_every_asserted_order():
-    table = _tables().orders_table().splitlines()
+    table = docs_tables().orders_table().splitlines()
     assert len(table) == 2 + len(ORDERS)
     for key, line in zip(ORDERS, table[2:]):
         cells = [c.strip() for c in line.strip("|").split("|")]

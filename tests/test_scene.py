@@ -4,6 +4,7 @@ from importlib import resources
 
 import pytest
 
+from conftest import docs_tables
 from ngcyto import Scene
 from ngcyto.scene import LEGACY_DEFAULTS
 
@@ -268,17 +269,6 @@ def test_far_size_follows_a_small_container():
         Scene(domain_size=10.0, h_far=5.0)
 
 
-def _docs_tables():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).parent.parent / "docs" / "_tables.py"
-    spec = importlib.util.spec_from_file_location("docs_tables", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def _as_code(value):
     """A field default as TOML reads it back (tuples as lists, named tuples as tables)."""
     import tomllib
@@ -300,7 +290,7 @@ def test_the_user_guide_field_table_is_every_field_with_its_code_default():
 
     guide = (Path(__file__).parent.parent / "docs" / "user-guide.md").read_text()
     assert "{include} generated/scene-fields.md" in guide[guide.index("## Scene fields"):]
-    rows = _docs_tables().scene_fields_table().splitlines()[2:]
+    rows = docs_tables().scene_fields_table().splitlines()[2:]
     assert [re.match(r"\| \w+ \| `(\w+)` \|", r).group(1) for r in rows] == list(FIELDS)
     for row, (name, (group, field)) in zip(rows, FIELDS.items()):
         cells = [c.strip() for c in re.split(r"(?<!\\)\|", row)[1:-1]]
